@@ -1,0 +1,599 @@
+//! The parser: tokens to the syntax tree (language reference §4–§6, §10).
+//!
+//! The language has one statement per line, so parsing goes in two small steps:
+//! 1. chumsky parses each logical line on its own into a [`Line`] (a statement, a declaration
+//!    or a block header such as `IF c THEN` or `END`). A line that fails reports one E100 at
+//!    its first error and the rest of the file is unaffected.
+//! 2. [`build`] assembles the lines into blocks with an explicit stack — no recursion however
+//!    deep the nesting — and reports every block still open (E101) at its opening keyword.
+
+use crate::ast::*;
+use crate::diag::{Code, Diagnostic};
+use crate::lexer::{Kw, Lexed, Tok};
+use crate::span::Span;
+use chumsky::error::{Rich, RichPattern, RichReason};
+use chumsky::input::{Input, MappedInput};
+use chumsky::pratt::{infix, left, none, prefix};
+use chumsky::prelude::*;
+
+type In<'s> = MappedInput<'s, Tok, SimpleSpan, &'s [(Tok, SimpleSpan)]>;
+type Extra<'s> = extra::Err<Rich<'s, Tok, SimpleSpan>>;
+
+/// Blocks nest at most this deep (E100 beyond), like parentheses.
+pub const MAX_BLOCK_DEPTH: usize = 256;
+
+/// One logical line.
+#[derive(Clone, Debug)]
+enum Line {
+    Program(Ident),
+    Robot(String, Span),
+    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName> },
+    If(Expr),
+    ElseIf(Expr),
+    Else,
+    While(Expr),
+    For { var: Ident, from: Expr, to: Expr, step: Option<Expr> },
+    Loop,
+    End,
+    Stmt(StmtKind),
+}
+
+fn to_span(s: SimpleSpan) -> Span {
+    s.into()
+}
+
+fn ident_of(src: &str, span: SimpleSpan) -> Ident {
+    Ident { name: src[span.start..span.end].to_ascii_lowercase(), span: span.into() }
+}
+
+fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Line, Extra<'s>> + Clone {
+    let ident = select! { Tok::Ident = e => ident_of(src, e.span()) }.labelled("a name");
+    let word = move |w: &'static str| {
+        select! { Tok::Ident = e => { let sp: SimpleSpan = e.span(); sp } }
+            .filter(move |sp: &SimpleSpan| src[sp.start..sp.end].eq_ignore_ascii_case(w))
+            .labelled(w)
+    };
+    let kw = |k: Kw| just(Tok::Kw(k));
+
+    let expr = recursive(|expr| {
+        let args = expr
+            .clone()
+            .separated_by(just(Tok::Comma))
+            .collect::<Vec<Expr>>()
+            .delimited_by(just(Tok::LParen), just(Tok::RParen));
+        let literal = select! {
+            Tok::Number(v, u) => ExprKind::Number(v, u),
+            Tok::Kw(Kw::True) => ExprKind::Bool(true),
+            Tok::Kw(Kw::False) => ExprKind::Bool(false),
+            Tok::Str(i) => ExprKind::Str(strings.get(i as usize).cloned().unwrap_or_default()),
+            Tok::Error => ExprKind::Error,
+        };
+        let name_or_call = ident.then(args.or_not()).map(|(name, args)| match args {
+            Some(args) => ExprKind::Call { name, args },
+            None => ExprKind::Name(name),
+        });
+        let paren = expr
+            .clone()
+            .delimited_by(just(Tok::LParen), just(Tok::RParen))
+            .map(|e: Expr| ExprKind::Paren(Box::new(e)));
+        let atom = choice((literal, name_or_call, paren))
+            .map_with(|kind, e| Expr { kind, span: to_span(e.span()) })
+            .labelled("an expression");
+        let field = atom.foldl(just(Tok::Dot).ignore_then(ident).repeated(), |base, field| Expr {
+            span: base.span.to(field.span),
+            kind: ExprKind::Field { base: Box::new(base), field },
+        });
+        macro_rules! bin {
+            () => {
+                |l: Expr, op: BinOp, r: Expr, _| Expr {
+                    span: l.span.to(r.span),
+                    kind: ExprKind::Binary { op, lhs: Box::new(l), rhs: Box::new(r) },
+                }
+            };
+        }
+        let op = |t: Tok, b: BinOp| just(t).to(b);
+        field.pratt((
+            prefix(7, just(Tok::Minus).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
+                span: op.to(rhs.span),
+                kind: ExprKind::Neg(Box::new(rhs)),
+            }),
+            infix(left(6), op(Tok::Star, BinOp::Mul), bin!()),
+            infix(left(6), op(Tok::Slash, BinOp::Div), bin!()),
+            infix(left(6), op(Tok::Kw(Kw::Mod), BinOp::Mod), bin!()),
+            infix(left(6), op(Tok::Kw(Kw::Div), BinOp::IntDiv), bin!()),
+            infix(left(5), op(Tok::Plus, BinOp::Add), bin!()),
+            infix(left(5), op(Tok::Minus, BinOp::Sub), bin!()),
+            infix(none(4), op(Tok::Eq, BinOp::Eq), bin!()),
+            infix(none(4), op(Tok::Ne, BinOp::Ne), bin!()),
+            infix(none(4), op(Tok::Lt, BinOp::Lt), bin!()),
+            infix(none(4), op(Tok::Le, BinOp::Le), bin!()),
+            infix(none(4), op(Tok::Gt, BinOp::Gt), bin!()),
+            infix(none(4), op(Tok::Ge, BinOp::Ge), bin!()),
+            prefix(3, kw(Kw::Not).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
+                span: op.to(rhs.span),
+                kind: ExprKind::Not(Box::new(rhs)),
+            }),
+            infix(left(2), op(Tok::Kw(Kw::And), BinOp::And), bin!()),
+            infix(left(1), op(Tok::Kw(Kw::Or), BinOp::Or), bin!()),
+        ))
+    });
+
+    let type_name = choice((
+        ident.map(|i| TypeName { name: i.name.to_ascii_uppercase(), span: i.span }),
+        select! { Tok::Kw(Kw::Speed) = e => TypeName { name: "SPEED".into(), span: to_span(e.span()) } },
+        select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: to_span(e.span()) } },
+    ))
+    .labelled("a type");
+    let annotation = just(Tok::Colon).ignore_then(type_name.clone()).or_not();
+    let string = select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
+
+    let const_decl = kw(Kw::Const)
+        .ignore_then(ident)
+        .then(annotation.clone())
+        .then_ignore(just(Tok::Eq))
+        .then(expr.clone())
+        .map_with(|((name, ty), value), e| {
+            StmtKind::Const(ConstDecl { name, ty, value, span: to_span(e.span()) })
+        });
+    let var_decl = kw(Kw::Var)
+        .ignore_then(ident)
+        .then(annotation)
+        .then_ignore(just(Tok::Eq))
+        .then(expr.clone())
+        .map(|((name, ty), value)| StmtKind::Var { name, ty, value });
+
+    let param = ident.then_ignore(just(Tok::Colon)).then(type_name.clone()).map(|(name, ty)| Param { name, ty });
+    let params = param
+        .separated_by(just(Tok::Comma))
+        .collect::<Vec<_>>()
+        .delimited_by(just(Tok::LParen), just(Tok::RParen));
+    let proc_header = kw(Kw::Proc)
+        .ignore_then(ident)
+        .then(params.clone())
+        .map(|(name, params)| Line::Routine { kind: RoutineKind::Proc, name, params, ret: None });
+    let func_header = kw(Kw::Func)
+        .ignore_then(ident)
+        .then(params)
+        .then_ignore(just(Tok::Colon))
+        .then(type_name)
+        .map(|((name, params), ret)| Line::Routine { kind: RoutineKind::Func, name, params, ret: Some(ret) });
+
+    // Motion options: `NAME=value` or `FINE`, checked against the move kind afterwards.
+    // A value is required after `=`; a name without `=` (FINE, or a mistake) has none.
+    let option = ident.then(
+        just(Tok::Eq)
+            .ignore_then(expr.clone())
+            .map(Some)
+            .or(any().filter(|t: &Tok| *t != Tok::Eq).rewind().to(None)),
+    );
+    let options = option.repeated().collect::<Vec<(Ident, Option<Expr>)>>();
+    let movj = kw(Kw::Movj).to(MoveKind::Joint).then(expr.clone().map(|t| (None, t)));
+    let movl = kw(Kw::Movl).to(MoveKind::Linear).then(expr.clone().map(|t| (None, t)));
+    let movc = kw(Kw::Movc)
+        .to(MoveKind::Circular)
+        .then(expr.clone().then_ignore(just(Tok::Comma)).then(expr.clone()).map(|(v, t)| (Some(v), t)));
+    let motion = choice((movj, movl, movc)).then(options).validate(|((kind, (via, target)), opts), _, emitter| {
+        let mut mv = Move { kind, via, target, speed: None, acc: None, zone: None };
+        let speed_name = if kind == MoveKind::Joint { "vj" } else { "v" };
+        let allowed = if kind == MoveKind::Joint { "VJ=, ACC=, ZONE= or FINE" } else { "V=, ACC=, ZONE= or FINE" };
+        for (name, value) in opts {
+            let span: SimpleSpan = (name.span.start..value.as_ref().map_or(name.span.end, |v| v.span.end)).into();
+            let dup = |emitter: &mut chumsky::input::Emitter<_>, what: &str| {
+                emitter.emit(Rich::custom(span, format!("{what} is given twice")))
+            };
+            match (name.name.as_str(), value) {
+                (n, Some(v)) if n == speed_name => {
+                    if mv.speed.is_some() {
+                        dup(emitter, &n.to_ascii_uppercase());
+                    }
+                    mv.speed = Some(v)
+                }
+                ("acc", Some(v)) => {
+                    if mv.acc.is_some() {
+                        dup(emitter, "ACC");
+                    }
+                    mv.acc = Some(v)
+                }
+                ("zone", Some(v)) => {
+                    if mv.zone.is_some() {
+                        dup(emitter, "the zone");
+                    }
+                    mv.zone = Some(Zone::Radius(v))
+                }
+                ("fine", None) => {
+                    if mv.zone.is_some() {
+                        dup(emitter, "the zone");
+                    }
+                    mv.zone = Some(Zone::Fine(name.span))
+                }
+                ("v", Some(_)) | ("vj", Some(_)) => emitter.emit(Rich::custom(
+                    span,
+                    format!(
+                        "{} takes {}=, not {}=",
+                        kind.keyword(),
+                        speed_name.to_ascii_uppercase(),
+                        name.name.to_ascii_uppercase()
+                    ),
+                )),
+                _ => emitter.emit(Rich::custom(
+                    span,
+                    format!(
+                        "`{}` is not an option of {}: it takes {allowed}",
+                        &src[name.span.start..name.span.end],
+                        kind.keyword()
+                    ),
+                )),
+            }
+        }
+        StmtKind::Move(mv)
+    });
+
+    let magnet = kw(Kw::Magnet).ignore_then(choice((word("on").to(true), word("off").to(false)))).map(StmtKind::Magnet);
+    let print = kw(Kw::Print)
+        .ignore_then(expr.clone().separated_by(just(Tok::Comma)).at_least(1).collect::<Vec<_>>())
+        .map(StmtKind::Print);
+    let assert = kw(Kw::Assert)
+        .ignore_then(expr.clone())
+        .then(just(Tok::Comma).ignore_then(expr.clone()).or_not())
+        .map(|(cond, message)| StmtKind::Assert { cond, message });
+    let call_args = expr
+        .clone()
+        .separated_by(just(Tok::Comma))
+        .collect::<Vec<Expr>>()
+        .delimited_by(just(Tok::LParen), just(Tok::RParen));
+    let assign_or_call = ident.then(choice((
+        just(Tok::Eq).ignore_then(expr.clone()).map(Ok),
+        call_args.map(Err),
+    )))
+    .map(|(name, rest)| match rest {
+        Ok(value) => StmtKind::Assign { target: name, value },
+        Err(args) => StmtKind::Call { name, args },
+    });
+
+    let stmt = choice((
+        const_decl,
+        var_decl,
+        motion,
+        kw(Kw::Speed).ignore_then(expr.clone()).map(StmtKind::Speed),
+        kw(Kw::Accel).ignore_then(expr.clone()).map(StmtKind::Accel),
+        magnet,
+        kw(Kw::Wait).ignore_then(expr.clone()).map(StmtKind::Wait),
+        print,
+        assert,
+        kw(Kw::Break).to(StmtKind::Break),
+        kw(Kw::Continue).to(StmtKind::Continue),
+        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(StmtKind::Return),
+        assign_or_call,
+    ))
+    .map(Line::Stmt);
+
+    let for_header = kw(Kw::For)
+        .ignore_then(ident)
+        .then_ignore(just(Tok::Eq))
+        .then(expr.clone())
+        .then_ignore(kw(Kw::To))
+        .then(expr.clone())
+        .then(kw(Kw::Step).ignore_then(expr.clone()).or_not())
+        .then_ignore(kw(Kw::Do))
+        .map(|(((var, from), to), step)| Line::For { var, from, to, step });
+
+    let line = choice((
+        kw(Kw::Program).ignore_then(ident).map(Line::Program),
+        kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
+        proc_header,
+        func_header,
+        kw(Kw::If).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::If),
+        kw(Kw::Elseif).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::ElseIf),
+        kw(Kw::Else).to(Line::Else),
+        kw(Kw::While).ignore_then(expr.clone()).then_ignore(kw(Kw::Do)).map(Line::While),
+        for_header,
+        kw(Kw::Loop).to(Line::Loop),
+        kw(Kw::End).to(Line::End),
+        stmt,
+    ));
+    line.then_ignore(just(Tok::Newline)).then_ignore(end())
+}
+
+fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
+    match p {
+        RichPattern::Token(t) => t.describe(),
+        RichPattern::Label(l) => l.to_string(),
+        RichPattern::Identifier(i) => format!("`{i}`"),
+        RichPattern::Any => "something".into(),
+        RichPattern::SomethingElse => "something else".into(),
+        RichPattern::EndOfInput => "end of line".into(),
+        _ => "something else".into(),
+    }
+}
+
+fn syntax_error(err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
+    let span: Span = (*err.span()).into();
+    match err.reason() {
+        RichReason::Custom(msg) => Diagnostic::new(Code::E100, span, msg.clone()),
+        RichReason::ExpectedFound { expected, found } => {
+            let found_text = match found.as_deref() {
+                Some(Tok::Newline) | None => "end of line".to_string(),
+                Some(t) => t.describe(),
+            };
+            let mut names: Vec<String> = expected.iter().map(describe_pattern).collect();
+            names.sort();
+            names.dedup();
+            if names.iter().any(|n| n == "an expression") {
+                // An expression may start with `-` or NOT; saying so adds nothing.
+                names.retain(|n| n != "`-`" && n != "`NOT`");
+            }
+            let expected_text = match names.len() {
+                0 => String::new(),
+                1 => format!(", expected {}", names[0]),
+                _ => {
+                    let last = names.pop().unwrap_or_default();
+                    format!(", expected {} or {last}", names.join(", "))
+                }
+            };
+            Diagnostic::new(Code::E100, span, format!("unexpected {found_text}{expected_text}"))
+        }
+    }
+}
+
+/// The parser's result: the tree, and the diagnostics of lexing and parsing in source order.
+pub struct Parsed {
+    pub program: Program,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
+pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
+    let toks: Vec<(Tok, SimpleSpan)> = lexed.tokens.iter().map(|(t, s)| (*t, (*s).into())).collect();
+    let parser = line_parser(src, &lexed.strings);
+    let mut diags = lexed.diagnostics.clone();
+    let mut lines = Vec::new();
+    let mut start = 0;
+    let mut lexical = lexed.diagnostics.iter().filter_map(|d| d.span).peekable();
+    for (i, (t, _)) in toks.iter().enumerate() {
+        if *t != Tok::Newline {
+            continue;
+        }
+        let slice = &toks[start..=i];
+        let first = slice[0];
+        let line_span = Span::new(first.1.start, slice[slice.len() - 1].1.start.max(first.1.end));
+        start = i + 1;
+        let eoi: SimpleSpan = (slice[slice.len() - 1].1.end..slice[slice.len() - 1].1.end).into();
+        let (out, errs) = parser.parse(slice.split_token_span(eoi)).into_output_errors();
+        // A lexical error on this line was already reported: do not pile a syntax error on it.
+        while lexical.peek().is_some_and(|s| s.end <= line_span.start) {
+            lexical.next();
+        }
+        let had_lexical = lexical.peek().is_some_and(|s| s.start <= line_span.end.max(line_span.start));
+        match (out, errs.is_empty()) {
+            (Some(line), true) => lines.push((line, line_span)),
+            (out, _) => {
+                if !had_lexical {
+                    if let Some(e) = errs.first() {
+                        diags.push(syntax_error(e));
+                    }
+                }
+                let line = match out {
+                    Some(l @ (Line::Routine { .. } | Line::Program(_) | Line::Robot(..))) => l,
+                    Some(Line::Stmt(k)) if errs.iter().all(|e| matches!(e.reason(), RichReason::Custom(_))) => Line::Stmt(k),
+                    _ => recover_line(first.0),
+                };
+                lines.push((line, line_span));
+            }
+        }
+    }
+    let program = build(lines, &mut diags);
+    crate::diag::sort(&mut diags);
+    Parsed { program, diagnostics: diags }
+}
+
+/// What a line that did not parse still tells about the block structure, from its first token.
+fn recover_line(first: Tok) -> Line {
+    let err = || Expr { kind: ExprKind::Error, span: Span::default() };
+    match first {
+        Tok::Kw(Kw::If) => Line::If(err()),
+        Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
+        Tok::Kw(Kw::Else) => Line::Else,
+        Tok::Kw(Kw::While) => Line::While(err()),
+        Tok::Kw(Kw::For) => Line::For {
+            var: Ident { name: String::new(), span: Span::default() },
+            from: err(),
+            to: err(),
+            step: None,
+        },
+        Tok::Kw(Kw::Loop) => Line::Loop,
+        Tok::Kw(Kw::End) => Line::End,
+        Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
+            kind: if first == Tok::Kw(Kw::Proc) { RoutineKind::Proc } else { RoutineKind::Func },
+            name: Ident { name: String::new(), span: Span::default() },
+            params: Vec::new(),
+            ret: None,
+        },
+        _ => Line::Stmt(StmtKind::Broken),
+    }
+}
+
+/// A block being filled: what opened it and the statements so far.
+enum Open {
+    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, span: Span },
+    If { span: Span, branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>>, cond: Expr },
+    While { span: Span, cond: Expr },
+    For { span: Span, var: Ident, from: Expr, to: Expr, step: Option<Expr> },
+    Loop { span: Span },
+}
+
+impl Open {
+    fn span(&self) -> Span {
+        match self {
+            Open::Routine { span, .. }
+            | Open::If { span, .. }
+            | Open::While { span, .. }
+            | Open::For { span, .. }
+            | Open::Loop { span } => *span,
+        }
+    }
+    fn keyword(&self) -> &'static str {
+        match self {
+            Open::Routine { kind: RoutineKind::Proc, .. } => "PROC",
+            Open::Routine { kind: RoutineKind::Func, .. } => "FUNC",
+            Open::If { .. } => "IF",
+            Open::While { .. } => "WHILE",
+            Open::For { .. } => "FOR",
+            Open::Loop { .. } => "LOOP",
+        }
+    }
+}
+
+struct Builder<'d> {
+    program: Program,
+    /// Open blocks with the statements collected in each (index 0 is the innermost routine).
+    stack: Vec<(Open, Vec<Stmt>)>,
+    diags: &'d mut Vec<Diagnostic>,
+    seen_declaration: bool,
+}
+
+impl Builder<'_> {
+    fn push_stmt(&mut self, stmt: Stmt) {
+        match self.stack.last_mut() {
+            Some((_, body)) => body.push(stmt),
+            None => match stmt.kind {
+                StmtKind::Const(c) => self.program.items.push(Item::Const(c)),
+                StmtKind::Broken => {}
+                StmtKind::Var { .. } => self.diags.push(
+                    Diagnostic::new(Code::E100, stmt.span, "VAR is only allowed inside a PROC or FUNC")
+                        .with_help("use CONST at the top level"),
+                ),
+                _ => self.diags.push(
+                    Diagnostic::new(Code::E100, stmt.span, "statements belong inside a PROC or FUNC")
+                        .with_help("put it in PROC main() ... END"),
+                ),
+            },
+        }
+    }
+
+    /// Closes the innermost block (an `END`, or an unclosed block at a PROC or the file's end).
+    fn close(&mut self) {
+        let Some((open, mut body)) = self.stack.pop() else { return };
+        let stmt = match open {
+            Open::Routine { kind, name, params, ret, span } => {
+                self.program.items.push(Item::Routine(Routine { kind, name, params, ret, body, span }));
+                return;
+            }
+            Open::If { span, mut branches, otherwise, cond } => {
+                let otherwise = match otherwise {
+                    Some(mut o) => {
+                        o.append(&mut body);
+                        Some(o)
+                    }
+                    None => {
+                        branches.push((cond, body));
+                        None
+                    }
+                };
+                Stmt { kind: StmtKind::If { branches, otherwise }, span }
+            }
+            Open::While { span, cond } => Stmt { kind: StmtKind::While { cond, body }, span },
+            Open::For { span, var, from, to, step } => Stmt { kind: StmtKind::For { var, from, to, step, body }, span },
+            Open::Loop { span } => Stmt { kind: StmtKind::Loop { body }, span },
+        };
+        self.push_stmt(stmt);
+    }
+
+    fn close_all_unclosed(&mut self, reason: &str) {
+        while let Some((open, _)) = self.stack.last() {
+            self.diags.push(
+                Diagnostic::new(Code::E101, open.span(), format!("{} is not closed: END is missing", open.keyword()))
+                    .with_primary(format!("this {} has no END", open.keyword()))
+                    .with_help(format!("add END before {reason}")),
+            );
+            self.close();
+        }
+    }
+
+    fn open(&mut self, open: Open) {
+        if self.stack.len() > MAX_BLOCK_DEPTH {
+            self.diags.push(Diagnostic::new(
+                Code::E100,
+                open.span(),
+                format!("blocks nested deeper than {MAX_BLOCK_DEPTH} levels"),
+            ));
+        }
+        self.stack.push((open, Vec::new()));
+    }
+}
+
+fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
+    let mut b = Builder {
+        program: Program { name: None, robot: None, items: Vec::new() },
+        stack: Vec::new(),
+        diags,
+        seen_declaration: false,
+    };
+    for (index, (line, span)) in lines.into_iter().enumerate() {
+        match line {
+            Line::Program(name) => {
+                if index == 0 {
+                    b.program.name = Some(name);
+                } else {
+                    b.diags.push(
+                        Diagnostic::new(Code::E100, span, "PROGRAM must be the first statement of the file")
+                            .with_help("move it to the top, after any comments"),
+                    );
+                }
+            }
+            Line::Robot(name, nspan) => {
+                if b.seen_declaration || b.program.robot.is_some() {
+                    b.diags.push(
+                        Diagnostic::new(Code::E100, span, "ROBOT must come before every declaration, once")
+                            .with_help("put it right after PROGRAM"),
+                    );
+                } else {
+                    b.program.robot = Some((name, nspan));
+                }
+            }
+            Line::Routine { kind, name, params, ret } => {
+                b.seen_declaration = true;
+                let what = if kind == RoutineKind::Proc { "PROC" } else { "FUNC" };
+                b.close_all_unclosed(&format!("this {what}"));
+                b.open(Open::Routine { kind, name, params, ret, span });
+            }
+            Line::If(cond) => b.open(Open::If { span, branches: Vec::new(), otherwise: None, cond }),
+            Line::ElseIf(cond) => match b.stack.last_mut() {
+                Some((Open::If { branches, otherwise: None, cond: c, .. }, body)) => {
+                    let prev = std::mem::replace(c, cond);
+                    branches.push((prev, std::mem::take(body)));
+                }
+                Some((Open::If { .. }, _)) => {
+                    b.diags.push(Diagnostic::new(Code::E100, span, "ELSEIF after ELSE"));
+                }
+                _ => b.diags.push(Diagnostic::new(Code::E100, span, "ELSEIF without IF")),
+            },
+            Line::Else => match b.stack.last_mut() {
+                Some((Open::If { branches, otherwise, cond, .. }, body)) if otherwise.is_none() => {
+                    let c = std::mem::replace(cond, Expr { kind: ExprKind::Error, span: Span::default() });
+                    branches.push((c, std::mem::take(body)));
+                    *otherwise = Some(Vec::new());
+                }
+                Some((Open::If { .. }, _)) => b.diags.push(Diagnostic::new(Code::E100, span, "a second ELSE")),
+                _ => b.diags.push(Diagnostic::new(Code::E100, span, "ELSE without IF")),
+            },
+            Line::While(cond) => b.open(Open::While { span, cond }),
+            Line::For { var, from, to, step } => b.open(Open::For { span, var, from, to, step }),
+            Line::Loop => b.open(Open::Loop { span }),
+            Line::End => {
+                if b.stack.is_empty() {
+                    b.diags.push(Diagnostic::new(Code::E100, span, "END without a block to close"));
+                } else {
+                    b.close();
+                }
+            }
+            Line::Stmt(kind) => {
+                if matches!(kind, StmtKind::Const(_)) || b.stack.is_empty() {
+                    b.seen_declaration = true;
+                }
+                b.push_stmt(Stmt { kind, span });
+            }
+        }
+    }
+    b.close_all_unclosed("the end of the file");
+    b.program
+}
