@@ -1,6 +1,6 @@
 //! The command line (see docs/cli.md): argument parsing and the output of each command.
 
-use armc_lang::{front_end, with_big_stack, Diagnostic, SourceFile};
+use armc_lang::{front_end, Diagnostic, SourceFile};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::{IsTerminal, Write};
 
@@ -71,8 +71,7 @@ fn check_one(path: &std::path::Path) -> FileResult {
         },
         Ok(bytes) => {
             let (source, bad) = SourceFile::from_bytes(name, &bytes);
-            let text = source.text.clone();
-            let fe = with_big_stack(move || front_end(&text, bad));
+            let fe = front_end(&source.text, bad);
             FileResult { source, diagnostics: fe.diagnostics, io_error: false }
         }
     }

@@ -56,6 +56,9 @@ pub struct Routine {
     pub body: Vec<Stmt>,
     /// The header line, `PROC name(...)`.
     pub span: Span,
+    /// False when the header did not parse: its parameters are unknown, so names in the
+    /// body that cannot be resolved are not reported again.
+    pub header_ok: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]

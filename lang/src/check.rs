@@ -392,6 +392,13 @@ impl<'p> Checker<'p> {
     }
 
     fn unknown_name(&mut self, name: &Ident) {
+        if let Some(r) = self.routine {
+            if let Item::Routine(rt) = &self.program.items[r] {
+                if !rt.header_ok {
+                    return; // its parameters are unknown: the header's error says enough
+                }
+            }
+        }
         // A local declared later in the routine is a "used before its declaration".
         if let Some(r) = self.routine {
             if let Item::Routine(rt) = &self.program.items[r] {
@@ -424,7 +431,7 @@ impl<'p> Checker<'p> {
         }
         self.block(&r.body);
         self.pop_scope();
-        if r.kind == RoutineKind::Func && !r.name.name.is_empty() && !always_returns(&r.body) {
+        if r.kind == RoutineKind::Func && r.header_ok && !always_returns(&r.body) {
             let at = r.body.last().map(|s| s.span);
             let d = self.err(
                 Code::E205,

@@ -37,9 +37,22 @@ impl FrontEnd {
 /// Lexes, parses and checks a source text. `bad_utf8` is the offset of the first byte that was
 /// not UTF-8, if any (see [`SourceFile::from_bytes`]): such a file gets one E100 there.
 pub fn front_end(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
+    on_big_stack(|| front_end_here(text, bad_utf8))
+}
+
+fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
     if let Some(at) = bad_utf8 {
         let d = Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file is not UTF-8 text")
             .with_help("save the program as UTF-8 text; binary files are not programs");
+        return FrontEnd {
+            program: ast::Program { name: None, robot: None, items: Vec::new() },
+            checked: check::Checked::default(),
+            diagnostics: vec![d],
+        };
+    }
+    if let Some(at) = text.find('\0') {
+        let d = Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file contains a NUL byte: it is not a text file")
+            .with_help("a program is plain UTF-8 text");
         return FrontEnd {
             program: ast::Program { name: None, robot: None, items: Vec::new() },
             checked: check::Checked::default(),
@@ -55,13 +68,21 @@ pub fn front_end(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
     FrontEnd { program: parsed.program, checked, diagnostics }
 }
 
-/// Runs `f` on a thread with a large stack: the passes recurse over expressions, whose depth
-/// the lexer bounds, and this keeps any input within those bounds far from a stack overflow.
-pub fn with_big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(f)
-        .ok()
-        .and_then(|h| h.join().ok())
-        .unwrap_or_else(|| panic!("the front end's worker thread failed"))
+/// Runs `f` on a thread with a large stack and waits for it. The passes recurse over
+/// expressions, whose depth the lexer bounds (see [`lexer::MAX_NESTING`]); this keeps every
+/// input within those bounds far from a stack overflow, in debug builds too.
+pub fn on_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    std::thread::scope(|scope| {
+        let handle = std::thread::Builder::new()
+            .name("armc-front-end".into())
+            .stack_size(256 << 20)
+            .spawn_scoped(scope, f);
+        match handle {
+            Ok(h) => match h.join() {
+                Ok(v) => v,
+                Err(panic) => std::panic::resume_unwind(panic),
+            },
+            Err(e) => panic!("cannot start the front end's thread: {e}"),
+        }
+    })
 }

@@ -27,7 +27,7 @@ pub const MAX_BLOCK_DEPTH: usize = 256;
 enum Line {
     Program(Ident),
     Robot(String, Span),
-    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName> },
+    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, ok: bool },
     If(Expr),
     ElseIf(Expr),
     Else,
@@ -150,13 +150,13 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
     let proc_header = kw(Kw::Proc)
         .ignore_then(ident)
         .then(params.clone())
-        .map(|(name, params)| Line::Routine { kind: RoutineKind::Proc, name, params, ret: None });
+        .map(|(name, params)| Line::Routine { kind: RoutineKind::Proc, name, params, ret: None, ok: true });
     let func_header = kw(Kw::Func)
         .ignore_then(ident)
         .then(params)
         .then_ignore(just(Tok::Colon))
         .then(type_name)
-        .map(|((name, params), ret)| Line::Routine { kind: RoutineKind::Func, name, params, ret: Some(ret) });
+        .map(|((name, params), ret)| Line::Routine { kind: RoutineKind::Func, name, params, ret: Some(ret), ok: true });
 
     // Motion options: `NAME=value` or `FINE`, checked against the move kind afterwards.
     // A value is required after `=`; a name without `=` (FINE, or a mistake) has none.
@@ -306,14 +306,18 @@ fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
     }
 }
 
-fn syntax_error(err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
+const OPERATORS: [&str; 15] =
+    ["`*`", "`+`", "`-`", "`.`", "`/`", "`<=`", "`<>`", "`<`", "`=`", "`>=`", "`>`", "`AND`", "`DIV`", "`MOD`", "`OR`"];
+
+fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
     let span: Span = (*err.span()).into();
     match err.reason() {
         RichReason::Custom(msg) => Diagnostic::new(Code::E100, span, msg.clone()),
         RichReason::ExpectedFound { expected, found } => {
             let found_text = match found.as_deref() {
                 Some(Tok::Newline) | None => "end of line".to_string(),
-                Some(t) => t.describe(),
+                Some(Tok::Str(_)) => "a string".to_string(),
+                Some(_) => format!("`{}`", src.get(span.start..span.end).unwrap_or("?")),
             };
             let mut names: Vec<String> = expected.iter().map(describe_pattern).collect();
             names.sort();
@@ -321,6 +325,10 @@ fn syntax_error(err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
             if names.iter().any(|n| n == "an expression") {
                 // An expression may start with `-` or NOT; saying so adds nothing.
                 names.retain(|n| n != "`-`" && n != "`NOT`");
+            }
+            if names.iter().filter(|n| OPERATORS.contains(&n.as_str())).count() > 2 {
+                names.retain(|n| !OPERATORS.contains(&n.as_str()));
+                names.push("an operator".into());
             }
             let expected_text = match names.len() {
                 0 => String::new(),
@@ -354,6 +362,10 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             continue;
         }
         let slice = &toks[start..=i];
+        if slice.len() == 1 {
+            start = i + 1;
+            continue; // an empty line (only at the start of a file)
+        }
         let first = slice[0];
         let line_span = Span::new(first.1.start, slice[slice.len() - 1].1.start.max(first.1.end));
         start = i + 1;
@@ -369,13 +381,13 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             (out, _) => {
                 if !had_lexical {
                     if let Some(e) = errs.first() {
-                        diags.push(syntax_error(e));
+                        diags.push(syntax_error(src, e));
                     }
                 }
                 let line = match out {
                     Some(l @ (Line::Routine { .. } | Line::Program(_) | Line::Robot(..))) => l,
                     Some(Line::Stmt(k)) if errs.iter().all(|e| matches!(e.reason(), RichReason::Custom(_))) => Line::Stmt(k),
-                    _ => recover_line(first.0),
+                    _ => recover_line(src, slice),
                 };
                 lines.push((line, line_span));
             }
@@ -387,7 +399,8 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
 }
 
 /// What a line that did not parse still tells about the block structure, from its first token.
-fn recover_line(first: Tok) -> Line {
+fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
+    let first = line[0].0;
     let err = || Expr { kind: ExprKind::Error, span: Span::default() };
     match first {
         Tok::Kw(Kw::If) => Line::If(err()),
@@ -404,9 +417,13 @@ fn recover_line(first: Tok) -> Line {
         Tok::Kw(Kw::End) => Line::End,
         Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
             kind: if first == Tok::Kw(Kw::Proc) { RoutineKind::Proc } else { RoutineKind::Func },
-            name: Ident { name: String::new(), span: Span::default() },
+            name: match line.get(1) {
+                Some((Tok::Ident, span)) => ident_of(src, *span),
+                _ => Ident { name: String::new(), span: Span::default() },
+            },
             params: Vec::new(),
             ret: None,
+            ok: false,
         },
         _ => Line::Stmt(StmtKind::Broken),
     }
@@ -414,7 +431,7 @@ fn recover_line(first: Tok) -> Line {
 
 /// A block being filled: what opened it and the statements so far.
 enum Open {
-    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, span: Span },
+    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, span: Span, ok: bool },
     If { span: Span, branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>>, cond: Expr },
     While { span: Span, cond: Expr },
     For { span: Span, var: Ident, from: Expr, to: Expr, step: Option<Expr> },
@@ -449,6 +466,7 @@ struct Builder<'d> {
     stack: Vec<(Open, Vec<Stmt>)>,
     diags: &'d mut Vec<Diagnostic>,
     seen_declaration: bool,
+    reported_depth: bool,
 }
 
 impl Builder<'_> {
@@ -474,8 +492,8 @@ impl Builder<'_> {
     fn close(&mut self) {
         let Some((open, mut body)) = self.stack.pop() else { return };
         let stmt = match open {
-            Open::Routine { kind, name, params, ret, span } => {
-                self.program.items.push(Item::Routine(Routine { kind, name, params, ret, body, span }));
+            Open::Routine { kind, name, params, ret, span, ok } => {
+                self.program.items.push(Item::Routine(Routine { kind, name, params, ret, body, span, header_ok: ok }));
                 return;
             }
             Open::If { span, mut branches, otherwise, cond } => {
@@ -510,7 +528,8 @@ impl Builder<'_> {
     }
 
     fn open(&mut self, open: Open) {
-        if self.stack.len() > MAX_BLOCK_DEPTH {
+        if self.stack.len() > MAX_BLOCK_DEPTH && !self.reported_depth {
+            self.reported_depth = true;
             self.diags.push(Diagnostic::new(
                 Code::E100,
                 open.span(),
@@ -527,6 +546,7 @@ fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
         stack: Vec::new(),
         diags,
         seen_declaration: false,
+        reported_depth: false,
     };
     for (index, (line, span)) in lines.into_iter().enumerate() {
         match line {
@@ -550,11 +570,11 @@ fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
                     b.program.robot = Some((name, nspan));
                 }
             }
-            Line::Routine { kind, name, params, ret } => {
+            Line::Routine { kind, name, params, ret, ok } => {
                 b.seen_declaration = true;
                 let what = if kind == RoutineKind::Proc { "PROC" } else { "FUNC" };
                 b.close_all_unclosed(&format!("this {what}"));
-                b.open(Open::Routine { kind, name, params, ret, span });
+                b.open(Open::Routine { kind, name, params, ret, span, ok });
             }
             Line::If(cond) => b.open(Open::If { span, branches: Vec::new(), otherwise: None, cond }),
             Line::ElseIf(cond) => match b.stack.last_mut() {

@@ -1,0 +1,132 @@
+//! No input panics the front end: arbitrary bytes, mutated example programs, and every
+//! diagnostic they produce renders (terminal and JSON) without panicking either.
+
+use armc_lang::{front_end, SourceFile};
+use proptest::prelude::*;
+
+fn run(bytes: &[u8]) {
+    let (file, bad) = SourceFile::from_bytes("fuzz.arm", bytes);
+    let fe = front_end(&file.text, bad);
+    for d in &fe.diagnostics {
+        let _ = d.render(&file, false);
+        let j = d.to_json(&file);
+        assert!(j["code"].is_string());
+        if let Some(span) = d.span {
+            assert!(span.start <= span.end && span.end <= file.text.len() + 1, "{d:?}");
+        }
+    }
+}
+
+fn examples() -> Vec<String> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+    let mut out = Vec::new();
+    for sub in ["", "errors"] {
+        for e in std::fs::read_dir(format!("{dir}/{sub}")).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "arm") {
+                out.push(std::fs::read_to_string(p).unwrap());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Pieces of the language to splice into programs.
+const FRAGMENTS: &[&str] = &[
+    "(", ")", "\"", "\n", "END", "IF", "THEN", "PROC", "FUNC", "MOVJ", "MOVC", ",", "=", "%", "mm", " deg",
+    "1e999", ".", "-", "NOT", "//", "\\", "ELSE", "FOR i = 0 TO", "RETURN", "ZONE=", "FINE", "é", "\0", "\r\n",
+];
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete(usize, usize),
+    Insert(usize, usize),
+    Duplicate(usize, usize),
+    Flip(usize, u8),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        (any::<usize>(), 1..40usize).prop_map(|(a, n)| Mutation::Delete(a, n)),
+        (any::<usize>(), 0..FRAGMENTS.len()).prop_map(|(a, f)| Mutation::Insert(a, f)),
+        (any::<usize>(), 1..200usize).prop_map(|(a, n)| Mutation::Duplicate(a, n)),
+        (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Mutation::Flip(a, b)),
+    ]
+}
+
+fn apply(mut bytes: Vec<u8>, muts: &[Mutation]) -> Vec<u8> {
+    for m in muts {
+        let len = bytes.len().max(1);
+        match *m {
+            Mutation::Delete(a, n) => {
+                let a = a % len;
+                let b = (a + n).min(bytes.len());
+                if a < b {
+                    bytes.drain(a..b);
+                }
+            }
+            Mutation::Insert(a, f) => {
+                let a = a % (bytes.len() + 1);
+                bytes.splice(a..a, FRAGMENTS[f].bytes());
+            }
+            Mutation::Duplicate(a, n) => {
+                let a = a % len;
+                let b = (a + n).min(bytes.len());
+                if a < b {
+                    let piece = bytes[a..b].to_vec();
+                    bytes.splice(b..b, piece);
+                }
+            }
+            Mutation::Flip(a, x) => {
+                if !bytes.is_empty() {
+                    let i = a % bytes.len();
+                    bytes[i] ^= x;
+                }
+            }
+        }
+    }
+    bytes
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
+        run(&bytes);
+    }
+
+    #[test]
+    fn arbitrary_text_never_panics(text in "[ -~\\n\\t]{0,1500}") {
+        run(text.as_bytes());
+    }
+
+    #[test]
+    fn mutated_examples_never_panic(which in any::<usize>(), muts in proptest::collection::vec(mutation(), 1..8)) {
+        let ex = examples();
+        let src = ex[which % ex.len()].clone().into_bytes();
+        run(&apply(src, &muts));
+    }
+}
+
+#[test]
+fn malformed_inputs_a_user_would_type() {
+    let cases: &[(&str, &str)] = &[
+        ("PROC main()\n  MOVL\nEND\n", "E100"),
+        ("PROC main()\n  PRINT \"oops\nEND\n", "E103"),
+        ("PROC main()\n  WAIT 90 deg\nEND\n", "E102"),
+        ("PROC main()\n  WAIT 10furlongs\nEND\n", "E102"),
+        ("", "E210"),
+    ];
+    for (src, code) in cases {
+        let fe = front_end(src, None);
+        assert!(fe.diagnostics.iter().any(|d| d.code.as_str() == *code), "{src:?}: {:?}", fe.diagnostics);
+    }
+    let deep = format!("PROC main()\n  WAIT {}1s{}\nEND\n", "(".repeat(400), ")".repeat(400));
+    assert_eq!(front_end(&deep, None).diagnostics.len(), 1);
+    let (file, bad) = SourceFile::from_bytes("bin", &[0x7f, b'E', b'L', b'F', 0xff, 0xfe, 0, 1, 2]);
+    let fe = front_end(&file.text, bad);
+    assert_eq!(fe.diagnostics.len(), 1);
+    assert_eq!(fe.diagnostics[0].code.as_str(), "E100");
+}

@@ -1,0 +1,127 @@
+//! `armc check` end to end: examples, deliberate errors, JSON form, exit status, snapshots.
+
+mod common;
+use common::*;
+use std::collections::BTreeSet;
+
+#[test]
+fn every_example_checks_clean() {
+    let files = arm_files("examples");
+    assert!(files.len() >= 5);
+    let mut args = vec!["check"];
+    args.extend(files.iter().map(|s| s.as_str()));
+    let o = armc(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert_eq!(err.trim(), format!("{n} files: {n} ok, 0 with errors", n = files.len()));
+}
+
+/// The codes a file in examples/errors/ announces in its `// expect:` comment.
+fn announced(path: &str) -> BTreeSet<String> {
+    let text = std::fs::read_to_string(root().join(path)).unwrap();
+    let line = text.lines().find_map(|l| l.split("expect:").nth(1)).unwrap_or_else(|| panic!("{path} announces no codes"));
+    line.split_whitespace().map(str::to_string).collect()
+}
+
+#[test]
+fn every_error_example_fails_with_the_codes_it_announces() {
+    let files = arm_files("examples/errors");
+    assert!(files.len() >= 5);
+    for f in &files {
+        let o = armc(&["check", "--format", "json", f]);
+        assert_eq!(o.status.code(), Some(1), "{f}");
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let diags = v["files"][0]["diagnostics"].as_array().unwrap();
+        let errors: BTreeSet<String> = diags
+            .iter()
+            .filter(|d| d["severity"] == "error")
+            .map(|d| d["code"].as_str().unwrap().to_string())
+            .collect();
+        let expected: BTreeSet<String> = announced(f).into_iter().filter(|c| c.starts_with('E')).collect();
+        assert_eq!(errors, expected, "{f}");
+    }
+}
+
+#[test]
+fn json_form_matches_the_reference() {
+    let o = armc(&["check", "--format", "json", "examples/errors/types_units.arm", "examples/pick_and_place.arm"]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let files = v["files"].as_array().unwrap();
+    assert_eq!(files.len(), 2);
+    assert_eq!(files[0]["file"], "examples/errors/types_units.arm");
+    assert_eq!(files[0]["ok"], false);
+    assert_eq!(files[1]["ok"], true);
+    assert_eq!(files[1]["diagnostics"].as_array().unwrap().len(), 0);
+    let d = &files[0]["diagnostics"][0];
+    assert_eq!(d["severity"], "error");
+    assert_eq!(d["code"], "E201");
+    assert_eq!(d["message"], "expected SPEED, found ANGLE");
+    // `MOVL POSE(reach, 0mm, 150mm) V=90deg` on line 11: the value 90deg is columns 34..39.
+    assert_eq!((d["line"].as_u64(), d["column"].as_u64()), (Some(11), Some(34)));
+    assert_eq!((d["end_line"].as_u64(), d["end_column"].as_u64()), (Some(11), Some(39)));
+    assert!(d.get("labels").is_none(), "empty labels are left out");
+    // A diagnostic with a second label and a help line.
+    let with_label = files[0]["diagnostics"].as_array().unwrap().iter().find(|d| d["labels"].is_array()).unwrap();
+    assert!(with_label["labels"][0]["line"].is_u64());
+    assert!(with_label["labels"][0]["message"].is_string());
+    assert_eq!(stderr(&o).trim(), "2 files: 1 ok, 1 with errors");
+}
+
+#[test]
+fn columns_count_characters_not_bytes() {
+    let dir = std::env::temp_dir().join(format!("armc-cols-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("u.arm");
+    std::fs::write(&f, "// é\nPROC main()\n  PRINT \"éé\", 1furlong\nEND\n").unwrap();
+    let o = armc(&["check", "--format", "json", f.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let d = &v["files"][0]["diagnostics"][0];
+    assert_eq!(d["code"], "E102");
+    assert_eq!((d["line"].as_u64(), d["column"].as_u64(), d["end_column"].as_u64()), (Some(3), Some(15), Some(23)));
+}
+
+#[test]
+fn a_missing_file_is_e001_and_exit_2() {
+    let o = armc(&["check", "examples/pick_and_place.arm", "no/such/file.arm"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("E001") && err.contains("no/such/file.arm"), "{err}");
+    assert!(err.contains("2 files: 1 ok, 1 with errors"), "{err}");
+    let o = armc(&["check", "--format", "json", "no/such/file.arm"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["files"][0]["diagnostics"][0]["code"], "E001");
+}
+
+#[test]
+fn usage_errors_exit_2_and_help_exits_0() {
+    assert_eq!(armc(&["check"]).status.code(), Some(2));
+    assert_eq!(armc(&["check", "--format", "xml", "x.arm"]).status.code(), Some(2));
+    assert_eq!(armc(&["frobnicate"]).status.code(), Some(2));
+    let h = armc(&["check", "--help"]);
+    assert_eq!(h.status.code(), Some(0));
+    assert!(stdout(&h).contains("--format"));
+    assert_eq!(armc(&["--version"]).status.code(), Some(0));
+}
+
+#[test]
+fn warnings_alone_exit_0() {
+    let dir = std::env::temp_dir().join(format!("armc-warn-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("w.arm");
+    std::fs::write(&f, "PROC main()\n  VAR unused = 1\nEND\n").unwrap();
+    let o = armc(&["check", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("W100"));
+}
+
+#[test]
+fn snapshots_of_every_error_example() {
+    for f in arm_files("examples/errors") {
+        let stem = f.trim_start_matches("examples/errors/").trim_end_matches(".arm").to_string();
+        let human = stderr(&armc(&["check", &f]));
+        insta::assert_snapshot!(format!("{stem}.human"), human);
+        let json: serde_json::Value = serde_json::from_str(&stdout(&armc(&["check", "--format", "json", &f]))).unwrap();
+        insta::assert_snapshot!(format!("{stem}.json"), serde_json::to_string_pretty(&json).unwrap());
+    }
+}

@@ -1,0 +1,39 @@
+//! Helpers for the end-to-end tests: run the real `armc` binary from the workspace root.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn armc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(args)
+        .current_dir(root())
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("armc runs")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The `.arm` files of a folder under the workspace root, as relative paths, sorted.
+pub fn arm_files(dir: &str) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(root().join(dir))
+        .expect("folder exists")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let name = p.file_name()?.to_string_lossy().into_owned();
+            (p.extension()? == "arm").then(|| format!("{dir}/{name}"))
+        })
+        .collect();
+    v.sort();
+    v
+}
