@@ -76,24 +76,25 @@ pub struct Stmt {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum StmtKind {
-    Const(ConstDecl),
-    Var { name: Ident, ty: Option<TypeName>, value: Expr },
-    Assign { target: Ident, value: Expr },
+    // Large parts are boxed: statements are moved around a lot while parsing.
+    Const(Box<ConstDecl>),
+    Var { name: Ident, ty: Option<TypeName>, value: Box<Expr> },
+    Assign { target: Ident, value: Box<Expr> },
     Call { name: Ident, args: Vec<Expr> },
     If { branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>> },
     While { cond: Expr, body: Vec<Stmt> },
-    For { var: Ident, from: Expr, to: Expr, step: Option<Expr>, body: Vec<Stmt> },
+    For { var: Ident, from: Box<Expr>, to: Box<Expr>, step: Option<Box<Expr>>, body: Vec<Stmt> },
     Loop { body: Vec<Stmt> },
     Break,
     Continue,
-    Return(Option<Expr>),
-    Move(Move),
-    Speed(Expr),
-    Accel(Expr),
+    Return(Option<Box<Expr>>),
+    Move(Box<Move>),
+    Speed(Box<Expr>),
+    Accel(Box<Expr>),
     Magnet(bool),
-    Wait(Expr),
+    Wait(Box<Expr>),
     Print(Vec<Expr>),
-    Assert { cond: Expr, message: Option<Expr> },
+    Assert { cond: Box<Expr>, message: Option<Box<Expr>> },
     /// A line that did not parse (already reported); kept so that checking goes on around it.
     Broken,
 }

@@ -296,6 +296,8 @@ impl<'p> Checker<'p> {
             d.help = Some("a constant's value cannot depend on itself".into());
             for &i in &cycle {
                 reported[i] = true;
+                // They are used, by each other: "never used" would only add noise.
+                self.global_used.extend(direct[i].iter().copied());
             }
         }
         for &i in &order {
@@ -789,6 +791,9 @@ impl<'p> Checker<'p> {
     fn check_args(&mut self, index: usize, name: &Ident, args: &[Expr], span: Span) {
         let params = self.sigs[index].params.clone();
         let types: Vec<Type> = args.iter().map(|a| self.expr(a)).collect();
+        if matches!(&self.program.items[index], Item::Routine(r) if !r.header_ok) {
+            return; // its parameters are unknown
+        }
         if args.len() != params.len() {
             let decl = global_name(&self.program.items[index]).span;
             let d = self.err(
@@ -1016,12 +1021,10 @@ impl<'p> Checker<'p> {
             },
             BinOp::IntDiv => match (a, b) {
                 (Quantity(x), Quantity(y)) if x == y => Some(Type::NUMBER),
-                (Percent, Percent) => Some(Type::NUMBER),
                 _ => None,
             },
             BinOp::Mod => match (a, b) {
                 (Quantity(x), Quantity(y)) if x == y => Some(a),
-                (Percent, Percent) => Some(Percent),
                 _ => None,
             },
             _ => None,
@@ -1031,7 +1034,14 @@ impl<'p> Checker<'p> {
         }
         // A mismatch: name both types, and suggest a unit for a bare number.
         let (bare, other) = if a == Type::NUMBER { (lhs, b) } else { (rhs, a) };
-        let help = if (a == Type::NUMBER) != (b == Type::NUMBER) { self.number_help(bare, other) } else { None };
+        let same_unit_needed = matches!(op, BinOp::Add | BinOp::Sub | BinOp::Mod | BinOp::IntDiv) || op.is_comparison();
+        let help = if same_unit_needed && (a == Type::NUMBER) != (b == Type::NUMBER) {
+            self.number_help(bare, other)
+        } else if op == BinOp::Div && a == Percent && b == Type::NUMBER {
+            Some("scale a percentage by multiplying: write p * 0.5 for half of p".into())
+        } else {
+            None
+        };
         let msg = match op {
             _ if op.is_comparison() => format!("cannot compare {a} with {b}"),
             BinOp::Add => format!("cannot add {b} to {a}"),

@@ -206,7 +206,9 @@ impl Diagnostic {
                 Severity::Note => miette::Severity::Advice,
             });
         let mut labels = Vec::new();
-        if let Some(span) = self.span {
+        // A bare underline of the whole span would hide labels inside it: leave it out then.
+        let covers_labels = |span: Span| self.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
+        if let Some(span) = self.span.filter(|s| self.primary_label.is_some() || !covers_labels(*s)) {
             labels.push(LabeledSpan::new_primary_with_span(
                 self.primary_label.clone(),
                 (span.start, span.len()),

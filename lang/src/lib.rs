@@ -42,7 +42,8 @@ pub fn front_end(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
 
 fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
     if let Some(at) = bad_utf8 {
-        let d = Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file is not UTF-8 text")
+        // The bad byte shows as U+FFFD in the decoded text: cover that character.
+        let d = Diagnostic::new(Code::E100, Span::new(at, at + '\u{FFFD}'.len_utf8()), "the file is not UTF-8 text")
             .with_help("save the program as UTF-8 text; binary files are not programs");
         return FrontEnd {
             program: ast::Program { name: None, robot: None, items: Vec::new() },

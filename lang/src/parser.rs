@@ -17,7 +17,6 @@ use chumsky::pratt::{infix, left, none, prefix};
 use chumsky::prelude::*;
 
 type In<'s> = MappedInput<'s, Tok, SimpleSpan, &'s [(Tok, SimpleSpan)]>;
-type Extra<'s> = extra::Err<Rich<'s, Tok, SimpleSpan>>;
 
 /// Blocks nest at most this deep (E100 beyond), like parentheses.
 pub const MAX_BLOCK_DEPTH: usize = 256;
@@ -32,10 +31,64 @@ enum Line {
     ElseIf(Expr),
     Else,
     While(Expr),
-    For { var: Ident, from: Expr, to: Expr, step: Option<Expr> },
+    For(Box<(Ident, Expr, Expr, Option<Expr>)>),
     Loop,
     End,
+    /// A move with its options as written; [`motion`] checks them.
+    Motion(Box<(MoveKind, Option<Expr>, Expr, Vec<(Ident, Option<Expr>)>)>),
     Stmt(StmtKind),
+}
+
+/// Builds a move from its written options, reporting wrong, repeated and misplaced ones.
+fn motion(
+    src: &str,
+    kind: MoveKind,
+    via: Option<Expr>,
+    target: Expr,
+    opts: Vec<(Ident, Option<Expr>)>,
+    diags: &mut Vec<Diagnostic>,
+) -> StmtKind {
+    let mut mv = Move { kind, via, target, speed: None, acc: None, zone: None };
+    let speed_name = if kind == MoveKind::Joint { "vj" } else { "v" };
+    let allowed = if kind == MoveKind::Joint { "VJ=, ACC=, ZONE= or FINE" } else { "V=, ACC=, ZONE= or FINE" };
+    for (name, value) in opts {
+        let span = Span::new(name.span.start, value.as_ref().map_or(name.span.end, |v| v.span.end));
+        let written = &src[name.span.start..name.span.end];
+        let slot = match (name.name.as_str(), &value) {
+            (n, Some(_)) if n == speed_name => Some("speed"),
+            ("acc", Some(_)) => Some("acc"),
+            ("zone", Some(_)) | ("fine", None) => Some("zone"),
+            _ => None,
+        };
+        let taken = match slot {
+            Some("speed") => mv.speed.is_some(),
+            Some("acc") => mv.acc.is_some(),
+            Some(_) => mv.zone.is_some(),
+            None => false,
+        };
+        if taken {
+            let what = if slot == Some("zone") { "the zone (ZONE= or FINE)".to_string() } else { written.to_ascii_uppercase() };
+            diags.push(Diagnostic::new(Code::E100, span, format!("{what} is given twice")).with_help("give each option once"));
+            continue;
+        }
+        match (slot, value) {
+            (Some("speed"), v) => mv.speed = v,
+            (Some("acc"), v) => mv.acc = v,
+            (Some(_), Some(v)) => mv.zone = Some(Zone::Radius(v)),
+            (Some(_), None) => mv.zone = Some(Zone::Fine(name.span)),
+            (None, Some(_)) if matches!(name.name.as_str(), "v" | "vj") => diags.push(Diagnostic::new(
+                Code::E100,
+                span,
+                format!("{} takes {}=, not {}=", kind.keyword(), speed_name.to_ascii_uppercase(), written.to_ascii_uppercase()),
+            )),
+            (None, _) => diags.push(Diagnostic::new(
+                Code::E100,
+                span,
+                format!("`{written}` is not an option of {}: it takes {allowed}", kind.keyword()),
+            )),
+        }
+    }
+    StmtKind::Move(Box::new(mv))
 }
 
 fn to_span(s: SimpleSpan) -> Span {
@@ -46,7 +99,12 @@ fn ident_of(src: &str, span: SimpleSpan) -> Ident {
     Ident { name: src[span.start..span.end].to_ascii_lowercase(), span: span.into() }
 }
 
-fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Line, Extra<'s>> + Clone {
+/// The parser of one line, generic over its error type: parsing runs first with errors that
+/// cost nothing, and again with [`Rich`] errors only for a line that fails.
+fn line_parser<'s, Err>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Line, extra::Err<Err>> + Clone
+where
+    Err: chumsky::error::Error<'s, In<'s>> + chumsky::label::LabelError<'s, In<'s>, &'static str> + 's,
+{
     let ident = select! { Tok::Ident = e => ident_of(src, e.span()) }.labelled("a name");
     let word = move |w: &'static str| {
         select! { Tok::Ident = e => { let sp: SimpleSpan = e.span(); sp } }
@@ -91,30 +149,33 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
                 }
             };
         }
-        let op = |t: Tok, b: BinOp| just(t).to(b);
+        // One operator parser per precedence level: a single token match instead of one try
+        // per operator keeps the Pratt loop short.
+        let mul_op = select! {
+            Tok::Star => BinOp::Mul, Tok::Slash => BinOp::Div,
+            Tok::Kw(Kw::Mod) => BinOp::Mod, Tok::Kw(Kw::Div) => BinOp::IntDiv,
+        }
+        .labelled("an operator");
+        let add_op = select! { Tok::Plus => BinOp::Add, Tok::Minus => BinOp::Sub }.labelled("an operator");
+        let cmp_op = select! {
+            Tok::Eq => BinOp::Eq, Tok::Ne => BinOp::Ne, Tok::Lt => BinOp::Lt,
+            Tok::Le => BinOp::Le, Tok::Gt => BinOp::Gt, Tok::Ge => BinOp::Ge,
+        }
+        .labelled("an operator");
         field.pratt((
             prefix(7, just(Tok::Minus).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
                 span: op.to(rhs.span),
                 kind: ExprKind::Neg(Box::new(rhs)),
             }),
-            infix(left(6), op(Tok::Star, BinOp::Mul), bin!()),
-            infix(left(6), op(Tok::Slash, BinOp::Div), bin!()),
-            infix(left(6), op(Tok::Kw(Kw::Mod), BinOp::Mod), bin!()),
-            infix(left(6), op(Tok::Kw(Kw::Div), BinOp::IntDiv), bin!()),
-            infix(left(5), op(Tok::Plus, BinOp::Add), bin!()),
-            infix(left(5), op(Tok::Minus, BinOp::Sub), bin!()),
-            infix(none(4), op(Tok::Eq, BinOp::Eq), bin!()),
-            infix(none(4), op(Tok::Ne, BinOp::Ne), bin!()),
-            infix(none(4), op(Tok::Lt, BinOp::Lt), bin!()),
-            infix(none(4), op(Tok::Le, BinOp::Le), bin!()),
-            infix(none(4), op(Tok::Gt, BinOp::Gt), bin!()),
-            infix(none(4), op(Tok::Ge, BinOp::Ge), bin!()),
+            infix(left(6), mul_op, bin!()),
+            infix(left(5), add_op, bin!()),
+            infix(none(4), cmp_op, bin!()),
             prefix(3, kw(Kw::Not).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
                 span: op.to(rhs.span),
                 kind: ExprKind::Not(Box::new(rhs)),
             }),
-            infix(left(2), op(Tok::Kw(Kw::And), BinOp::And), bin!()),
-            infix(left(1), op(Tok::Kw(Kw::Or), BinOp::Or), bin!()),
+            infix(left(2), kw(Kw::And).to(BinOp::And), bin!()),
+            infix(left(1), kw(Kw::Or).to(BinOp::Or), bin!()),
         ))
     });
 
@@ -133,14 +194,14 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
         .then_ignore(just(Tok::Eq))
         .then(expr.clone())
         .map_with(|((name, ty), value), e| {
-            StmtKind::Const(ConstDecl { name, ty, value, span: to_span(e.span()) })
+            StmtKind::Const(Box::new(ConstDecl { name, ty, value, span: to_span(e.span()) }))
         });
     let var_decl = kw(Kw::Var)
         .ignore_then(ident)
         .then(annotation)
         .then_ignore(just(Tok::Eq))
         .then(expr.clone())
-        .map(|((name, ty), value)| StmtKind::Var { name, ty, value });
+        .map(|((name, ty), value)| StmtKind::Var { name, ty, value: Box::new(value) });
 
     let param = ident.then_ignore(just(Tok::Colon)).then(type_name.clone()).map(|(name, ty)| Param { name, ty });
     let params = param
@@ -172,61 +233,9 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
     let movc = kw(Kw::Movc)
         .to(MoveKind::Circular)
         .then(expr.clone().then_ignore(just(Tok::Comma)).then(expr.clone()).map(|(v, t)| (Some(v), t)));
-    let motion = choice((movj, movl, movc)).then(options).validate(|((kind, (via, target)), opts), _, emitter| {
-        let mut mv = Move { kind, via, target, speed: None, acc: None, zone: None };
-        let speed_name = if kind == MoveKind::Joint { "vj" } else { "v" };
-        let allowed = if kind == MoveKind::Joint { "VJ=, ACC=, ZONE= or FINE" } else { "V=, ACC=, ZONE= or FINE" };
-        for (name, value) in opts {
-            let span: SimpleSpan = (name.span.start..value.as_ref().map_or(name.span.end, |v| v.span.end)).into();
-            let dup = |emitter: &mut chumsky::input::Emitter<_>, what: &str| {
-                emitter.emit(Rich::custom(span, format!("{what} is given twice")))
-            };
-            match (name.name.as_str(), value) {
-                (n, Some(v)) if n == speed_name => {
-                    if mv.speed.is_some() {
-                        dup(emitter, &n.to_ascii_uppercase());
-                    }
-                    mv.speed = Some(v)
-                }
-                ("acc", Some(v)) => {
-                    if mv.acc.is_some() {
-                        dup(emitter, "ACC");
-                    }
-                    mv.acc = Some(v)
-                }
-                ("zone", Some(v)) => {
-                    if mv.zone.is_some() {
-                        dup(emitter, "the zone");
-                    }
-                    mv.zone = Some(Zone::Radius(v))
-                }
-                ("fine", None) => {
-                    if mv.zone.is_some() {
-                        dup(emitter, "the zone");
-                    }
-                    mv.zone = Some(Zone::Fine(name.span))
-                }
-                ("v", Some(_)) | ("vj", Some(_)) => emitter.emit(Rich::custom(
-                    span,
-                    format!(
-                        "{} takes {}=, not {}=",
-                        kind.keyword(),
-                        speed_name.to_ascii_uppercase(),
-                        name.name.to_ascii_uppercase()
-                    ),
-                )),
-                _ => emitter.emit(Rich::custom(
-                    span,
-                    format!(
-                        "`{}` is not an option of {}: it takes {allowed}",
-                        &src[name.span.start..name.span.end],
-                        kind.keyword()
-                    ),
-                )),
-            }
-        }
-        StmtKind::Move(mv)
-    });
+    let motion = choice((movj, movl, movc))
+        .then(options)
+        .map(|((kind, (via, target)), opts)| Line::Motion(Box::new((kind, via, target, opts))));
 
     let magnet = kw(Kw::Magnet).ignore_then(choice((word("on").to(true), word("off").to(false)))).map(StmtKind::Magnet);
     let print = kw(Kw::Print)
@@ -235,7 +244,7 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
     let assert = kw(Kw::Assert)
         .ignore_then(expr.clone())
         .then(just(Tok::Comma).ignore_then(expr.clone()).or_not())
-        .map(|(cond, message)| StmtKind::Assert { cond, message });
+        .map(|(cond, message)| StmtKind::Assert { cond: Box::new(cond), message: message.map(Box::new) });
     let call_args = expr
         .clone()
         .separated_by(just(Tok::Comma))
@@ -246,23 +255,22 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
         call_args.map(Err),
     )))
     .map(|(name, rest)| match rest {
-        Ok(value) => StmtKind::Assign { target: name, value },
+        Ok(value) => StmtKind::Assign { target: name, value: Box::new(value) },
         Err(args) => StmtKind::Call { name, args },
     });
 
     let stmt = choice((
         const_decl,
         var_decl,
-        motion,
-        kw(Kw::Speed).ignore_then(expr.clone()).map(StmtKind::Speed),
-        kw(Kw::Accel).ignore_then(expr.clone()).map(StmtKind::Accel),
+        kw(Kw::Speed).ignore_then(expr.clone()).map(|e| StmtKind::Speed(Box::new(e))),
+        kw(Kw::Accel).ignore_then(expr.clone()).map(|e| StmtKind::Accel(Box::new(e))),
         magnet,
-        kw(Kw::Wait).ignore_then(expr.clone()).map(StmtKind::Wait),
+        kw(Kw::Wait).ignore_then(expr.clone()).map(|e| StmtKind::Wait(Box::new(e))),
         print,
         assert,
         kw(Kw::Break).to(StmtKind::Break),
         kw(Kw::Continue).to(StmtKind::Continue),
-        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(StmtKind::Return),
+        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(|e| StmtKind::Return(e.map(Box::new))),
         assign_or_call,
     ))
     .map(Line::Stmt);
@@ -275,7 +283,7 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
         .then(expr.clone())
         .then(kw(Kw::Step).ignore_then(expr.clone()).or_not())
         .then_ignore(kw(Kw::Do))
-        .map(|(((var, from), to), step)| Line::For { var, from, to, step });
+        .map(|(((var, from), to), step)| Line::For(Box::new((var, from, to, step))));
 
     let line = choice((
         kw(Kw::Program).ignore_then(ident).map(Line::Program),
@@ -289,6 +297,7 @@ fn line_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
         for_header,
         kw(Kw::Loop).to(Line::Loop),
         kw(Kw::End).to(Line::End),
+        motion,
         stmt,
     ));
     line.then_ignore(just(Tok::Newline)).then_ignore(end())
@@ -326,10 +335,13 @@ fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
                 // An expression may start with `-` or NOT; saying so adds nothing.
                 names.retain(|n| n != "`-`" && n != "`NOT`");
             }
-            if names.iter().filter(|n| OPERATORS.contains(&n.as_str())).count() > 2 {
-                names.retain(|n| !OPERATORS.contains(&n.as_str()));
-                names.push("an operator".into());
+            for n in names.iter_mut() {
+                if OPERATORS.contains(&n.as_str()) {
+                    *n = "an operator".into();
+                }
             }
+            names.sort();
+            names.dedup();
             let expected_text = match names.len() {
                 0 => String::new(),
                 1 => format!(", expected {}", names[0]),
@@ -352,7 +364,8 @@ pub struct Parsed {
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
     let toks: Vec<(Tok, SimpleSpan)> = lexed.tokens.iter().map(|(t, s)| (*t, (*s).into())).collect();
-    let parser = line_parser(src, &lexed.strings);
+    let fast = line_parser::<EmptyErr>(src, &lexed.strings);
+    let rich = line_parser::<Rich<'_, Tok, SimpleSpan>>(src, &lexed.strings);
     let mut diags = lexed.diagnostics.clone();
     let mut lines = Vec::new();
     let mut start = 0;
@@ -362,37 +375,41 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             continue;
         }
         let slice = &toks[start..=i];
+        start = i + 1;
         if slice.len() == 1 {
-            start = i + 1;
             continue; // an empty line (only at the start of a file)
         }
         let first = slice[0];
-        let line_span = Span::new(first.1.start, slice[slice.len() - 1].1.start.max(first.1.end));
-        start = i + 1;
-        let eoi: SimpleSpan = (slice[slice.len() - 1].1.end..slice[slice.len() - 1].1.end).into();
-        let (out, errs) = parser.parse(slice.split_token_span(eoi)).into_output_errors();
+        let last = slice[slice.len() - 1].1;
+        let line_span = Span::new(first.1.start, last.start.max(first.1.end));
+        let eoi: SimpleSpan = (last.end..last.end).into();
+        if let Ok(line) = fast.parse(slice.split_token_span(eoi)).into_result() {
+            lines.push((line, line_span));
+            continue;
+        }
+        let errs = rich.parse(slice.split_token_span(eoi)).into_errors();
         // A lexical error on this line was already reported: do not pile a syntax error on it.
         while lexical.peek().is_some_and(|s| s.end <= line_span.start) {
             lexical.next();
         }
-        let had_lexical = lexical.peek().is_some_and(|s| s.start <= line_span.end.max(line_span.start));
-        match (out, errs.is_empty()) {
-            (Some(line), true) => lines.push((line, line_span)),
-            (out, _) => {
-                if !had_lexical {
-                    if let Some(e) = errs.first() {
-                        diags.push(syntax_error(src, e));
-                    }
-                }
-                let line = match out {
-                    Some(l @ (Line::Routine { .. } | Line::Program(_) | Line::Robot(..))) => l,
-                    Some(Line::Stmt(k)) if errs.iter().all(|e| matches!(e.reason(), RichReason::Custom(_))) => Line::Stmt(k),
-                    _ => recover_line(src, slice),
-                };
-                lines.push((line, line_span));
+        let had_lexical = lexical.peek().is_some_and(|s| s.start <= line_span.end);
+        if !had_lexical {
+            if let Some(e) = errs.first() {
+                diags.push(syntax_error(src, e));
             }
         }
+        lines.push((recover_line(src, slice), line_span));
     }
+    let lines: Vec<(Line, Span)> = lines
+        .into_iter()
+        .map(|(line, span)| match line {
+            Line::Motion(m) => {
+                let (kind, via, target, opts) = *m;
+                (Line::Stmt(motion(src, kind, via, target, opts, &mut diags)), span)
+            }
+            other => (other, span),
+        })
+        .collect();
     let program = build(lines, &mut diags);
     crate::diag::sort(&mut diags);
     Parsed { program, diagnostics: diags }
@@ -407,12 +424,7 @@ fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
         Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
         Tok::Kw(Kw::Else) => Line::Else,
         Tok::Kw(Kw::While) => Line::While(err()),
-        Tok::Kw(Kw::For) => Line::For {
-            var: Ident { name: String::new(), span: Span::default() },
-            from: err(),
-            to: err(),
-            step: None,
-        },
+        Tok::Kw(Kw::For) => Line::For(Box::new((Ident { name: String::new(), span: Span::default() }, err(), err(), None))),
         Tok::Kw(Kw::Loop) => Line::Loop,
         Tok::Kw(Kw::End) => Line::End,
         Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
@@ -424,6 +436,19 @@ fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
             params: Vec::new(),
             ret: None,
             ok: false,
+        },
+        // A declaration keeps its name, so that its uses are not reported as unknown too.
+        Tok::Kw(kw @ (Kw::Var | Kw::Const)) => match line.get(1) {
+            Some((Tok::Ident, span)) => {
+                let name = ident_of(src, *span);
+                let value = Box::new(err());
+                Line::Stmt(if kw == Kw::Var {
+                    StmtKind::Var { name, ty: None, value }
+                } else {
+                    StmtKind::Const(Box::new(ConstDecl { name, ty: None, value: *value, span: (*span).into() }))
+                })
+            }
+            _ => Line::Stmt(StmtKind::Broken),
         },
         _ => Line::Stmt(StmtKind::Broken),
     }
@@ -474,7 +499,7 @@ impl Builder<'_> {
         match self.stack.last_mut() {
             Some((_, body)) => body.push(stmt),
             None => match stmt.kind {
-                StmtKind::Const(c) => self.program.items.push(Item::Const(c)),
+                StmtKind::Const(c) => self.program.items.push(Item::Const(*c)),
                 StmtKind::Broken => {}
                 StmtKind::Var { .. } => self.diags.push(
                     Diagnostic::new(Code::E100, stmt.span, "VAR is only allowed inside a PROC or FUNC")
@@ -510,7 +535,10 @@ impl Builder<'_> {
                 Stmt { kind: StmtKind::If { branches, otherwise }, span }
             }
             Open::While { span, cond } => Stmt { kind: StmtKind::While { cond, body }, span },
-            Open::For { span, var, from, to, step } => Stmt { kind: StmtKind::For { var, from, to, step, body }, span },
+            Open::For { span, var, from, to, step } => Stmt {
+                kind: StmtKind::For { var, from: Box::new(from), to: Box::new(to), step: step.map(Box::new), body },
+                span,
+            },
             Open::Loop { span } => Stmt { kind: StmtKind::Loop { body }, span },
         };
         self.push_stmt(stmt);
@@ -597,7 +625,10 @@ fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
                 _ => b.diags.push(Diagnostic::new(Code::E100, span, "ELSE without IF")),
             },
             Line::While(cond) => b.open(Open::While { span, cond }),
-            Line::For { var, from, to, step } => b.open(Open::For { span, var, from, to, step }),
+            Line::For(f) => {
+                let (var, from, to, step) = *f;
+                b.open(Open::For { span, var, from, to, step })
+            }
             Line::Loop => b.open(Open::Loop { span }),
             Line::End => {
                 if b.stack.is_empty() {
@@ -606,6 +637,7 @@ fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
                     b.close();
                 }
             }
+            Line::Motion(_) => {} // turned into a statement by `parse`
             Line::Stmt(kind) => {
                 if matches!(kind, StmtKind::Const(_)) || b.stack.is_empty() {
                     b.seen_declaration = true;
