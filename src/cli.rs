@@ -1,6 +1,6 @@
 //! The command line (see docs/cli.md): argument parsing and the output of each command.
 
-use armc_lang::{front_end, Diagnostic, SourceFile};
+use armc_lang::{compile, eval, Diagnostic, RobotChoice, SourceFile};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::{IsTerminal, Write};
 
@@ -34,7 +34,39 @@ enum Command {
         /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
         #[arg(long, value_name = "NAME-OR-FILE")]
         robot: Option<String>,
+        /// Evaluation step budget: more steps than this is E401.
+        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
+        max_steps: u64,
     },
+    /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
+    #[command(allow_negative_numbers = true)]
+    Fk {
+        /// Base yaw j1, upper-arm elevation j2 and elbow angle j3, in degrees.
+        #[arg(value_name = "J", num_args = 3, required = true)]
+        joints: Vec<f64>,
+        #[command(flatten)]
+        opts: RobotArg,
+    },
+    /// Inverse kinematics: the joint angles (degrees) that put the TCP at a point (mm).
+    #[command(allow_negative_numbers = true)]
+    #[command(after_help = "Exit status: 0 reachable, 1 unreachable (E300) or outside a limit (E301), 2 usage or I/O error.")]
+    Ik {
+        /// The TCP position x, y, z in millimetres.
+        #[arg(value_name = "COORD", num_args = 3, required = true)]
+        point: Vec<f64>,
+        #[command(flatten)]
+        opts: RobotArg,
+    },
+}
+
+#[derive(clap::Args)]
+struct RobotArg {
+    /// Robot description: a built-in name or a .toml file.
+    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+    robot: String,
+    /// Print plain numbers, or a JSON object.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    format: Format,
 }
 
 pub fn main() -> i32 {
@@ -46,7 +78,76 @@ pub fn main() -> i32 {
         }
     };
     match cli.command {
-        Command::Check { files, format, robot: _ } => check(files, format),
+        Command::Check { files, format, robot, max_steps } => check(files, format, robot, max_steps),
+        Command::Fk { joints, opts } => fk(&joints, &opts),
+        Command::Ik { point, opts } => ik(&point, &opts),
+    }
+}
+
+/// Loads the robot of `--robot`, or prints why not: the exit status on failure.
+fn robot_or_exit(spec: &str) -> Result<armc_lang::robot::Robot, i32> {
+    armc_lang::robot::Robot::load(spec, None).map_err(|e| {
+        let (code, status) = match e {
+            armc_lang::robot::LoadError::Io { .. } => (armc_lang::Code::E001, 2),
+            _ => (armc_lang::Code::E500, 1),
+        };
+        print_plain(&Diagnostic::whole_file(code, e.to_string()));
+        status
+    })
+}
+
+/// Prints a diagnostic that belongs to no source text.
+fn print_plain(d: &Diagnostic) {
+    eprint!("{}", d.render(&SourceFile::new("", ""), use_color()));
+}
+
+fn fk(j: &[f64], opts: &RobotArg) -> i32 {
+    let robot = match robot_or_exit(&opts.robot) {
+        Ok(r) => r,
+        Err(status) => return status,
+    };
+    let q = [j[0], j[1], j[2]];
+    if let Err(b) = robot.check_limits(q) {
+        print_plain(&Diagnostic::whole_file(armc_lang::Code::W301, format!("the angles are outside the limits: {}", b.describe())));
+    }
+    let p = robot.fk(q);
+    match opts.format {
+        Format::Human => println!("{:.3} {:.3} {:.3}", p[0], p[1], p[2]),
+        Format::Json => println!("{}", serde_json::json!({"x": p[0], "y": p[1], "z": p[2]})),
+    }
+    0
+}
+
+fn ik(p: &[f64], opts: &RobotArg) -> i32 {
+    let robot = match robot_or_exit(&opts.robot) {
+        Ok(r) => r,
+        Err(status) => return status,
+    };
+    match robot.ik([p[0], p[1], p[2]]) {
+        Ok(q) => {
+            match opts.format {
+                Format::Human => println!("{:.3} {:.3} {:.3}", q[0], q[1], q[2]),
+                Format::Json => println!("{}", serde_json::json!({"j1": q[0], "j2": q[1], "j3": q[2]})),
+            }
+            0
+        }
+        Err(e) => {
+            let code = if e.is_limit() { armc_lang::Code::E301 } else { armc_lang::Code::E300 };
+            let at = format!("({}, {}, {}) mm", eval::fmt_number(p[0]), eval::fmt_number(p[1]), eval::fmt_number(p[2]));
+            let d = Diagnostic::whole_file(
+                code,
+                if e.is_limit() {
+                    format!("{at} breaks a limit: {}", e.describe())
+                } else {
+                    format!("{at} cannot be reached: {}", e.describe())
+                },
+            );
+            match opts.format {
+                Format::Human => print_plain(&d),
+                Format::Json => eprintln!("{}", d.to_json(&SourceFile::new("", ""))),
+            }
+            1
+        }
     }
 }
 
@@ -61,7 +162,7 @@ struct FileResult {
     io_error: bool,
 }
 
-fn check_one(path: &std::path::Path) -> FileResult {
+fn check_one(path: &std::path::Path, robot: &Option<String>, max_steps: u64) -> FileResult {
     let name = path.display().to_string();
     match std::fs::read(path) {
         Err(e) => FileResult {
@@ -71,14 +172,18 @@ fn check_one(path: &std::path::Path) -> FileResult {
         },
         Ok(bytes) => {
             let (source, bad) = SourceFile::from_bytes(name, &bytes);
-            let fe = front_end(&source.text, bad);
-            FileResult { source, diagnostics: fe.diagnostics, io_error: false }
+            let choice = RobotChoice {
+                command_line: robot.clone(),
+                program_dir: path.parent().map(|p| p.to_path_buf()),
+            };
+            let c = compile(&source.text, bad, &source, &choice, &eval::Options { max_steps });
+            FileResult { diagnostics: c.diagnostics, io_error: c.io_error, source }
         }
     }
 }
 
-fn check(files: Vec<std::path::PathBuf>, format: Format) -> i32 {
-    let results: Vec<FileResult> = files.iter().map(|p| check_one(p)).collect();
+fn check(files: Vec<std::path::PathBuf>, format: Format, robot: Option<String>, max_steps: u64) -> i32 {
+    let results: Vec<FileResult> = files.iter().map(|p| check_one(p, &robot, max_steps)).collect();
     let color = use_color();
     let mut status = 0;
     let (mut ok, mut bad) = (0, 0);

@@ -125,3 +125,50 @@ fn snapshots_of_every_error_example() {
         insta::assert_snapshot!(format!("{stem}.json"), serde_json::to_string_pretty(&json).unwrap());
     }
 }
+
+#[test]
+fn fk_and_ik_print_positions_and_angles() {
+    let o = armc(&["fk", "0", "90", "-90"]);
+    assert_eq!((o.status.code(), stdout(&o).trim()), (Some(0), "234.000 0.000 227.000"));
+    let o = armc(&["fk", "20", "80", "-90", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!((v["x"].as_f64().unwrap() - 239.818).abs() < 5e-4);
+    let o = armc(&["ik", "240", "-85", "200"]);
+    assert_eq!((o.status.code(), stdout(&o).trim()), (Some(0), "-19.502 80.294 -90.112"));
+    let o = armc(&["ik", "240", "85", "200", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!((v["j3"].as_f64().unwrap() + 90.11).abs() < 0.005);
+}
+
+#[test]
+fn fk_warns_outside_limits_and_ik_says_why_it_refuses() {
+    let o = armc(&["fk", "60", "90", "-90"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("W301") && stderr(&o).contains("j1"), "{}", stderr(&o));
+    let o = armc(&["ik", "500", "0", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E300") && stderr(&o).contains("too far"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    let o = armc(&["ik", "200", "0", "20"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E301") && stderr(&o).contains("j2"), "{}", stderr(&o));
+    assert_eq!(armc(&["ik", "1", "2"]).status.code(), Some(2));
+    assert_eq!(armc(&["ik", "1", "2", "x"]).status.code(), Some(2));
+    let o = armc(&["ik", "240", "0", "150", "--robot", "no/such.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such.toml"));
+}
+
+#[test]
+fn check_takes_another_robot() {
+    let dir = std::env::temp_dir().join(format!("armc-robot-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("robots/eezybot-mk2.toml")).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, text.replace("j2_deg = [42.5, 125.0]", "j2_deg = [130.0, 125.0]")).unwrap();
+    let o = armc(&["check", "--robot", bad.to_str().unwrap(), "examples/pick_and_place.arm"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E500") && stderr(&o).contains("limits.j2_deg"), "{}", stderr(&o));
+    let o = armc(&["check", "--robot", "eezybot-mk2", "examples/pick_and_place.arm"]);
+    assert_eq!(o.status.code(), Some(0));
+}

@@ -35,9 +35,12 @@ enum Line {
     Loop,
     End,
     /// A move with its options as written; [`motion`] checks them.
-    Motion(Box<(MoveKind, Option<Expr>, Expr, Vec<(Ident, Option<Expr>)>)>),
+    Motion(Box<MotionLine>),
     Stmt(StmtKind),
 }
+
+/// A move as written: kind, via point, target and options (`NAME=value` or a bare name).
+type MotionLine = (MoveKind, Option<Expr>, Expr, Vec<(Ident, Option<Expr>)>);
 
 /// Builds a move from its written options, reporting wrong, repeated and misplaced ones.
 fn motion(
@@ -185,12 +188,12 @@ where
         select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: to_span(e.span()) } },
     ))
     .labelled("a type");
-    let annotation = just(Tok::Colon).ignore_then(type_name.clone()).or_not();
+    let annotation = just(Tok::Colon).ignore_then(type_name).or_not();
     let string = select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
 
     let const_decl = kw(Kw::Const)
         .ignore_then(ident)
-        .then(annotation.clone())
+        .then(annotation)
         .then_ignore(just(Tok::Eq))
         .then(expr.clone())
         .map_with(|((name, ty), value), e| {
@@ -203,14 +206,14 @@ where
         .then(expr.clone())
         .map(|((name, ty), value)| StmtKind::Var { name, ty, value: Box::new(value) });
 
-    let param = ident.then_ignore(just(Tok::Colon)).then(type_name.clone()).map(|(name, ty)| Param { name, ty });
+    let param = ident.then_ignore(just(Tok::Colon)).then(type_name).map(|(name, ty)| Param { name, ty });
     let params = param
         .separated_by(just(Tok::Comma))
         .collect::<Vec<_>>()
         .delimited_by(just(Tok::LParen), just(Tok::RParen));
     let proc_header = kw(Kw::Proc)
         .ignore_then(ident)
-        .then(params.clone())
+        .then(params)
         .map(|(name, params)| Line::Routine { kind: RoutineKind::Proc, name, params, ret: None, ok: true });
     let func_header = kw(Kw::Func)
         .ignore_then(ident)

@@ -37,10 +37,12 @@ impl Dim {
 
     /// `None` when an exponent would leave the i8 range (a program multiplying a length into
     /// itself over a hundred times); the checker reports that as a type error.
+    #[allow(clippy::should_implement_trait)] // fallible, unlike ops::Mul
     pub fn mul(self, o: Dim) -> Option<Dim> {
         Some(Dim { l: self.l.checked_add(o.l)?, a: self.a.checked_add(o.a)?, t: self.t.checked_add(o.t)? })
     }
 
+    #[allow(clippy::should_implement_trait)] // fallible, unlike ops::Div
     pub fn div(self, o: Dim) -> Option<Dim> {
         Some(Dim { l: self.l.checked_sub(o.l)?, a: self.a.checked_sub(o.a)?, t: self.t.checked_sub(o.t)? })
     }

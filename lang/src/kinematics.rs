@@ -1,0 +1,174 @@
+//! Forward and inverse kinematics of the arm (robot.md; dissertation §3.2 and eqs. 4.4–4.9).
+//! Angles in degrees, lengths in millimetres.
+
+use crate::robot::{Elbow, Robot};
+
+/// Joint angles (j1, j2, j3) in degrees.
+pub type Joints = [f64; 3];
+/// A TCP position (x, y, z) in millimetres.
+pub type Point = [f64; 3];
+
+/// Limits are inclusive, with this tolerance in degrees.
+pub const LIMIT_TOLERANCE_DEG: f64 = 1e-9;
+
+/// The names of the four limited coordinates, in checking order.
+pub const LIMIT_NAMES: [&str; 4] = ["j1", "j2", "j3", "φ = j2 + j3"];
+
+/// A broken limit: which coordinate, its value and how far past the limit it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitBreak {
+    /// 0: j1, 1: j2, 2: j3, 3: φ.
+    pub coordinate: usize,
+    pub value: f64,
+    pub limit: [f64; 2],
+    /// Degrees beyond the nearest limit (positive).
+    pub by: f64,
+}
+
+impl LimitBreak {
+    pub fn describe(&self) -> String {
+        let [lo, hi] = self.limit;
+        let side = if self.value < lo { "below its minimum" } else { "above its maximum" };
+        let by = if self.by >= 0.01 { format!("{:.2}", self.by) } else { format!("{:.2e}", self.by) };
+        format!(
+            "{} = {:.2}° is {by}° {side} (limits {}° … {}°)",
+            LIMIT_NAMES[self.coordinate],
+            self.value,
+            fmt(lo),
+            fmt(hi)
+        )
+    }
+}
+
+fn fmt(v: f64) -> String {
+    crate::check::fmt_num(v)
+}
+
+/// Why a point has no joint solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IkError {
+    /// The wrist point is farther from the shoulder than the arm reaches (E300).
+    TooFar { by_mm: f64 },
+    /// The wrist point is closer to the shoulder than the folded arm allows (E300).
+    TooClose { by_mm: f64 },
+    /// A solution exists but breaks a limit (E301).
+    Limit(LimitBreak),
+    /// The coordinates are not finite numbers.
+    NotFinite,
+}
+
+impl IkError {
+    pub fn is_limit(&self) -> bool {
+        matches!(self, IkError::Limit(_))
+    }
+
+    pub fn describe(&self) -> String {
+        match self {
+            IkError::TooFar { by_mm } => format!("too far: {by_mm:.2} mm beyond the arm's reach"),
+            IkError::TooClose { by_mm } => format!("too close: {by_mm:.2} mm inside the folded arm's reach"),
+            IkError::Limit(b) => b.describe(),
+            IkError::NotFinite => "the point is not a finite position".into(),
+        }
+    }
+}
+
+impl Robot {
+    /// Forward kinematics: the TCP position of joint angles (any angles, limits or not).
+    pub fn fk(&self, q: Joints) -> Point {
+        let g = &self.geometry;
+        let (j1, j2, phi) = (q[0].to_radians(), q[1].to_radians(), (q[1] + q[2]).to_radians());
+        let r = g.d2_mm * j2.cos() + g.d3_mm * phi.cos() + g.tool_dx_mm;
+        let z = g.d1_mm + g.d2_mm * j2.sin() + g.d3_mm * phi.sin() + g.tool_dz_mm;
+        [r * j1.cos(), r * j1.sin(), z]
+    }
+
+    /// The first limit the angles break, if any (j1, j2, j3, then φ).
+    pub fn check_limits(&self, q: Joints) -> Result<(), LimitBreak> {
+        let values = [q[0], q[1], q[2], q[1] + q[2]];
+        for (k, v) in values.into_iter().enumerate() {
+            let [lo, hi] = self.limit(k);
+            let by = if v < lo - LIMIT_TOLERANCE_DEG {
+                lo - v
+            } else if v > hi + LIMIT_TOLERANCE_DEG {
+                v - hi
+            } else {
+                continue;
+            };
+            return Err(LimitBreak { coordinate: k, value: v, limit: [lo, hi], by });
+        }
+        Ok(())
+    }
+
+    /// Inverse kinematics on the wrist point with the description's elbow branch, ignoring limits.
+    pub fn ik_unlimited(&self, p: Point) -> Result<Joints, IkError> {
+        if !p.iter().all(|v| v.is_finite()) {
+            return Err(IkError::NotFinite);
+        }
+        let g = &self.geometry;
+        let j1 = p[1].atan2(p[0]);
+        let rw = p[0].hypot(p[1]) - g.tool_dx_mm;
+        let zw = p[2] - g.d1_mm - g.tool_dz_mm;
+        let d2 = rw * rw + zw * zw;
+        let (a, b) = (g.d2_mm, g.d3_mm);
+        let c = (d2 - a * a - b * b) / (2.0 * a * b);
+        let dist = d2.sqrt();
+        if c > 1.0 {
+            return Err(IkError::TooFar { by_mm: dist - (a + b) });
+        }
+        if c < -1.0 {
+            return Err(IkError::TooClose { by_mm: (a - b).abs() - dist });
+        }
+        let elbow = c.acos();
+        let j3 = if g.elbow == Elbow::Up { -elbow } else { elbow };
+        let j2 = zw.atan2(rw) + (b * (-j3).sin()).atan2(a + b * j3.cos());
+        Ok([j1.to_degrees(), j2.to_degrees(), j3.to_degrees()])
+    }
+
+    /// Inverse kinematics: the joint angles that put the TCP at `p`, within every limit.
+    pub fn ik(&self, p: Point) -> Result<Joints, IkError> {
+        let q = self.ik_unlimited(p)?;
+        self.check_limits(q).map_err(IkError::Limit)?;
+        Ok(q)
+    }
+
+    /// FK of HOME.
+    pub fn home_point(&self) -> Point {
+        self.fk(self.home.joints_deg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+    }
+
+    #[test]
+    fn reference_values_of_robot_md() {
+        let r = Robot::default_robot();
+        assert!(close(r.fk([0.0, 90.0, -90.0]), [234.0, 0.0, 227.0], 5e-4));
+        assert!(close(r.fk([0.0, 70.0, -100.0]), [260.478, 0.0, 145.359], 5e-4));
+        assert!(close(r.fk([20.0, 80.0, -90.0]), [239.818, 87.287, 199.423], 5e-4));
+        let q = r.ik([240.0, 85.0, 200.0]).unwrap();
+        assert!(close(q, [19.50, 80.29, -90.11], 0.005), "{q:?}");
+    }
+
+    #[test]
+    fn refusals_say_why() {
+        let r = Robot::default_robot();
+        assert!(matches!(r.ik([500.0, 0.0, 100.0]), Err(IkError::TooFar { .. })));
+        assert!(matches!(r.ik([87.0, 0.0, 92.0]), Err(IkError::TooClose { .. })));
+        // Below the reachable floor there is a solution, but it breaks a limit.
+        match r.ik([200.0, 0.0, 20.0]) {
+            Err(IkError::Limit(b)) => assert!(b.by > 0.0),
+            other => panic!("{other:?}"),
+        }
+        // Turned too far: j1 = 60°.
+        match r.ik([125.0, 216.5, 150.0]) {
+            Err(IkError::Limit(b)) => assert_eq!(b.coordinate, 0),
+            other => panic!("{other:?}"),
+        }
+    }
+}

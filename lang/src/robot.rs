@@ -1,0 +1,329 @@
+//! Robot descriptions: the arm's geometry, limits, servos, motor and controller, read from a
+//! TOML file (`robots/eezybot-mk2.toml` is built in). Numbers about the arm live there, never in
+//! code. A file that is malformed or inconsistent is refused with E500 naming the field.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The built-in descriptions: name and TOML text.
+pub const BUILT_IN: [(&str, &str); 1] = [("eezybot-mk2", include_str!("../../robots/eezybot-mk2.toml"))];
+
+pub const DEFAULT: &str = "eezybot-mk2";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    pub name: String,
+    pub geometry: Geometry,
+    pub limits: Limits,
+    pub home: Home,
+    pub motion: MotionLimits,
+    pub servos: Vec<Servo>,
+    pub motor: Motor,
+    pub controller: Controller,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Elbow {
+    Up,
+    Down,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    pub d1_mm: f64,
+    pub d2_mm: f64,
+    pub d3_mm: f64,
+    pub tool_dx_mm: f64,
+    pub tool_dz_mm: f64,
+    pub elbow: Elbow,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    pub j1_deg: [f64; 2],
+    pub j2_deg: [f64; 2],
+    pub j3_deg: [f64; 2],
+    pub phi_deg: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Home {
+    pub joints_deg: [f64; 3],
+}
+
+/// Limits of the actuated coordinates (j1, j2, φ) and of the TCP.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionLimits {
+    pub max_speed_deg_s: [f64; 3],
+    pub max_accel_deg_s2: [f64; 3],
+    pub max_jerk_deg_s3: [f64; 3],
+    pub max_tcp_speed_mm_s: f64,
+    pub max_tcp_accel_mm_s2: f64,
+    pub max_tcp_jerk_mm_s3: f64,
+    pub following_error_deg: f64,
+}
+
+/// Which coordinate a servo turns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Coordinate {
+    J1,
+    J2,
+    Phi,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Servo {
+    pub coordinate: Coordinate,
+    pub offset_deg: f64,
+    pub gain: f64,
+    pub pulse_min_us: f64,
+    pub pulse_max_us: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motor {
+    pub resistance_ohm: f64,
+    pub back_emf_v_s_rad: f64,
+    pub viscous_friction: f64,
+    pub coulomb_friction_nm: f64,
+    pub inertia_kg_m2: f64,
+    pub supply_v: f64,
+    pub current_limit_a: f64,
+    pub gear_ratio: [f64; 3],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Controller {
+    pub rate_hz: f64,
+    pub pi_b1: f64,
+    pub pi_b0: f64,
+    pub pi_a1: f64,
+    pub feedforward: f64,
+}
+
+/// Why a description cannot be used.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadError {
+    /// The file cannot be read (E001).
+    Io { path: PathBuf, message: String },
+    /// The text is not a valid description (E500); the message names the field.
+    Invalid { source: String, message: String },
+    /// No built-in description has this name (E500).
+    Unknown { name: String },
+}
+
+impl std::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LoadError::Io { path, message } => write!(f, "cannot read robot description {}: {message}", path.display()),
+            LoadError::Invalid { source, message } => write!(f, "robot description {source} is invalid: {message}"),
+            LoadError::Unknown { name } => {
+                let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
+                write!(f, "no built-in robot description is named `{name}` (built in: {})", names.join(", "))
+            }
+        }
+    }
+}
+
+impl Robot {
+    /// The default description.
+    pub fn default_robot() -> Robot {
+        Robot::from_toml(BUILT_IN[0].1, DEFAULT).unwrap_or_else(|e| panic!("the built-in description is valid: {e}"))
+    }
+
+    /// Loads a description: a value ending in `.toml` is a file path, relative to `base` if
+    /// given; anything else names a built-in one.
+    pub fn load(spec: &str, base: Option<&Path>) -> Result<Robot, LoadError> {
+        if spec.ends_with(".toml") {
+            let path = match base {
+                Some(b) if Path::new(spec).is_relative() => b.join(spec),
+                _ => PathBuf::from(spec),
+            };
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| LoadError::Io { path: path.clone(), message: e.to_string() })?;
+            Robot::from_toml(&text, &path.display().to_string())
+        } else {
+            let (name, text) = BUILT_IN
+                .iter()
+                .find(|(n, _)| n.eq_ignore_ascii_case(spec))
+                .ok_or_else(|| LoadError::Unknown { name: spec.to_string() })?;
+            Robot::from_toml(text, name)
+        }
+    }
+
+    /// Parses and validates a description's text; `source` names it in messages.
+    pub fn from_toml(text: &str, source: &str) -> Result<Robot, LoadError> {
+        let invalid = |message: String| LoadError::Invalid { source: source.to_string(), message };
+        let robot: Robot = toml::from_str(text).map_err(|e| invalid(e.to_string().trim_end().replace('\n', " ")))?;
+        robot.validate().map_err(invalid)?;
+        Ok(robot)
+    }
+
+    /// The joint limits of a joint (0: j1, 1: j2, 2: j3) and φ (3).
+    pub fn limit(&self, k: usize) -> [f64; 2] {
+        match k {
+            0 => self.limits.j1_deg,
+            1 => self.limits.j2_deg,
+            2 => self.limits.j3_deg,
+            _ => self.limits.phi_deg,
+        }
+    }
+
+    /// Checks that every number makes sense, naming the first field that does not.
+    pub fn validate(&self) -> Result<(), String> {
+        let g = &self.geometry;
+        let finite = |field: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("{field} is not a finite number")) };
+        let positive = |field: &str, v: f64| {
+            finite(field, v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{field} must be positive, but is {v}"))
+            }
+        };
+        if self.name.trim().is_empty() {
+            return Err("name must not be empty".into());
+        }
+        positive("geometry.d2_mm", g.d2_mm)?;
+        positive("geometry.d3_mm", g.d3_mm)?;
+        for (f, v) in [("geometry.d1_mm", g.d1_mm), ("geometry.tool_dx_mm", g.tool_dx_mm), ("geometry.tool_dz_mm", g.tool_dz_mm)] {
+            finite(f, v)?;
+            if v < 0.0 && f != "geometry.tool_dz_mm" {
+                return Err(format!("{f} must not be negative, but is {v}"));
+            }
+        }
+        let names = ["limits.j1_deg", "limits.j2_deg", "limits.j3_deg", "limits.phi_deg"];
+        for (k, name) in names.iter().enumerate() {
+            let [lo, hi] = self.limit(k);
+            finite(name, lo)?;
+            finite(name, hi)?;
+            if lo > hi {
+                return Err(format!("{name}: the minimum {lo} is above the maximum {hi}"));
+            }
+            if lo < -360.0 || hi > 360.0 {
+                return Err(format!("{name}: limits must lie within -360..360 degrees"));
+            }
+        }
+        let h = self.home.joints_deg;
+        let hphi = h[1] + h[2];
+        for (k, (name, v)) in [("j1", h[0]), ("j2", h[1]), ("j3", h[2]), ("phi = j2 + j3", hphi)].into_iter().enumerate() {
+            let [lo, hi] = self.limit(k);
+            if v < lo - 1e-9 || v > hi + 1e-9 {
+                return Err(format!("home.joints_deg: {name} = {v} is outside its limits {lo}..{hi}"));
+            }
+        }
+        let m = &self.motion;
+        for k in 0..3 {
+            positive(&format!("motion.max_speed_deg_s[{k}]"), m.max_speed_deg_s[k])?;
+            positive(&format!("motion.max_accel_deg_s2[{k}]"), m.max_accel_deg_s2[k])?;
+            positive(&format!("motion.max_jerk_deg_s3[{k}]"), m.max_jerk_deg_s3[k])?;
+        }
+        positive("motion.max_tcp_speed_mm_s", m.max_tcp_speed_mm_s)?;
+        positive("motion.max_tcp_accel_mm_s2", m.max_tcp_accel_mm_s2)?;
+        positive("motion.max_tcp_jerk_mm_s3", m.max_tcp_jerk_mm_s3)?;
+        positive("motion.following_error_deg", m.following_error_deg)?;
+        if self.servos.len() != 3 {
+            return Err(format!("servos: there must be 3 servos, one per coordinate, not {}", self.servos.len()));
+        }
+        for (i, (s, want)) in self.servos.iter().zip([Coordinate::J1, Coordinate::J2, Coordinate::Phi]).enumerate() {
+            let field = format!("servos[{i}]");
+            if s.coordinate != want {
+                return Err(format!("{field}.coordinate: servo {} drives {:?}, expected {:?}", i + 1, s.coordinate, want).to_lowercase());
+            }
+            finite(&format!("{field}.offset_deg"), s.offset_deg)?;
+            finite(&format!("{field}.gain"), s.gain)?;
+            if s.gain == 0.0 {
+                return Err(format!("{field}.gain must not be zero"));
+            }
+            positive(&format!("{field}.pulse_min_us"), s.pulse_min_us)?;
+            if s.pulse_max_us <= s.pulse_min_us || !s.pulse_max_us.is_finite() {
+                return Err(format!("{field}.pulse_max_us must be above pulse_min_us"));
+            }
+            // Every coordinate inside its limits must map to a servo angle within 0..180.
+            let [lo, hi] = self.limit(if i == 2 { 3 } else { i });
+            for q in [lo, hi] {
+                let a = s.offset_deg + s.gain * q;
+                if !(-1e-9..=180.0 + 1e-9).contains(&a) {
+                    return Err(format!(
+                        "{field}: at {} = {q} degrees the servo angle would be {a} degrees, outside 0..180",
+                        ["j1", "j2", "phi"][i]
+                    ));
+                }
+            }
+        }
+        let mo = &self.motor;
+        for (f, v) in [
+            ("motor.resistance_ohm", mo.resistance_ohm),
+            ("motor.back_emf_v_s_rad", mo.back_emf_v_s_rad),
+            ("motor.inertia_kg_m2", mo.inertia_kg_m2),
+            ("motor.supply_v", mo.supply_v),
+            ("motor.current_limit_a", mo.current_limit_a),
+        ] {
+            positive(f, v)?;
+        }
+        for (f, v) in [("motor.viscous_friction", mo.viscous_friction), ("motor.coulomb_friction_nm", mo.coulomb_friction_nm)] {
+            finite(f, v)?;
+            if v < 0.0 {
+                return Err(format!("{f} must not be negative, but is {v}"));
+            }
+        }
+        for (k, r) in mo.gear_ratio.iter().enumerate() {
+            positive(&format!("motor.gear_ratio[{k}]"), *r)?;
+        }
+        let c = &self.controller;
+        positive("controller.rate_hz", c.rate_hz)?;
+        positive("controller.pi_a1", c.pi_a1)?;
+        finite("controller.pi_b1", c.pi_b1)?;
+        finite("controller.pi_b0", c.pi_b0)?;
+        finite("controller.feedforward", c.feedforward)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_built_in_description_loads() {
+        let r = Robot::default_robot();
+        assert_eq!(r.name, "eezybot-mk2");
+        assert_eq!(r.home.joints_deg, [0.0, 90.0, -90.0]);
+        assert_eq!(Robot::load("EEZYBOT-MK2", None).unwrap(), r);
+        assert!(matches!(Robot::load("nope", None), Err(LoadError::Unknown { .. })));
+        assert!(matches!(Robot::load("missing.toml", None), Err(LoadError::Io { .. })));
+    }
+
+    fn with(change: impl Fn(&mut Robot)) -> String {
+        let mut r = Robot::default_robot();
+        change(&mut r);
+        r.validate().unwrap_err()
+    }
+
+    #[test]
+    fn inconsistent_descriptions_name_the_field() {
+        assert!(with(|r| r.geometry.d2_mm = -1.0).contains("geometry.d2_mm"));
+        assert!(with(|r| r.limits.j2_deg = [130.0, 125.0]).contains("limits.j2_deg"));
+        assert!(with(|r| r.home.joints_deg = [60.0, 90.0, -90.0]).contains("home.joints_deg"));
+        assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
+        assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
+        assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
+    }
+
+    #[test]
+    fn unknown_and_missing_fields_are_refused() {
+        let text = BUILT_IN[0].1.replace("d1_mm", "d1_cm");
+        let e = Robot::from_toml(&text, "x.toml").unwrap_err().to_string();
+        assert!(e.contains("d1_cm") || e.contains("d1_mm"), "{e}");
+    }
+}
