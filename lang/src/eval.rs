@@ -14,7 +14,7 @@ use crate::source::SourceFile;
 use crate::span::Span;
 use crate::units::{Dim, Unit};
 use std::collections::HashMap;
-use std::rc::Rc;
+use std::sync::Arc as Rc;
 
 /// The default step budget (`--max-steps`).
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
@@ -91,9 +91,10 @@ pub fn evaluate(program: &Program, checked: &crate::check::Checked, robot: &Robo
         depth: 0,
         globals: HashMap::new(),
         routines: HashMap::new(),
+        routine_names: HashMap::new(),
         locals: Vec::new(),
         frame_base: 0,
-        routine_name: "main".into(),
+        routine_name: Rc::from("main"),
         out: MotionProgram {
             robot: robot.clone(),
             motions: Vec::new(),
@@ -115,6 +116,7 @@ pub fn evaluate(program: &Program, checked: &crate::check::Checked, robot: &Robo
     for item in &program.items {
         if let Item::Routine(r) = item {
             ev.routines.insert(r.name.name.as_str(), r);
+            ev.routine_names.insert(r.name.name.as_str(), Rc::from(r.name.name.as_str()));
         }
     }
     let result = ev.run(checked);
@@ -171,10 +173,12 @@ struct Evaluator<'p> {
     depth: usize,
     globals: HashMap<&'p str, Value>,
     routines: HashMap<&'p str, &'p Routine>,
+    /// Routine names, shared by every frame that mentions them.
+    routine_names: HashMap<&'p str, Rc<str>>,
     /// Locals of every active routine; the current one's start at `frame_base`.
     locals: Vec<(&'p str, Value)>,
     frame_base: usize,
-    routine_name: String,
+    routine_name: Rc<str>,
     out: MotionProgram,
     context: u32,
     state: MotionState,
@@ -429,6 +433,7 @@ impl<'p> Evaluator<'p> {
             return Err(stop(Code::E402, span, "FOR with STEP 0 would never end"));
         }
         let line = self.line(s.span);
+        let var_name: Rc<str> = Rc::from(var.name.as_str());
         let tol = 1e-9 * st.abs();
         let mut k = 0u64;
         loop {
@@ -439,12 +444,14 @@ impl<'p> Evaluator<'p> {
                 return Ok(Flow::Normal);
             }
             let value = make(i, &template);
-            let saved = self.push_context(Frame::Iteration {
-                keyword: "FOR",
-                var: Some((var.name.clone(), value.to_string())),
-                pass: k + 1,
-                line,
-            });
+            let shown = LoopValue {
+                value: i,
+                dim: match &value {
+                    Value::Q(_, d) => Some(*d),
+                    _ => None,
+                },
+            };
+            let saved = self.push_context(Frame::Iteration { keyword: "FOR", var: Some((var_name.clone(), shown)), pass: k + 1, line });
             self.locals.push((var.name.as_str(), value));
             let flow = self.block(body);
             self.locals.pop();
@@ -475,8 +482,9 @@ impl<'p> Evaluator<'p> {
             return Err(Stop(Box::new(self.with_context(d))));
         }
         let line = self.line(span);
-        let caller = std::mem::replace(&mut self.routine_name, r.name.name.clone());
-        let saved_ctx = self.push_context(Frame::Call { routine: r.name.name.clone(), caller: caller.clone(), line });
+        let callee: Rc<str> = self.routine_names.get(r.name.name.as_str()).cloned().unwrap_or_else(|| Rc::from(r.name.name.as_str()));
+        let caller = std::mem::replace(&mut self.routine_name, callee.clone());
+        let saved_ctx = self.push_context(Frame::Call { routine: callee, caller: caller.clone(), line });
         let saved_base = self.frame_base;
         let mark = self.locals.len();
         self.frame_base = mark;
@@ -685,9 +693,13 @@ impl<'p> Evaluator<'p> {
     /// Checks points along a path no more than [`PATH_CHECK_STEP_MM`] apart (E302).
     fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64) -> bool {
         let n = (length / PATH_CHECK_STEP_MM).ceil().max(1.0) as usize;
+        let reach = crate::kinematics::ReachCheck::new(self.robot);
         for k in 1..n {
             let t = k as f64 / n as f64;
             let p = at(t);
+            if reach.reachable(p) {
+                continue;
+            }
             if let Err(e) = self.robot.ik(p) {
                 self.fail(
                     Diagnostic::new(

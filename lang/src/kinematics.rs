@@ -106,7 +106,7 @@ impl Robot {
         }
         let g = &self.geometry;
         let j1 = p[1].atan2(p[0]);
-        let rw = p[0].hypot(p[1]) - g.tool_dx_mm;
+        let rw = (p[0] * p[0] + p[1] * p[1]).sqrt() - g.tool_dx_mm;
         let zw = p[2] - g.d1_mm - g.tool_dz_mm;
         let d2 = rw * rw + zw * zw;
         let (a, b) = (g.d2_mm, g.d3_mm);
@@ -170,5 +170,111 @@ mod tests {
             Err(IkError::Limit(b)) => assert_eq!(b.coordinate, 0),
             other => panic!("{other:?}"),
         }
+    }
+}
+
+/// A fast, exact test of "IK succeeds" for checking many points along a path: the same
+/// geometry as [`Robot::ik`] in complex-number form, comparing directions with the limits'
+/// directions instead of computing angles (no atan2 or acos). A point within 1e-6° of a
+/// limit is decided by the full IK.
+pub struct ReachCheck<'r> {
+    robot: &'r Robot,
+    /// (cos, sin) of each limit: j1, j2, φ, lower then upper.
+    dirs: [[(f64, f64); 2]; 3],
+    /// The range of the elbow's cosine c = cos(j3) that keeps j3 within its limits.
+    c_range: [f64; 2],
+}
+
+/// sin(1e-6°): the margin below which the full IK decides.
+const MARGIN: f64 = 1.745_329e-8;
+
+impl<'r> ReachCheck<'r> {
+    pub fn new(robot: &'r Robot) -> Self {
+        let dir = |deg: f64| (deg.to_radians().cos(), deg.to_radians().sin());
+        let l = &robot.limits;
+        let dirs = [
+            [dir(l.j1_deg[0]), dir(l.j1_deg[1])],
+            [dir(l.j2_deg[0]), dir(l.j2_deg[1])],
+            [dir(l.phi_deg[0]), dir(l.phi_deg[1])],
+        ];
+        // j3 = -acos(c) (elbow up) or acos(c): c = cos(j3) either way, and cos is monotonic on
+        // the limit range when it does not cross 0° (checked in `usable`).
+        let (a, b) = (l.j3_deg[0].to_radians().cos(), l.j3_deg[1].to_radians().cos());
+        ReachCheck { robot, dirs, c_range: [a.min(b), a.max(b)] }
+    }
+
+    /// The fast form holds when each angular range is narrower than 180° and j3's range lies on
+    /// the side of 0° its elbow branch uses; otherwise every point goes to the full IK.
+    fn usable(&self) -> bool {
+        let l = &self.robot.limits;
+        let narrow = |r: [f64; 2]| r[1] - r[0] < 179.0;
+        let j3_side = match self.robot.geometry.elbow {
+            Elbow::Up => l.j3_deg[1] <= 0.0 && l.j3_deg[0] >= -180.0,
+            Elbow::Down => l.j3_deg[0] >= 0.0 && l.j3_deg[1] <= 180.0,
+        };
+        narrow(l.j1_deg) && narrow(l.j2_deg) && narrow(l.phi_deg) && j3_side
+    }
+
+    /// Whether the direction (x, y) lies between limit directions `k`, with a margin:
+    /// Some(answer), or None when too close to call.
+    fn within(&self, k: usize, x: f64, y: f64) -> Option<bool> {
+        let n = (x * x + y * y).sqrt();
+        if n == 0.0 {
+            return None;
+        }
+        let [(lc, ls), (hc, hs)] = self.dirs[k];
+        let after_lo = (lc * y - ls * x) / n; // sin(θ - lo)
+        let before_hi = (x * hs - y * hc) / n; // sin(hi - θ)
+        if after_lo > MARGIN && before_hi > MARGIN {
+            Some(true)
+        } else if after_lo < -MARGIN || before_hi < -MARGIN {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// Exactly `robot.ik(p).is_ok()`, faster.
+    pub fn reachable(&self, p: Point) -> bool {
+        match self.fast(p) {
+            Some(answer) => answer,
+            None => self.robot.ik(p).is_ok(),
+        }
+    }
+
+    fn fast(&self, p: Point) -> Option<bool> {
+        if !self.usable() || !p.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let g = &self.robot.geometry;
+        if !self.within(0, p[0], p[1])? {
+            return Some(false);
+        }
+        let rw = (p[0] * p[0] + p[1] * p[1]).sqrt() - g.tool_dx_mm;
+        let zw = p[2] - g.d1_mm - g.tool_dz_mm;
+        let (a, b) = (g.d2_mm, g.d3_mm);
+        let c = (rw * rw + zw * zw - a * a - b * b) / (2.0 * a * b);
+        if !(-1.0 + 1e-12..=1.0 - 1e-12).contains(&c) {
+            return None; // out of reach, or at full stretch: let the full IK say
+        }
+        let [clo, chi] = self.c_range;
+        if c < clo - 1e-12 || c > chi + 1e-12 {
+            return Some(false);
+        }
+        if c < clo + 1e-12 || c > chi - 1e-12 {
+            return None;
+        }
+        let s = (1.0 - c * c).sqrt();
+        let sb = if g.elbow == Elbow::Up { b * s } else { -b * s };
+        // j2 = arg((rw + i zw)(a + b c + i sb)).
+        let (er, ei) = (a + b * c, sb);
+        let (pr, pi) = (rw * er - zw * ei, rw * ei + zw * er);
+        if !self.within(1, pr, pi)? {
+            return Some(false);
+        }
+        // φ = j2 + j3: rotate by j3 = ∓ acos(c).
+        let sj3 = if g.elbow == Elbow::Up { -s } else { s };
+        let (qr, qi) = (pr * c - pi * sj3, pr * sj3 + pi * c);
+        self.within(2, qr, qi)
     }
 }

@@ -6,6 +6,8 @@ use crate::ast::MoveKind;
 use crate::kinematics::{Joints, Point};
 use crate::robot::Robot;
 use crate::span::Span;
+use crate::units::Dim;
+use std::sync::Arc as Rc;
 
 /// How fast a MOVJ may go.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,10 +63,27 @@ pub enum Frame {
     /// The program's start: `main` called.
     Root,
     /// A routine entered from a call at `line` in `caller`.
-    Call { routine: String, caller: String, line: usize },
+    Call { routine: Rc<str>, caller: Rc<str>, line: usize },
     /// An iteration of a loop at `line`: a FOR with its variable's value, or the nth pass of a
     /// WHILE or LOOP.
-    Iteration { keyword: &'static str, var: Option<(String, String)>, pass: u64, line: usize },
+    Iteration { keyword: &'static str, var: Option<(Rc<str>, LoopValue)>, pass: u64, line: usize },
+}
+
+/// The value of a FOR variable in one iteration: a number with its dimension, or a percentage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopValue {
+    pub value: f64,
+    pub dim: Option<Dim>,
+}
+
+impl std::fmt::Display for LoopValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.dim {
+            Some(d) if d == Dim::NUMBER => write!(f, "{}", crate::eval::fmt_number(self.value)),
+            Some(d) => write!(f, "{}{}", crate::eval::fmt_number(self.value), d.unit_text()),
+            None => write!(f, "{}%", crate::eval::fmt_number(self.value * 100.0)),
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -115,3 +115,27 @@ fn the_workspace_matches_robot_md() {
     let (lo, hi) = reach(150.0);
     assert!((lo - 150.0).abs() < 2.0 && (hi - 324.0).abs() < 2.0, "{lo} {hi}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 20000, ..ProptestConfig::default() })]
+
+    /// The fast path check agrees with IK everywhere, boundaries included.
+    #[test]
+    fn the_fast_reach_check_agrees_with_ik(x in 0.0..400.0f64, y in -300.0..300.0f64, z in -50.0..350.0f64) {
+        let r = robot();
+        let fast = armc_lang::kinematics::ReachCheck::new(&r);
+        prop_assert_eq!(fast.reachable([x, y, z]), r.ik([x, y, z]).is_ok());
+    }
+
+    #[test]
+    fn the_fast_reach_check_agrees_next_to_the_boundary(q in legal_joints(), dx in -0.01..0.01f64, dz in -0.01..0.01f64) {
+        let r = robot();
+        let fast = armc_lang::kinematics::ReachCheck::new(&r);
+        // Points of the limit surfaces: push a coordinate onto its limit, then nudge.
+        let mut q = q;
+        q[0] = r.limits.j1_deg[1];
+        let p = r.fk(q);
+        let p = [p[0] + dx, p[1], p[2] + dz];
+        prop_assert_eq!(fast.reachable(p), r.ik(p).is_ok());
+    }
+}
