@@ -137,42 +137,6 @@ impl Robot {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
-        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
-    }
-
-    #[test]
-    fn reference_values_of_robot_md() {
-        let r = Robot::default_robot();
-        assert!(close(r.fk([0.0, 90.0, -90.0]), [234.0, 0.0, 227.0], 5e-4));
-        assert!(close(r.fk([0.0, 70.0, -100.0]), [260.478, 0.0, 145.359], 5e-4));
-        assert!(close(r.fk([20.0, 80.0, -90.0]), [239.818, 87.287, 199.423], 5e-4));
-        let q = r.ik([240.0, 85.0, 200.0]).unwrap();
-        assert!(close(q, [19.50, 80.29, -90.11], 0.005), "{q:?}");
-    }
-
-    #[test]
-    fn refusals_say_why() {
-        let r = Robot::default_robot();
-        assert!(matches!(r.ik([500.0, 0.0, 100.0]), Err(IkError::TooFar { .. })));
-        assert!(matches!(r.ik([87.0, 0.0, 92.0]), Err(IkError::TooClose { .. })));
-        // Below the reachable floor there is a solution, but it breaks a limit.
-        match r.ik([200.0, 0.0, 20.0]) {
-            Err(IkError::Limit(b)) => assert!(b.by > 0.0),
-            other => panic!("{other:?}"),
-        }
-        // Turned too far: j1 = 60°.
-        match r.ik([125.0, 216.5, 150.0]) {
-            Err(IkError::Limit(b)) => assert_eq!(b.coordinate, 0),
-            other => panic!("{other:?}"),
-        }
-    }
-}
-
 /// A fast, exact test of "IK succeeds" for checking many points along a path: the same
 /// geometry as [`Robot::ik`] in complex-number form, comparing directions with the limits'
 /// directions instead of computing angles (no atan2 or acos). A point within 1e-6° of a
@@ -276,5 +240,41 @@ impl<'r> ReachCheck<'r> {
         let sj3 = if g.elbow == Elbow::Up { -s } else { s };
         let (qr, qi) = (pr * c - pi * sj3, pr * sj3 + pi * c);
         self.within(2, qr, qi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+    }
+
+    #[test]
+    fn reference_values_of_robot_md() {
+        let r = Robot::default_robot();
+        assert!(close(r.fk([0.0, 90.0, -90.0]), [234.0, 0.0, 227.0], 5e-4));
+        assert!(close(r.fk([0.0, 70.0, -100.0]), [260.478, 0.0, 145.359], 5e-4));
+        assert!(close(r.fk([20.0, 80.0, -90.0]), [239.818, 87.287, 199.423], 5e-4));
+        let q = r.ik([240.0, 85.0, 200.0]).unwrap();
+        assert!(close(q, [19.50, 80.29, -90.11], 0.005), "{q:?}");
+    }
+
+    #[test]
+    fn refusals_say_why() {
+        let r = Robot::default_robot();
+        assert!(matches!(r.ik([500.0, 0.0, 100.0]), Err(IkError::TooFar { .. })));
+        assert!(matches!(r.ik([87.0, 0.0, 92.0]), Err(IkError::TooClose { .. })));
+        // Below the reachable floor there is a solution, but it breaks a limit.
+        match r.ik([200.0, 0.0, 20.0]) {
+            Err(IkError::Limit(b)) => assert!(b.by > 0.0),
+            other => panic!("{other:?}"),
+        }
+        // Turned too far: j1 = 60°.
+        match r.ik([125.0, 216.5, 150.0]) {
+            Err(IkError::Limit(b)) => assert_eq!(b.coordinate, 0),
+            other => panic!("{other:?}"),
+        }
     }
 }
