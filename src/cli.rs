@@ -20,6 +20,25 @@ enum Format {
     Json,
 }
 
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+enum PlanFormat {
+    Csv,
+    Json,
+}
+
+/// A time with its unit, as the language writes it: `10ms`, `0.05s`.
+fn parse_time(text: &str) -> Result<f64, String> {
+    let lexed = armc_lang::lexer::lex(text.trim());
+    match lexed.tokens.as_slice() {
+        [(armc_lang::lexer::Tok::Number(v, u), _), (armc_lang::lexer::Tok::Newline, _)]
+            if u.dim() == Some(armc_lang::units::Dim::TIME) && *v > 0.0 =>
+        {
+            Ok(*v)
+        }
+        _ => Err(format!("`{text}` is not a positive time with its unit, such as 10ms or 0.05s")),
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Check programs: syntax, names, types and units. Prints every problem found.
@@ -31,6 +50,31 @@ enum Command {
         /// How to print the diagnostics.
         #[arg(long, value_enum, default_value_t = Format::Human)]
         format: Format,
+        /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
+        #[arg(long, value_name = "NAME-OR-FILE")]
+        robot: Option<String>,
+        /// Evaluation step budget: more steps than this is E401.
+        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
+        max_steps: u64,
+    },
+    /// Compile a program to its motion plan and write it: CSV samples, JSON segments, an SVG plot.
+    #[command(after_help = "PRINT output goes to stderr as the program is evaluated; stdout carries only the plan.\nExit status: 0 planned, 1 the program has errors, 2 usage or I/O error.")]
+    Plan {
+        /// The .arm file to plan.
+        #[arg(value_name = "FILE")]
+        file: std::path::PathBuf,
+        /// csv: samples every --dt; json: the segments.
+        #[arg(long, value_enum, default_value_t = PlanFormat::Csv)]
+        format: PlanFormat,
+        /// Sampling interval of the CSV, a time with its unit (10ms, 0.05s).
+        #[arg(long, default_value = "10ms", value_parser = parse_time)]
+        dt: f64,
+        /// Write the plan to this file instead of stdout.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<std::path::PathBuf>,
+        /// Also draw joint angles, joint speeds and TCP speed over time into this SVG file.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<std::path::PathBuf>,
         /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
         #[arg(long, value_name = "NAME-OR-FILE")]
         robot: Option<String>,
@@ -79,6 +123,9 @@ pub fn main() -> i32 {
     };
     match cli.command {
         Command::Check { files, format, robot, max_steps } => check(files, format, robot, max_steps),
+        Command::Plan { file, format, dt, output, plot, robot, max_steps } => {
+            plan_command(&file, format, dt, output.as_deref(), plot.as_deref(), robot, max_steps)
+        }
         Command::Fk { joints, opts } => fk(&joints, &opts),
         Command::Ik { point, opts } => ik(&point, &opts),
     }
@@ -176,10 +223,90 @@ fn check_one(path: &std::path::Path, robot: &Option<String>, max_steps: u64) -> 
                 command_line: robot.clone(),
                 program_dir: path.parent().map(|p| p.to_path_buf()),
             };
-            let c = compile(&source.text, bad, &source, &choice, &eval::Options { max_steps });
-            FileResult { diagnostics: c.diagnostics, io_error: c.io_error, source }
+            let (diagnostics, io_error, _) = compile_and_plan(&source, bad, &choice, max_steps);
+            FileResult { diagnostics, io_error, source }
         }
     }
+}
+
+/// Everything `check` proves: the front end, evaluation and the planner's own checks.
+/// Returns the diagnostics, whether a file could not be read, and the plan when there are no errors.
+fn compile_and_plan(
+    source: &SourceFile,
+    bad_utf8: Option<usize>,
+    choice: &RobotChoice,
+    max_steps: u64,
+) -> (Vec<Diagnostic>, bool, Option<armc_planner::plan::Plan>) {
+    let c = compile(&source.text, bad_utf8, source, choice, &eval::Options { max_steps });
+    let mut diagnostics = c.diagnostics.clone();
+    let plan = c.motion_program().map(|mp| armc_planner::plan::plan(mp, source));
+    if let Some(p) = &plan {
+        diagnostics.extend(p.diagnostics.iter().cloned());
+        armc_lang::diag::sort(&mut diagnostics);
+    }
+    let has_errors = diagnostics.iter().any(|d| d.is_error());
+    (diagnostics, c.io_error, if has_errors { None } else { plan })
+}
+
+fn plan_command(
+    path: &std::path::Path,
+    format: PlanFormat,
+    dt: f64,
+    output: Option<&std::path::Path>,
+    plot: Option<&std::path::Path>,
+    robot: Option<String>,
+    max_steps: u64,
+) -> i32 {
+    let name = path.display().to_string();
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot read {name}: {e}")));
+            return 2;
+        }
+    };
+    let (source, bad) = SourceFile::from_bytes(name, &bytes);
+    let choice = RobotChoice { command_line: robot, program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, &choice, max_steps);
+    let color = use_color();
+    for d in &diagnostics {
+        eprint!("{}", d.render(&source, color));
+    }
+    let Some(plan) = plan else {
+        return if io_error { 2 } else { 1 };
+    };
+    for (_, text) in plan.prints() {
+        eprintln!("{text}");
+    }
+    let mut sink: Box<dyn Write> = match output {
+        Some(p) => match std::fs::File::create(p) {
+            Ok(f) => Box::new(std::io::BufWriter::new(f)),
+            Err(e) => {
+                print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", p.display())));
+                return 2;
+            }
+        },
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    let written = match format {
+        PlanFormat::Csv => armc_planner::output::write_csv(&plan, dt, &mut sink),
+        PlanFormat::Json => writeln!(sink, "{}", armc_planner::output::to_json(&plan)),
+    }
+    .and_then(|_| sink.flush());
+    if let Err(e) = written {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {target}: {e}")));
+            return 2;
+        }
+    }
+    if let Some(svg) = plot {
+        if let Err(e) = armc_planner::output::write_svg(&plan, svg) {
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", svg.display())));
+            return 2;
+        }
+    }
+    0
 }
 
 fn check(files: Vec<std::path::PathBuf>, format: Format, robot: Option<String>, max_steps: u64) -> i32 {

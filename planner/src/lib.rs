@@ -1,0 +1,9 @@
+//! Motion planning for armc: a motion program in, a time-parameterised plan out, sampled at any
+//! time. See [`plan::plan`].
+// Joint-by-joint arithmetic reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+pub mod jet;
+pub mod output;
+pub mod plan;
+pub mod scurve;
