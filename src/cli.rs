@@ -41,7 +41,8 @@ fn parse_time(text: &str) -> Result<f64, String> {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Check programs: syntax, names, types and units. Prints every problem found.
+    /// Check programs: syntax, names, types and units, then evaluate and plan them to prove every
+    /// target reachable and every limit kept. Prints every problem found.
     #[command(after_help = "Exit status: 0 no errors (warnings allowed), 1 errors, 2 usage or I/O error.")]
     Check {
         /// The .arm files to check.

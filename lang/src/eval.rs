@@ -200,14 +200,17 @@ impl<'p> Evaluator<'p> {
 
     fn run(&mut self, checked: &crate::check::Checked) -> R<()> {
         let program = self.program;
+        // Constants are evaluated like main: at depth 1, named in call chains.
+        self.depth = 1;
         for &i in &checked.const_order {
             if let Item::Const(c) = &program.items[i] {
+                self.routine_name = Rc::from(format!("CONST {}", c.name.name).as_str());
                 let v = self.expr(&c.value)?;
                 self.globals.insert(c.name.name.as_str(), v);
             }
         }
+        self.routine_name = Rc::from("main");
         let Some(main) = self.routines.get("main").copied() else { return Ok(()) };
-        self.depth = 1;
         self.block(&main.body)?;
         Ok(())
     }
@@ -523,7 +526,7 @@ impl<'p> Evaluator<'p> {
             return true;
         }
         let msg = if v <= 0.0 {
-            format!("speed {}mm/s must be above 0mm/s", fmt_number(v))
+            format!("a speed of {}mm/s does not move the robot", fmt_number(v))
         } else {
             format!("speed {}mm/s is over the robot's TCP limit of {}mm/s", fmt_number(v), fmt_number(max))
         };
@@ -631,8 +634,10 @@ impl<'p> Evaluator<'p> {
         let start_ok = self.state.pos_ok;
         let Some((point, joints)) = resolved else {
             // CURPOS() is the programmed target even when it cannot be reached.
-            if let Value::Pose(p) = target {
-                self.state.pos = p;
+            match target {
+                Value::Pose(p) => self.state.pos = p,
+                Value::Joints(q) => self.state.pos = self.robot.fk(q),
+                _ => {}
             }
             self.state.pos_ok = false;
             return Ok(());
@@ -866,17 +871,24 @@ impl<'p> Evaluator<'p> {
             _ => [0.0; 3],
         };
         let domain = |me: &Self, msg: String| Err(stop(Code::E402, e.span, msg).into_context(me));
+        let finite_pose = |me: &Self, p: Point| -> R<Value> {
+            if p.iter().all(|v| v.is_finite()) {
+                Ok(Value::Pose(p))
+            } else {
+                Err(stop(Code::E402, e.span, "the result is too large to be a position").into_context(me))
+            }
+        };
         let same = |v: f64| match vals.first() {
             Some(Value::Pct(_)) => Value::Pct(v),
             Some(Value::Q(_, d)) => Value::Q(v, *d),
             _ => Value::Q(v, Dim::NUMBER),
         };
         Ok(match name.name.as_str() {
-            "pose" => Value::Pose([q(0), q(1), q(2)]),
+            "pose" => finite_pose(self, [q(0), q(1), q(2)])?,
             "joints" => Value::Joints([q(0), q(1), q(2)]),
             "offs" => {
                 let p = pose(0);
-                Value::Pose([p[0] + q(1), p[1] + q(2), p[2] + q(3)])
+                finite_pose(self, [p[0] + q(1), p[1] + q(2), p[2] + q(3)])?
             }
             "fk" => match vals.first() {
                 Some(Value::Joints(j)) => Value::Pose(self.robot.fk(*j)),
@@ -893,7 +905,7 @@ impl<'p> Evaluator<'p> {
                     }
                 }
             }
-            "dist" => Value::Q(geometry::dist(pose(0), pose(1)), Dim::LENGTH),
+            "dist" => Value::Q(self.finite(geometry::dist(pose(0), pose(1)), e.span)?, Dim::LENGTH),
             "curpos" => Value::Pose(self.state.pos),
             "abs" => same(q(0).abs()),
             "min" => same((0..vals.len()).map(q).fold(f64::INFINITY, f64::min)),

@@ -135,6 +135,23 @@ impl std::fmt::Display for LoadError {
     }
 }
 
+/// A TOML error in one line: "at line 13, column 1: unknown field `d1_cm`, expected …".
+fn toml_message(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let place = lines.first().map(|l| l.trim_start_matches("TOML parse error ").trim()).unwrap_or("");
+    let what = lines
+        .iter()
+        .rev()
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('|') && !l.contains(" | "))
+        .map(|l| l.trim())
+        .unwrap_or("");
+    if what.is_empty() || lines.len() == 1 {
+        text.trim().to_string()
+    } else {
+        format!("{place}: {what}")
+    }
+}
+
 impl Robot {
     /// The default description.
     pub fn default_robot() -> Robot {
@@ -164,7 +181,7 @@ impl Robot {
     /// Parses and validates a description's text; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Robot, LoadError> {
         let invalid = |message: String| LoadError::Invalid { source: source.to_string(), message };
-        let robot: Robot = toml::from_str(text).map_err(|e| invalid(e.to_string().trim_end().replace('\n', " ")))?;
+        let robot: Robot = toml::from_str(text).map_err(|e| invalid(toml_message(&e.to_string())))?;
         robot.validate().map_err(invalid)?;
         Ok(robot)
     }

@@ -89,22 +89,27 @@ pub fn write_svg(plan: &Plan, path: &std::path::Path) -> Result<(), String> {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(|e| e.to_string())?;
-        // Program lines: a faint vertical line where each statement's motion starts.
+        // Program lines: a faint vertical line where each statement's motion starts, labelled
+        // with its line number where there is room for the label.
         let mut last_line = 0;
+        let mut last_label = f64::NEG_INFINITY;
         for seg in &plan.segments {
             if seg.line != last_line && seg.kind != SegmentKind::Print {
                 last_line = seg.line;
                 let x = seg.t_start;
                 chart
-                    .draw_series(LineSeries::new([(x, yr.start), (x, yr.end)], RGBColor(200, 200, 200)))
+                    .draw_series(LineSeries::new([(x, yr.start), (x, yr.end)], RGBColor(215, 215, 215)))
                     .map_err(|e| e.to_string())?;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("L{}", seg.line),
-                        (x, yr.end),
-                        ("sans-serif", 11).into_font().color(&RGBColor(120, 120, 120)),
-                    )))
-                    .map_err(|e| e.to_string())?;
+                if x - last_label > t_end / 40.0 {
+                    last_label = x;
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            format!("L{}", seg.line),
+                            (x, yr.end),
+                            ("sans-serif", 11).into_font().color(&RGBColor(110, 110, 110)),
+                        )))
+                        .map_err(|e| e.to_string())?;
+                }
             }
         }
         for (name, color, pts) in series {

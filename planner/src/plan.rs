@@ -22,8 +22,9 @@ use armc_lang::motion::{JointSpeed, MotionKind, MotionProgram, MoveCmd};
 use armc_lang::robot::Robot;
 use armc_lang::span::Span;
 
-/// Joint-space bounds along a TCP path are sampled at least this densely (mm), with a margin.
-const BOUND_STEP_MM: f64 = 0.5;
+/// Joint-space derivatives along a TCP path are sampled at least this densely (mm); they vary
+/// smoothly, and the bounds carry a margin.
+const BOUND_STEP_MM: f64 = 2.0;
 const BOUND_MARGIN: f64 = 1.05;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -366,7 +367,7 @@ impl Planner<'_> {
             return tcp;
         }
         let m = &self.robot.motion;
-        let n = ((len / BOUND_STEP_MM).ceil() as usize).max(16);
+        let n = ((len / BOUND_STEP_MM).ceil() as usize).max(8);
         let mut d = [[0.0f64; 3]; 3]; // largest |d1|, |d2|, |d3| per coordinate
         for i in 0..=n {
             let s = len * i as f64 / n as f64;
@@ -449,7 +450,7 @@ impl Planner<'_> {
             lo = 0.0;
             hi = 0.0;
         }
-        for _ in 0..50 {
+        for _ in 0..32 {
             let mid = 0.5 * (lo + hi);
             if outside(mid) {
                 lo = mid;
@@ -490,13 +491,13 @@ impl Planner<'_> {
 
     /// Whether overlapping `seg` by `overlap` seconds with segment `prev_index` keeps the
     /// actuated coordinates within their limits and the TCP no faster than either move
-    /// (sampled every millisecond of the blend).
+    /// (sampled every 2 ms of the blend; jerk and acceleration are exact at each sample).
     fn blend_ok(&self, prev_index: usize, seg: &Segment, overlap: f64) -> bool {
         let robot = self.robot;
         let m = &robot.motion;
         let prev = &self.segments[prev_index];
         let t0 = prev.profile.duration - overlap;
-        let n = ((overlap / 0.001).ceil() as usize).max(8);
+        let n = ((overlap / 0.002).ceil() as usize).max(8);
         let dt = overlap / n as f64;
         let c_end = actuated(prev.q_end);
         let v_tcp = match (prev.v_mm_s, seg.v_mm_s) {
