@@ -109,6 +109,8 @@ pub struct Controller {
     pub pi_b0: f64,
     pub pi_a1: f64,
     pub feedforward: f64,
+    /// The position loop's gain (1/s): speed reference = plan speed + gain · position error.
+    pub position_gain_per_s: f64,
 }
 
 /// Why a description cannot be used.
@@ -303,6 +305,7 @@ impl Robot {
         finite("controller.pi_b1", c.pi_b1)?;
         finite("controller.pi_b0", c.pi_b0)?;
         finite("controller.feedforward", c.feedforward)?;
+        positive("controller.position_gain_per_s", c.position_gain_per_s)?;
         Ok(())
     }
 }

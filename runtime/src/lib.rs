@@ -1,4 +1,7 @@
-//! Execution backends for armc programs. The digital twin and the serial link arrive with
-//! their issues; for now this crate only ties the pipeline together.
+//! Execution backends for armc programs: the digital twin (the motor model and the firmware's
+//! own controller today; rapier3d physics next) and, later, the serial link.
 pub use armc_fw_core as firmware;
 pub use armc_lang as lang;
+
+pub mod motor;
+pub mod servo_loop;

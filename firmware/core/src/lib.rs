@@ -1,3 +1,5 @@
 //! The firmware's logic, independent of any board: it builds for the ESP32 and is tested
-//! on the host. Protocol, controller, servo mapping and watchdog arrive with their issues.
+//! on the host. The digital twin runs the same controller code.
 #![no_std]
+
+pub mod controller;
