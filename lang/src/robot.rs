@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 /// The built-in descriptions: name and TOML text.
 pub const BUILT_IN: [(&str, &str); 1] = [("eezybot-mk2", include_str!("../../robots/eezybot-mk2.toml"))];
 
+/// Files the built-in descriptions refer to (their twin models), by name.
+pub const BUILT_IN_FILES: [(&str, &str); 1] = [("eezybot-mk2.simtwo.xml", include_str!("../../robots/eezybot-mk2.simtwo.xml"))];
+
 pub const DEFAULT: &str = "eezybot-mk2";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,6 +24,30 @@ pub struct Robot {
     pub servos: Vec<Servo>,
     pub motor: Motor,
     pub controller: Controller,
+    pub twin: Twin,
+    /// The folder of the description's file, for the files it names; `None` when built in.
+    #[serde(skip)]
+    pub origin: Option<PathBuf>,
+}
+
+/// How the digital twin builds the arm.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Twin {
+    /// A SimTwo XML model whose solids give the links their shapes and masses.
+    pub model: String,
+    /// The model's turn about z to face +x at j1 = 0 (degrees).
+    pub model_turn_deg: f64,
+    /// The model's solids in each link.
+    pub fixed: Vec<String>,
+    pub turntable: Vec<String>,
+    pub upper_arm: Vec<String>,
+    pub forearm: Vec<String>,
+    pub tool: Vec<String>,
+    pub physics_hz: f64,
+    pub tool_level_stiffness: f64,
+    pub tool_level_damping: f64,
+    pub magnet_reach_mm: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -170,7 +197,9 @@ impl Robot {
             };
             let text = std::fs::read_to_string(&path)
                 .map_err(|e| LoadError::Io { path: path.clone(), message: e.to_string() })?;
-            Robot::from_toml(&text, &path.display().to_string())
+            let mut robot = Robot::from_toml(&text, &path.display().to_string())?;
+            robot.origin = Some(path.parent().map(|p| p.to_path_buf()).unwrap_or_default());
+            Ok(robot)
         } else {
             let (name, text) = BUILT_IN
                 .iter()
@@ -186,6 +215,22 @@ impl Robot {
         let robot: Robot = toml::from_str(text).map_err(|e| invalid(toml_message(&e.to_string())))?;
         robot.validate().map_err(invalid)?;
         Ok(robot)
+    }
+
+    /// The text of a file the description names (its twin model): next to the description's
+    /// file, or built in.
+    pub fn read_file(&self, name: &str) -> Result<String, LoadError> {
+        match &self.origin {
+            Some(dir) => {
+                let path = dir.join(name);
+                std::fs::read_to_string(&path).map_err(|e| LoadError::Io { path, message: e.to_string() })
+            }
+            None => BUILT_IN_FILES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, t)| t.to_string())
+                .ok_or_else(|| LoadError::Io { path: PathBuf::from(name), message: "not a built-in file".into() }),
+        }
     }
 
     /// The joint limits of a joint (0: j1, 1: j2, 2: j3) and φ (3).
@@ -306,6 +351,20 @@ impl Robot {
         finite("controller.pi_b0", c.pi_b0)?;
         finite("controller.feedforward", c.feedforward)?;
         positive("controller.position_gain_per_s", c.position_gain_per_s)?;
+        let t = &self.twin;
+        positive("twin.physics_hz", t.physics_hz)?;
+        positive("twin.tool_level_stiffness", t.tool_level_stiffness)?;
+        finite("twin.tool_level_damping", t.tool_level_damping)?;
+        positive("twin.magnet_reach_mm", t.magnet_reach_mm)?;
+        finite("twin.model_turn_deg", t.model_turn_deg)?;
+        for (f, v) in [("twin.turntable", &t.turntable), ("twin.upper_arm", &t.upper_arm), ("twin.forearm", &t.forearm), ("twin.tool", &t.tool)] {
+            if v.is_empty() {
+                return Err(format!("{f} must name at least one solid of the model"));
+            }
+        }
+        if t.physics_hz < self.controller.rate_hz {
+            return Err("twin.physics_hz must be at least controller.rate_hz".into());
+        }
         Ok(())
     }
 }

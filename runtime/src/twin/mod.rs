@@ -1,0 +1,8 @@
+//! The digital twin: the arm in rapier3d physics with the identified motor models and the
+//! firmware's own controller, parts that an electromagnet picks, and the run that ties them
+//! to a plan.
+
+pub mod arm;
+pub mod model;
+pub mod scene;
+pub mod sim;
