@@ -83,6 +83,40 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
         max_steps: u64,
     },
+    /// Run a program: on the digital twin (--sim), or on the real arm over serial (--port, to come).
+    #[command(after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault (a following error: the arm could not follow the plan).")]
+    Run {
+        /// The .arm file to run.
+        #[arg(value_name = "FILE")]
+        file: std::path::PathBuf,
+        /// Run on the digital twin: rapier3d physics, the identified motors, the firmware's controller.
+        #[arg(long)]
+        sim: bool,
+        /// Run on the robot at this serial port (not available yet: use --sim).
+        #[arg(long, value_name = "PATH", conflicts_with = "sim")]
+        port: Option<String>,
+        /// The twin's scene: fixtures and parts (TOML).
+        #[arg(long, value_name = "FILE")]
+        scene: Option<std::path::PathBuf>,
+        /// Write commanded and measured joints, motor voltages and currents, TCP and magnet (CSV).
+        #[arg(long, value_name = "FILE.csv")]
+        trace: Option<std::path::PathBuf>,
+        /// Write the run's summary as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        summary: Option<std::path::PathBuf>,
+        /// Draw commanded against measured joint angles and the motor voltages (SVG).
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<std::path::PathBuf>,
+        /// Pace the simulation to the wall clock (default: as fast as it computes).
+        #[arg(long)]
+        realtime: bool,
+        /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
+        #[arg(long, value_name = "NAME-OR-FILE")]
+        robot: Option<String>,
+        /// Evaluation step budget: more steps than this is E401.
+        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
+        max_steps: u64,
+    },
     /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
     #[command(allow_negative_numbers = true)]
     Fk {
@@ -126,6 +160,21 @@ pub fn main() -> i32 {
         Command::Check { files, format, robot, max_steps } => check(files, format, robot, max_steps),
         Command::Plan { file, format, dt, output, plot, robot, max_steps } => {
             plan_command(&file, format, dt, output.as_deref(), plot.as_deref(), robot, max_steps)
+        }
+        Command::Run { file, sim, port, scene, trace, summary, plot, realtime, robot, max_steps } => {
+            if port.is_some() || !sim {
+                eprintln!(
+                    "armc run: {}",
+                    if port.is_some() {
+                        "the serial backend (--port) is not available yet; run on the digital twin with --sim"
+                    } else {
+                        "choose where to run: --sim for the digital twin"
+                    }
+                );
+                return 2;
+            }
+            let outputs = RunOutputs { trace, summary, plot };
+            run_sim(&file, scene.as_deref(), &outputs, realtime, robot, max_steps)
         }
         Command::Fk { joints, opts } => fk(&joints, &opts),
         Command::Ik { point, opts } => ik(&point, &opts),
@@ -258,23 +307,9 @@ fn plan_command(
     robot: Option<String>,
     max_steps: u64,
 ) -> i32 {
-    let name = path.display().to_string();
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) => {
-            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot read {name}: {e}")));
-            return 2;
-        }
-    };
-    let (source, bad) = SourceFile::from_bytes(name, &bytes);
-    let choice = RobotChoice { command_line: robot, program_dir: path.parent().map(|p| p.to_path_buf()) };
-    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, &choice, max_steps);
-    let color = use_color();
-    for d in &diagnostics {
-        eprint!("{}", d.render(&source, color));
-    }
-    let Some(plan) = plan else {
-        return if io_error { 2 } else { 1 };
+    let (_, plan) = match load_plan(path, robot, max_steps) {
+        Ok(p) => p,
+        Err(status) => return status,
     };
     for (_, text) in plan.prints() {
         eprintln!("{text}");
@@ -308,6 +343,194 @@ fn plan_command(
         }
     }
     0
+}
+
+/// Reads and plans a program for `plan` and `run`, printing its diagnostics: the plan, or
+/// the exit status.
+fn load_plan(path: &std::path::Path, robot: Option<String>, max_steps: u64) -> Result<(SourceFile, armc_planner::plan::Plan), i32> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| {
+        print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot read {name}: {e}")));
+        2
+    })?;
+    let (source, bad) = SourceFile::from_bytes(name, &bytes);
+    let choice = RobotChoice { command_line: robot, program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, &choice, max_steps);
+    let color = use_color();
+    for d in &diagnostics {
+        eprint!("{}", d.render(&source, color));
+    }
+    match plan {
+        Some(p) => Ok((source, p)),
+        None => Err(if io_error { 2 } else { 1 }),
+    }
+}
+
+struct RunOutputs {
+    trace: Option<std::path::PathBuf>,
+    summary: Option<std::path::PathBuf>,
+    plot: Option<std::path::PathBuf>,
+}
+
+fn create(path: &std::path::Path) -> Result<std::io::BufWriter<std::fs::File>, i32> {
+    std::fs::File::create(path).map(std::io::BufWriter::new).map_err(|e| {
+        print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", path.display())));
+        2
+    })
+}
+
+fn run_sim(
+    path: &std::path::Path,
+    scene_path: Option<&std::path::Path>,
+    outputs: &RunOutputs,
+    realtime: bool,
+    robot: Option<String>,
+    max_steps: u64,
+) -> i32 {
+    use armc_runtime::twin::{plot, scene::Scene, sim};
+    let (_, plan) = match load_plan(path, robot, max_steps) {
+        Ok(p) => p,
+        Err(status) => return status,
+    };
+    let scene = match scene_path {
+        Some(p) => match Scene::load(p) {
+            Ok(s) => s,
+            Err(e) => {
+                let io = e.starts_with("cannot read");
+                print_plain(&Diagnostic::whole_file(if io { armc_lang::Code::E001 } else { armc_lang::Code::E500 }, e));
+                return 2;
+            }
+        },
+        None => Scene::default(),
+    };
+    // Open every output before the run, so a bad path fails now rather than after it.
+    let mut trace = match outputs.trace.as_deref().map(create).transpose() {
+        Ok(t) => t,
+        Err(status) => return status,
+    };
+    let mut summary_file = match outputs.summary.as_deref().map(create).transpose() {
+        Ok(t) => t,
+        Err(status) => return status,
+    };
+    if let Some(t) = trace.as_mut() {
+        let _ = writeln!(t, "{}", plot::TRACE_HEADER);
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} twin {bar:40} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let prints: Vec<(f64, String)> = plan.prints().map(|(t, p)| (t, p.to_string())).collect();
+    let mut next_print = 0;
+    let mut rows = Vec::new();
+    let keep_rows = outputs.plot.is_some();
+    let mut write_error: Option<String> = None;
+    let started = std::time::Instant::now();
+    let result = sim::run(
+        &plan,
+        &scene,
+        sim::Options { realtime },
+        &mut |row| {
+            while next_print < prints.len() && prints[next_print].0 <= row.t {
+                match &bar {
+                    Some(b) => b.println(&prints[next_print].1),
+                    None => eprintln!("{}", prints[next_print].1),
+                }
+                next_print += 1;
+            }
+            if let Some(t) = trace.as_mut() {
+                if let Err(e) = writeln!(t, "{}", plot::trace_line(row)) {
+                    write_error.get_or_insert(e.to_string());
+                }
+            }
+            if keep_rows {
+                rows.push(*row);
+            }
+        },
+        &mut |t, end| {
+            if let Some(b) = &bar {
+                b.set_position((t / end * 1000.0) as u64);
+                b.set_message(format!("{t:.1} / {end:.1} s"));
+            }
+        },
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => {
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E500, format!("cannot build the twin: {e}")));
+            return 2;
+        }
+    };
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(t) = trace.as_mut() {
+        if let Err(e) = t.flush() {
+            write_error.get_or_insert(e.to_string());
+        }
+    }
+    if let Some(e) = write_error {
+        let p = outputs.trace.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+        print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {p}: {e}")));
+        return 2;
+    }
+    if let Some(f) = summary_file.as_mut() {
+        if writeln!(f, "{}", report.to_json()).and_then(|_| f.flush()).is_err() {
+            let p = outputs.summary.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {p}")));
+            return 2;
+        }
+    }
+    if let Some(p) = &outputs.plot {
+        if let Err(e) = plot::write_svg(&rows, p) {
+            print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", p.display())));
+            return 2;
+        }
+    }
+    print_summary(path, &report, wall, plan.robot.motion.following_error_deg);
+    match &report.fault {
+        None => 0,
+        Some(f) => {
+            eprintln!("armc run: fault at t = {:.2} s: {}", f.at_s, f.message);
+            3
+        }
+    }
+}
+
+fn print_summary(path: &std::path::Path, r: &armc_runtime::twin::sim::Report, wall: f64, tolerance: f64) {
+    let e = r.max_tracking_error_deg;
+    let j = r.final_joints_deg;
+    println!(
+        "{} on the twin: {:.2} s simulated in {:.2} s ({:.0}x real time)",
+        path.display(),
+        r.duration_s,
+        wall,
+        r.duration_s / wall.max(1e-9)
+    );
+    println!("  motions            {}", r.motions);
+    println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}° (fault beyond {tolerance}°)", e[0], e[1], e[2]);
+    println!("  max TCP error      {:.1} mm", r.max_tcp_error_mm);
+    println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
+    if !r.parts.is_empty() {
+        println!("  parts moved        {} of {}", r.parts_moved(), r.parts.len());
+        for p in &r.parts {
+            let f = |v: [f64; 3]| format!("({:.0}, {:.0}, {:.0})", v[0], v[1], v[2]);
+            println!(
+                "    {:<12} {} → {} mm{}",
+                p.name,
+                f(p.start_mm),
+                f(p.end_mm),
+                if p.held { " (still held)" } else { "" }
+            );
+        }
+    }
+    println!("  {}", if r.ok() { "ok" } else { "FAULT" });
 }
 
 fn check(files: Vec<std::path::PathBuf>, format: Format, robot: Option<String>, max_steps: u64) -> i32 {

@@ -5,4 +5,5 @@
 pub mod arm;
 pub mod model;
 pub mod scene;
+pub mod plot;
 pub mod sim;

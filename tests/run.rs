@@ -1,0 +1,104 @@
+//! `armc run --sim` end to end: summary, trace, plot, faults and usage errors.
+
+mod common;
+use common::*;
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("armc-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn pick_and_place_on_the_twin_moves_the_parts() {
+    let (summary, trace, plot) = (tmp("s.json"), tmp("t.csv"), tmp("p.svg"));
+    let o = armc(&[
+        "run",
+        "--sim",
+        "examples/pick_and_place.arm",
+        "--scene",
+        "examples/pick_and_place.scene.toml",
+        "--summary",
+        summary.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("parts moved        4 of 4"), "{out}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["ok"], true);
+    assert_eq!(s["backend"], "sim");
+    assert!(s["fault"].is_null());
+    assert_eq!(s["parts"].as_array().unwrap().len(), 4);
+    assert_eq!(s["max_tracking_error_deg"].as_array().unwrap().len(), 3);
+    let first = &s["parts"][0]["end_mm"];
+    assert!((first[0].as_f64().unwrap() - 200.0).abs() < 4.0 && (first[1].as_f64().unwrap() - 100.0).abs() < 4.0);
+    let csv = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,j1_cmd_deg,j1_deg,j1_u_V,j1_i_A,j2_cmd_deg,j2_deg,j2_u_V,j2_i_A,j3_cmd_deg,j3_deg,j3_u_V,j3_i_A,x_mm,y_mm,z_mm,magnet")
+    );
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(rows.len() > 800, "one row per controller period");
+    assert!(rows.iter().any(|r| r[16] == 1.0), "the magnet is on at some point");
+    assert!(std::fs::read_to_string(&plot).unwrap().contains("Motor voltages"));
+}
+
+#[test]
+fn every_example_runs_without_a_scene() {
+    for f in arm_files("examples") {
+        let o = armc(&["run", "--sim", &f]);
+        assert_eq!(o.status.code(), Some(0), "{f}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn an_overloaded_arm_faults_with_exit_3() {
+    let scene = std::fs::read_to_string(root().join("examples/pick_and_place.scene.toml")).unwrap();
+    let heavy = tmp("heavy.toml");
+    std::fs::write(&heavy, scene.replacen("mass_g = 8", "mass_g = 3000", 1)).unwrap();
+    let summary = tmp("heavy.json");
+    let o = armc(&[
+        "run",
+        "--sim",
+        "examples/pick_and_place.arm",
+        "--scene",
+        heavy.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(stderr(&o).contains("lags its setpoint"), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["ok"], false);
+    assert_eq!(s["fault"]["kind"], "following_error");
+}
+
+#[test]
+fn run_refuses_bad_input_clearly() {
+    let o = armc(&["run", "examples/pick_and_place.arm"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--sim"));
+    assert_eq!(armc(&["run", "--port", "/dev/null", "examples/pick_and_place.arm"]).status.code(), Some(2));
+    let o = armc(&["run", "--sim", "examples/pick_and_place.arm", "--scene", "no/such.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such.toml"));
+    let o = armc(&["run", "--sim", "examples/errors/reach.arm"]);
+    assert_eq!(o.status.code(), Some(1));
+    let bad = tmp("bad_scene.toml");
+    std::fs::write(&bad, "[[parts]]\nname = 'x'\n").unwrap();
+    assert_eq!(armc(&["run", "--sim", "examples/pick_and_place.arm", "--scene", bad.to_str().unwrap()]).status.code(), Some(2));
+    assert_eq!(armc(&["run", "--sim", "examples/pick_and_place.arm", "--trace", "/no/such/dir/t.csv"]).status.code(), Some(2));
+}
+
+#[test]
+fn prints_appear_when_the_twin_reaches_them() {
+    let o = armc(&["run", "--sim", "examples/palletize.arm"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("placed 6 parts"));
+    assert!(!stdout(&o).contains("placed 6 parts"));
+}
