@@ -21,6 +21,10 @@ pub const ARM: Group = Group::GROUP_1;
 pub const PARTS: Group = Group::GROUP_2;
 pub const FIXTURES: Group = Group::GROUP_3;
 
+/// Solver iterations per physics step: at 1 kHz one keeps the joints (reduced coordinates)
+/// exact and the parts' contacts steady, and the twin runs over 100 times faster than real time.
+pub const SOLVER_ITERATIONS: usize = 1;
+
 pub struct Arm {
     pub world: PhysicsWorld,
     pub base: RigidBodyHandle,
@@ -70,6 +74,9 @@ impl Arm {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         world.integration_parameters.dt = (1.0 / robot.twin.physics_hz) as f32;
+        // Centimetre-sized parts: contact tolerances scale with this (0.005 of it).
+        world.integration_parameters.length_unit = 0.01;
+        world.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
         let turn = Rotation::from_rotation_z(robot.twin.model_turn_deg.to_radians() as f32);
         let reflected = |k: usize| robot.motor.inertia_kg_m2 * robot.motor.gear_ratio[k].powi(2);
 

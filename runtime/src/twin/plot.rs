@@ -44,8 +44,7 @@ pub fn write_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String
         .build_cartesian_2d(0.0..t_end, -5.5..5.5)
         .map_err(|x| e(&x))?;
     chart.configure_mesh().x_desc("time (s)").y_desc("volts").light_line_style(RGBColor(235, 235, 235)).draw().map_err(|x| e(&x))?;
-    for k in 0..3 {
-        let c = colors[k];
+    for (k, c) in colors.into_iter().enumerate() {
         chart
             .draw_series(LineSeries::new(rows.iter().map(|r| (r.t, r.volts[k])), c.stroke_width(1)))
             .map_err(|x| e(&x))?

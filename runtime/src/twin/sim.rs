@@ -125,7 +125,8 @@ pub fn run(
     }
     let mut parts: Vec<SimPart> = Vec::new();
     for p in &scene.parts {
-        let body = arm.world.insert_body(RigidBodyBuilder::dynamic().translation(metres(p.center_mm)).can_sleep(false));
+        // A part may sleep while it rests: the magnet's joint wakes it.
+        let body = arm.world.insert_body(RigidBodyBuilder::dynamic().translation(metres(p.center_mm)));
         let c = ColliderBuilder::cuboid((p.size_mm[0] / 2000.0) as f32, (p.size_mm[1] / 2000.0) as f32, (p.size_mm[2] / 2000.0) as f32)
             .mass((p.mass_g / 1000.0) as f32)
             .friction(0.8)

@@ -1,0 +1,26 @@
+//! The twin's speed: simulated seconds per wall second for the pick-and-place example on its
+//! scene, at the description's 1 kHz physics. Run with `cargo bench --bench twin`; the
+//! real-time factor is the plan's duration (printed once) over the median time.
+
+use armc_lang::{compile, eval, RobotChoice, SourceFile};
+use armc_planner::plan::plan;
+use armc_runtime::twin::scene::Scene;
+use armc_runtime::twin::sim::{run, Options};
+
+fn main() {
+    divan::main();
+}
+
+#[divan::bench(sample_count = 5)]
+fn pick_and_place_on_its_scene(b: divan::Bencher) {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let src = std::fs::read_to_string(format!("{root}/examples/pick_and_place.arm")).unwrap();
+    let scene_text = std::fs::read_to_string(format!("{root}/examples/pick_and_place.scene.toml")).unwrap();
+    let scene = Scene::from_toml(&scene_text, "scene").unwrap();
+    let file = SourceFile::new("pick_and_place.arm", src.as_str());
+    let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let p = plan(c.motion_program().unwrap(), &file);
+    let simulated = p.duration + armc_runtime::twin::sim::SETTLE_S;
+    eprintln!("simulated time per run: {simulated:.3} s at {} Hz physics", p.robot.twin.physics_hz);
+    b.bench(|| run(&p, &scene, Options::default(), &mut |_| {}, &mut |_, _| {}).unwrap().physics_steps);
+}
