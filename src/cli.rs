@@ -51,12 +51,8 @@ enum Command {
         /// How to print the diagnostics.
         #[arg(long, value_enum, default_value_t = Format::Human)]
         format: Format,
-        /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
-        #[arg(long, value_name = "NAME-OR-FILE")]
-        robot: Option<String>,
-        /// Evaluation step budget: more steps than this is E401.
-        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
-        max_steps: u64,
+        #[command(flatten)]
+        program: ProgramOpts,
     },
     /// Compile a program to its motion plan and write it: CSV samples, JSON segments, an SVG plot.
     #[command(after_help = "PRINT output goes to stderr as the program is evaluated; stdout carries only the plan.\nExit status: 0 planned, 1 the program has errors, 2 usage or I/O error.")]
@@ -76,12 +72,8 @@ enum Command {
         /// Also draw joint angles, joint speeds and TCP speed over time into this SVG file.
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<std::path::PathBuf>,
-        /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
-        #[arg(long, value_name = "NAME-OR-FILE")]
-        robot: Option<String>,
-        /// Evaluation step budget: more steps than this is E401.
-        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
-        max_steps: u64,
+        #[command(flatten)]
+        program: ProgramOpts,
     },
     /// Run a program: on the digital twin (--sim), or on the real arm over serial (--port, to come).
     #[command(after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault (a following error: the arm could not follow the plan).")]
@@ -110,12 +102,8 @@ enum Command {
         /// Pace the simulation to the wall clock (default: as fast as it computes).
         #[arg(long)]
         realtime: bool,
-        /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
-        #[arg(long, value_name = "NAME-OR-FILE")]
-        robot: Option<String>,
-        /// Evaluation step budget: more steps than this is E401.
-        #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
-        max_steps: u64,
+        #[command(flatten)]
+        program: ProgramOpts,
     },
     /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
     #[command(allow_negative_numbers = true)]
@@ -138,6 +126,17 @@ enum Command {
     },
 }
 
+/// How a program is compiled: options that check, plan and run share.
+#[derive(clap::Args, Clone)]
+struct ProgramOpts {
+    /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
+    #[arg(long, value_name = "NAME-OR-FILE")]
+    robot: Option<String>,
+    /// Evaluation step budget: more steps than this is E401.
+    #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
+    max_steps: u64,
+}
+
 #[derive(clap::Args)]
 struct RobotArg {
     /// Robot description: a built-in name or a .toml file.
@@ -157,11 +156,11 @@ pub fn main() -> i32 {
         }
     };
     match cli.command {
-        Command::Check { files, format, robot, max_steps } => check(files, format, robot, max_steps),
-        Command::Plan { file, format, dt, output, plot, robot, max_steps } => {
-            plan_command(&file, format, dt, output.as_deref(), plot.as_deref(), robot, max_steps)
+        Command::Check { files, format, program } => check(files, format, &program),
+        Command::Plan { file, format, dt, output, plot, program } => {
+            plan_command(&file, format, dt, output.as_deref(), plot.as_deref(), &program)
         }
-        Command::Run { file, sim, port, scene, trace, summary, plot, realtime, robot, max_steps } => {
+        Command::Run { file, sim, port, scene, trace, summary, plot, realtime, program } => {
             if port.is_some() || !sim {
                 eprintln!(
                     "armc run: {}",
@@ -174,7 +173,7 @@ pub fn main() -> i32 {
                 return 2;
             }
             let outputs = RunOutputs { trace, summary, plot };
-            run_sim(&file, scene.as_deref(), &outputs, realtime, robot, max_steps)
+            run_sim(&file, scene.as_deref(), &outputs, realtime, &program)
         }
         Command::Fk { joints, opts } => fk(&joints, &opts),
         Command::Ik { point, opts } => ik(&point, &opts),
@@ -259,7 +258,7 @@ struct FileResult {
     io_error: bool,
 }
 
-fn check_one(path: &std::path::Path, robot: &Option<String>, max_steps: u64) -> FileResult {
+fn check_one(path: &std::path::Path, program: &ProgramOpts) -> FileResult {
     let name = path.display().to_string();
     match std::fs::read(path) {
         Err(e) => FileResult {
@@ -269,11 +268,7 @@ fn check_one(path: &std::path::Path, robot: &Option<String>, max_steps: u64) -> 
         },
         Ok(bytes) => {
             let (source, bad) = SourceFile::from_bytes(name, &bytes);
-            let choice = RobotChoice {
-                command_line: robot.clone(),
-                program_dir: path.parent().map(|p| p.to_path_buf()),
-            };
-            let (diagnostics, io_error, _) = compile_and_plan(&source, bad, &choice, max_steps);
+            let (diagnostics, io_error, _) = compile_and_plan(&source, bad, path, program);
             FileResult { diagnostics, io_error, source }
         }
     }
@@ -284,10 +279,11 @@ fn check_one(path: &std::path::Path, robot: &Option<String>, max_steps: u64) -> 
 fn compile_and_plan(
     source: &SourceFile,
     bad_utf8: Option<usize>,
-    choice: &RobotChoice,
-    max_steps: u64,
+    path: &std::path::Path,
+    program: &ProgramOpts,
 ) -> (Vec<Diagnostic>, bool, Option<armc_planner::plan::Plan>) {
-    let c = compile(&source.text, bad_utf8, source, choice, &eval::Options { max_steps });
+    let choice = RobotChoice { command_line: program.robot.clone(), program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let c = compile(&source.text, bad_utf8, source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
     let plan = c.motion_program().map(|mp| armc_planner::plan::plan(mp, source));
     if let Some(p) = &plan {
@@ -304,10 +300,9 @@ fn plan_command(
     dt: f64,
     output: Option<&std::path::Path>,
     plot: Option<&std::path::Path>,
-    robot: Option<String>,
-    max_steps: u64,
+    program: &ProgramOpts,
 ) -> i32 {
-    let (_, plan) = match load_plan(path, robot, max_steps) {
+    let (_, plan) = match load_plan(path, program) {
         Ok(p) => p,
         Err(status) => return status,
     };
@@ -347,15 +342,14 @@ fn plan_command(
 
 /// Reads and plans a program for `plan` and `run`, printing its diagnostics: the plan, or
 /// the exit status.
-fn load_plan(path: &std::path::Path, robot: Option<String>, max_steps: u64) -> Result<(SourceFile, armc_planner::plan::Plan), i32> {
+fn load_plan(path: &std::path::Path, program: &ProgramOpts) -> Result<(SourceFile, armc_planner::plan::Plan), i32> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| {
         print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot read {name}: {e}")));
         2
     })?;
     let (source, bad) = SourceFile::from_bytes(name, &bytes);
-    let choice = RobotChoice { command_line: robot, program_dir: path.parent().map(|p| p.to_path_buf()) };
-    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, &choice, max_steps);
+    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, path, program);
     let color = use_color();
     for d in &diagnostics {
         eprint!("{}", d.render(&source, color));
@@ -384,11 +378,10 @@ fn run_sim(
     scene_path: Option<&std::path::Path>,
     outputs: &RunOutputs,
     realtime: bool,
-    robot: Option<String>,
-    max_steps: u64,
+    program: &ProgramOpts,
 ) -> i32 {
     use armc_runtime::twin::{plot, scene::Scene, sim};
-    let (_, plan) = match load_plan(path, robot, max_steps) {
+    let (_, plan) = match load_plan(path, program) {
         Ok(p) => p,
         Err(status) => return status,
     };
@@ -533,8 +526,8 @@ fn print_summary(path: &std::path::Path, r: &armc_runtime::twin::sim::Report, wa
     println!("  {}", if r.ok() { "ok" } else { "FAULT" });
 }
 
-fn check(files: Vec<std::path::PathBuf>, format: Format, robot: Option<String>, max_steps: u64) -> i32 {
-    let results: Vec<FileResult> = files.iter().map(|p| check_one(p, &robot, max_steps)).collect();
+fn check(files: Vec<std::path::PathBuf>, format: Format, program: &ProgramOpts) -> i32 {
+    let results: Vec<FileResult> = files.iter().map(|p| check_one(p, program)).collect();
     let color = use_color();
     let mut status = 0;
     let (mut ok, mut bad) = (0, 0);
