@@ -147,6 +147,8 @@ pub struct ReachCheck<'r> {
     dirs: [[(f64, f64); 2]; 3],
     /// The range of the elbow's cosine c = cos(j3) that keeps j3 within its limits.
     c_range: [f64; 2],
+    /// Whether the fast form applies to this robot's limits at all (see `usable`).
+    usable: bool,
 }
 
 /// sin(1e-6°): the margin below which the full IK decides.
@@ -164,7 +166,9 @@ impl<'r> ReachCheck<'r> {
         // j3 = -acos(c) (elbow up) or acos(c): c = cos(j3) either way, and cos is monotonic on
         // the limit range when it does not cross 0° (checked in `usable`).
         let (a, b) = (l.j3_deg[0].to_radians().cos(), l.j3_deg[1].to_radians().cos());
-        ReachCheck { robot, dirs, c_range: [a.min(b), a.max(b)] }
+        let mut check = ReachCheck { robot, dirs, c_range: [a.min(b), a.max(b)], usable: false };
+        check.usable = check.usable();
+        check
     }
 
     /// The fast form holds when each angular range is narrower than 180° and j3's range lies on
@@ -182,16 +186,19 @@ impl<'r> ReachCheck<'r> {
     /// Whether the direction (x, y) lies between limit directions `k`, with a margin:
     /// Some(answer), or None when too close to call.
     fn within(&self, k: usize, x: f64, y: f64) -> Option<bool> {
-        let n = (x * x + y * y).sqrt();
-        if n == 0.0 {
+        let n2 = x * x + y * y;
+        if n2 == 0.0 {
             return None;
         }
         let [(lc, ls), (hc, hs)] = self.dirs[k];
-        let after_lo = (lc * y - ls * x) / n; // sin(θ - lo)
-        let before_hi = (x * hs - y * hc) / n; // sin(hi - θ)
-        if after_lo > MARGIN && before_hi > MARGIN {
+        // sin(θ − lo)·n and sin(hi − θ)·n, compared with the margin without a square root.
+        let after_lo = lc * y - ls * x;
+        let before_hi = x * hs - y * hc;
+        let m2 = MARGIN * MARGIN * n2;
+        let clearly = |v: f64| v * v > m2;
+        if after_lo > 0.0 && before_hi > 0.0 && clearly(after_lo) && clearly(before_hi) {
             Some(true)
-        } else if after_lo < -MARGIN || before_hi < -MARGIN {
+        } else if (after_lo < 0.0 && clearly(after_lo)) || (before_hi < 0.0 && clearly(before_hi)) {
             Some(false)
         } else {
             None
@@ -207,7 +214,7 @@ impl<'r> ReachCheck<'r> {
     }
 
     fn fast(&self, p: Point) -> Option<bool> {
-        if !self.usable() || !p.iter().all(|v| v.is_finite()) {
+        if !self.usable || !p.iter().all(|v| v.is_finite()) {
             return None;
         }
         let g = &self.robot.geometry;

@@ -3,3 +3,5 @@
 #![no_std]
 
 pub mod controller;
+pub mod frame;
+pub mod protocol;
