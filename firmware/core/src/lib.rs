@@ -4,4 +4,5 @@
 
 pub mod controller;
 pub mod frame;
+pub mod machine;
 pub mod protocol;
