@@ -262,10 +262,9 @@ impl Machine {
     /// Advances by one setpoint period (10 ms) at time `now_ms`.
     pub fn tick(&mut self, now_ms: u32) {
         let moving = self.speed.iter().any(|v| v.abs() > 1e-9);
-        if matches!(self.state, State::Running) || (moving && self.state != State::Fault) {
-            if now_ms.wrapping_sub(self.last_frame_ms) > WATCHDOG_MS {
-                self.latch(Reason::Watchdog);
-            }
+        let watched = matches!(self.state, State::Running) || (moving && self.state != State::Fault);
+        if watched && now_ms.wrapping_sub(self.last_frame_ms) > WATCHDOG_MS {
+            self.latch(Reason::Watchdog);
         }
         let dt = SETPOINT_PERIOD_MS as f64 / 1000.0;
         if self.state == State::Running {
@@ -277,8 +276,8 @@ impl Machine {
                 self.head = (self.head + 1) % QUEUE;
                 self.len -= 1;
                 let c = actuated(mdeg(sp.joints_mdeg));
-                for k in 0..3 {
-                    self.speed[k] = (c[k] - self.position[k]) / dt;
+                for (k, ck) in c.iter().enumerate() {
+                    self.speed[k] = (ck - self.position[k]) / dt;
                 }
                 self.position = c;
                 self.magnet = sp.magnet;

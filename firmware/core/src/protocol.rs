@@ -83,7 +83,8 @@ impl Reason {
     }
 }
 
-/// Host to firmware.
+/// Host to firmware. (Setpoints are carried inline, not boxed: the firmware has no heap.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Command {
     Hello { protocol: u8 },
