@@ -84,9 +84,12 @@ enum Command {
         /// Run on the digital twin: rapier3d physics, the identified motors, the firmware's controller.
         #[arg(long)]
         sim: bool,
-        /// Run on the robot at this serial port (not available yet: use --sim).
+        /// Run on the robot at this serial port (or on `armc emulate`'s pseudo-terminal).
         #[arg(long, value_name = "PATH", conflicts_with = "sim")]
         port: Option<String>,
+        /// The serial port's speed.
+        #[arg(long, default_value_t = 115_200)]
+        baud: u32,
         /// The twin's scene: fixtures and parts (TOML).
         #[arg(long, value_name = "FILE")]
         scene: Option<std::path::PathBuf>,
@@ -104,6 +107,29 @@ enum Command {
         realtime: bool,
         #[command(flatten)]
         program: ProgramOpts,
+    },
+    /// Run the firmware's own logic on this computer behind a pseudo-terminal, as a stand-in for
+    /// the ESP32: prints `port: /dev/pts/N` first, then serves until killed.
+    #[command(allow_negative_numbers = true)]
+    Emulate {
+        /// Robot description: a built-in name or a .toml file.
+        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+        robot: String,
+        /// Record every frame, both ways, to this file.
+        #[arg(long, value_name = "FILE")]
+        log: Option<std::path::PathBuf>,
+        /// Start away from HOME, at these joint angles (degrees).
+        #[arg(long, value_names = ["J1", "J2", "J3"], num_args = 3)]
+        start_joints: Option<Vec<f64>>,
+        /// Drive the digital twin instead of ideal servos (not available yet).
+        #[arg(long)]
+        twin: bool,
+        /// Flip bytes on the link with this probability, to test recovery (0..1).
+        #[arg(long, value_name = "P", default_value_t = 0.0)]
+        flip_bytes: f64,
+        /// Drop bytes on the link with this probability (0..1).
+        #[arg(long, value_name = "P", default_value_t = 0.0)]
+        drop_bytes: f64,
     },
     /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
     #[command(allow_negative_numbers = true)]
@@ -160,20 +186,19 @@ pub fn main() -> i32 {
         Command::Plan { file, format, dt, output, plot, program } => {
             plan_command(&file, format, dt, output.as_deref(), plot.as_deref(), &program)
         }
-        Command::Run { file, sim, port, scene, trace, summary, plot, realtime, program } => {
-            if port.is_some() || !sim {
-                eprintln!(
-                    "armc run: {}",
-                    if port.is_some() {
-                        "the serial backend (--port) is not available yet; run on the digital twin with --sim"
-                    } else {
-                        "choose where to run: --sim for the digital twin"
-                    }
-                );
-                return 2;
-            }
+        Command::Run { file, sim, port, baud, scene, trace, summary, plot, realtime, program } => {
             let outputs = RunOutputs { trace, summary, plot };
-            run_sim(&file, scene.as_deref(), &outputs, realtime, &program)
+            match (sim, port) {
+                (true, _) => run_sim(&file, scene.as_deref(), &outputs, realtime, &program),
+                (false, Some(port)) => run_port(&file, &port, baud, &outputs, &program),
+                (false, None) => {
+                    eprintln!("armc run: choose where to run: --sim for the digital twin, or --port PATH for the robot");
+                    2
+                }
+            }
+        }
+        Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes } => {
+            emulate(&robot, log, start_joints, twin, flip_bytes, drop_bytes)
         }
         Command::Fk { joints, opts } => fk(&joints, &opts),
         Command::Ik { point, opts } => ik(&point, &opts),
@@ -491,6 +516,127 @@ fn run_sim(
         None => 0,
         Some(f) => {
             eprintln!("armc run: fault at t = {:.2} s: {}", f.at_s, f.message);
+            3
+        }
+    }
+}
+
+fn emulate(robot: &str, log: Option<std::path::PathBuf>, start: Option<Vec<f64>>, twin: bool, flip: f64, drop: f64) -> i32 {
+    if twin {
+        eprintln!("armc emulate: --twin is not available yet; the emulator drives ideal servos");
+        return 2;
+    }
+    if !(0.0..=1.0).contains(&flip) || !(0.0..=1.0).contains(&drop) {
+        eprintln!("armc emulate: --flip-bytes and --drop-bytes are probabilities, from 0 to 1");
+        return 2;
+    }
+    let robot = match robot_or_exit(robot) {
+        Ok(r) => r,
+        Err(status) => return status,
+    };
+    let start_deg = start.map(|v| [v[0], v[1], v[2]]);
+    if let Some(q) = start_deg {
+        if let Err(b) = robot.check_limits(q) {
+            eprintln!("armc emulate: --start-joints are outside the limits: {}", b.describe());
+            return 2;
+        }
+    }
+    let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED };
+    let result = armc_runtime::serial::emulator::serve(&robot, &options, &mut |port| {
+        println!("port: {port}");
+        let _ = std::io::stdout().flush();
+    });
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("armc emulate: {e}");
+            2
+        }
+    }
+}
+
+fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs, program: &ProgramOpts) -> i32 {
+    use armc_runtime::serial::host::{self, Event};
+    if outputs.trace.is_some() || outputs.plot.is_some() {
+        eprintln!("armc run: --trace and --plot belong to --sim for now; --summary works with --port");
+        return 2;
+    }
+    let (_, plan) = match load_plan(path, program) {
+        Ok(p) => p,
+        Err(status) => return status,
+    };
+    let mut summary_file = match outputs.summary.as_deref().map(create).transpose() {
+        Ok(t) => t,
+        Err(status) => return status,
+    };
+    static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    let _ = ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::SeqCst));
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(1);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} robot {bar:40} {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let say = |bar: &Option<indicatif::ProgressBar>, text: &str| match bar {
+        Some(b) => b.println(text),
+        None => eprintln!("{text}"),
+    };
+    let result = host::run(port, baud, &plan, &STOP, &mut |e| match e {
+        Event::Note(t) => say(&bar, &format!("armc run: {t}")),
+        Event::Print(t) => say(&bar, t),
+        Event::Progress { done, total, tracking_deg } => {
+            if let Some(b) = &bar {
+                b.set_length(total as u64);
+                b.set_position(done as u64);
+                b.set_message(format!("{done}/{total} setpoints, tracking error {tracking_deg:.2}°"));
+            }
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("armc run: {e}");
+            return 3;
+        }
+    };
+    if let Some(f) = summary_file.as_mut() {
+        let json = serde_json::json!({
+            "ok": report.ok(),
+            "backend": "serial",
+            "duration_s": report.duration_s,
+            "motions": plan.segments.iter().filter(|s| s.kind != armc_planner::plan::SegmentKind::Print).count(),
+            "max_tracking_error_deg": report.max_tracking_error_deg,
+            "max_tcp_error_mm": serde_json::Value::Null,
+            "final_joints_deg": report.final_joints_deg,
+            "fault": report.fault.as_ref().map(|f| serde_json::json!({"kind": f.kind, "message": f.message, "at_s": f.at_s})),
+            "parts": [],
+            "brought_home": report.brought_home,
+        });
+        if writeln!(f, "{json}").and_then(|_| f.flush()).is_err() {
+            eprintln!("armc run: cannot write the summary");
+            return 2;
+        }
+    }
+    let j = report.final_joints_deg;
+    let e = report.max_tracking_error_deg;
+    println!("{} on the robot at {port}: {:.2} s, {} setpoints", path.display(), report.duration_s, report.setpoints);
+    println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}°", e[0], e[1], e[2]);
+    println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
+    if report.retransmitted > 0 || report.dropped > 0 {
+        println!("  link               {} corrupted frames dropped, {} resends", report.dropped, report.retransmitted);
+    }
+    match &report.fault {
+        None => {
+            println!("  ok");
+            0
+        }
+        Some(f) => {
+            println!("  FAULT");
+            eprintln!("armc run: {} at t = {:.2} s: {}", f.kind.replace('_', " "), f.at_s, f.message);
             3
         }
     }

@@ -4,5 +4,6 @@ pub use armc_fw_core as firmware;
 pub use armc_lang as lang;
 
 pub mod motor;
+pub mod serial;
 pub mod servo_loop;
 pub mod twin;

@@ -263,7 +263,10 @@ impl Machine {
     pub fn tick(&mut self, now_ms: u32) {
         let moving = self.speed.iter().any(|v| v.abs() > 1e-9);
         let watched = matches!(self.state, State::Running) || (moving && self.state != State::Fault);
-        if watched && now_ms.wrapping_sub(self.last_frame_ms) > WATCHDOG_MS {
+        // Signed difference: a frame stamped a little after this tick's nominal time is fresh,
+        // and the millisecond clock may wrap.
+        let silent = now_ms.wrapping_sub(self.last_frame_ms) as i32;
+        if watched && silent > WATCHDOG_MS as i32 {
             self.latch(Reason::Watchdog);
         }
         let dt = SETPOINT_PERIOD_MS as f64 / 1000.0;
@@ -425,6 +428,15 @@ mod tests {
         assert_eq!(m.fault(), Reason::Watchdog);
         // At rest within v²/2a = 80²/720 ≈ 9° of where the stream stopped.
         assert!(m.joints_deg()[0] < 12.8 + 9.5, "{}", m.joints_deg()[0]);
+    }
+
+    #[test]
+    fn a_frame_stamped_after_the_tick_is_not_a_silence() {
+        let mut m = Machine::new(cfg());
+        let pts = ramp(0, 4);
+        send(&mut m, 0, &pts[..4], 1057);
+        m.tick(1050); // the tick that was due before the frame arrived
+        assert_eq!(m.state(), State::Running);
     }
 
     #[test]

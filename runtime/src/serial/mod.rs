@@ -1,0 +1,25 @@
+//! The real robot's side: the link to the ESP32 over serial (`host`), and the firmware's own
+//! logic on this computer behind a pseudo-terminal (`emulator`) to test it without a robot.
+
+pub mod emulator;
+pub mod host;
+pub mod link;
+
+use armc_fw_core::machine::Config;
+use armc_fw_core::protocol::MAX_NAME;
+use armc_lang::robot::Robot;
+
+/// What the firmware enforces for a robot description (its limits, speeds and name).
+pub fn firmware_config(robot: &Robot, start_deg: [f64; 3]) -> Config {
+    let mut name = [0u8; MAX_NAME];
+    let n = robot.name.len().min(MAX_NAME);
+    name[..n].copy_from_slice(&robot.name.as_bytes()[..n]);
+    Config {
+        limits_deg: [robot.limits.j1_deg, robot.limits.j2_deg, robot.limits.j3_deg, robot.limits.phi_deg],
+        max_speed_deg_s: robot.motion.max_speed_deg_s,
+        max_accel_deg_s2: robot.motion.max_accel_deg_s2,
+        name,
+        name_len: n as u8,
+        start_deg,
+    }
+}

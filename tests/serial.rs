@@ -1,0 +1,179 @@
+//! The real-robot path without a robot: `armc run --port` against `armc emulate`, over real
+//! pseudo-terminals — every example, homing, a killed emulator, a noisy link, a hostile host.
+
+mod common;
+use common::*;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// An emulator process, killed when dropped.
+struct Emulator {
+    child: Child,
+    port: String,
+}
+
+impl Emulator {
+    fn start(args: &[&str]) -> Emulator {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_armc"))
+            .arg("emulate")
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("armc emulate starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let port = line.trim().strip_prefix("port: ").unwrap_or_else(|| panic!("first line {line:?}")).to_string();
+        assert!(port.starts_with("/dev/pts/"), "{port}");
+        Emulator { child, port }
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn summary_of(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("armc-serial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// The plan's last joints, from `armc plan --format json`.
+fn plan_end(file: &str) -> Vec<f64> {
+    let o = armc(&["plan", "--format", "json", file]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let segs = v["segments"].as_array().unwrap();
+    segs.iter().rev().find(|s| s["kind"] == "movj" || s["kind"] == "movl" || s["kind"] == "movc").unwrap()["end_joints_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
+    // All at once: the streams run in real time, mostly waiting.
+    let handles: Vec<_> = arm_files("examples")
+        .into_iter()
+        .map(|f| {
+            std::thread::spawn(move || {
+                let emu = Emulator::start(&[]);
+                let summary = tmp(&format!("{}.json", f.replace('/', "_")));
+                let o = armc(&["run", "--port", &emu.port, &f, "--summary", summary.to_str().unwrap()]);
+                (f, o, summary)
+            })
+        })
+        .collect();
+    for h in handles {
+        let (f, o, summary) = h.join().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{f}: {}{}", stdout(&o), stderr(&o));
+        let s = summary_of(&summary);
+        assert_eq!(s["backend"], "serial");
+        let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        for (a, b) in end.iter().zip(plan_end(&f)) {
+            assert!((a - b).abs() <= 0.001, "{f}: ended at {end:?}");
+        }
+    }
+}
+
+#[test]
+fn a_robot_away_from_home_is_brought_there_first() {
+    let emu = Emulator::start(&["--start-joints", "20", "70", "-100"]);
+    let summary = tmp("home.json");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("moving it to HOME first"), "{}", stderr(&o));
+    assert_eq!(summary_of(&summary)["brought_home"], true);
+}
+
+#[test]
+fn a_killed_emulator_ends_the_run_with_exit_3_quickly() {
+    let mut emu = Emulator::start(&[]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(["run", "--port", &emu.port, "examples/palletize.arm"])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    emu.child.kill().unwrap();
+    let killed = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(killed.elapsed() < Duration::from_secs(5), "armc run did not notice");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let noticed = killed.elapsed();
+    let mut err = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    assert_eq!(status.code(), Some(3), "{err}");
+    assert!(err.contains("link lost") && err.contains("last at JOINTS"), "{err}");
+    // The link is declared lost after 500 ms of silence: the run ends within a second.
+    assert!(noticed < Duration::from_millis(1000), "{noticed:?}");
+}
+
+#[test]
+fn a_noisy_link_is_recovered_or_fails_cleanly_and_never_misplaces_the_arm() {
+    let emu = Emulator::start(&["--flip-bytes", "0.001", "--drop-bytes", "0.001"]);
+    let summary = tmp("noisy.json");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
+    let s = summary_of(&summary);
+    match o.status.code() {
+        Some(0) => {
+            let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            assert!(end.iter().zip([0.0, 90.0, -90.0]).all(|(a, b)| (a - b).abs() < 0.001), "{end:?}");
+            assert!(stdout(&o).contains("resends") || stdout(&o).contains("ok"));
+        }
+        Some(3) => assert!(s["fault"]["message"].is_string()),
+        other => panic!("{other:?}: {}", stderr(&o)),
+    }
+}
+
+/// Talks to the emulator as a hostile host would: raw frames straight onto the port.
+#[test]
+fn a_hostile_host_is_refused_by_the_firmware() {
+    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
+    let emu = Emulator::start(&[]);
+    let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(20)).open_native().unwrap();
+    fn send(port: &mut serialport::TTYPort, c: Cmd, seq: u8) {
+        let mut payload = [0u8; 300];
+        let n = c.encode(seq, &mut payload).unwrap();
+        let mut wire = [0u8; MAX_FRAME];
+        let m = encode(&payload[..n], &mut wire).unwrap();
+        port.write_all(&wire[..m]).unwrap();
+    }
+    let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+    points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false }; // j1 = 80°: past its 45°
+    send(&mut port, Cmd::Hello { protocol: 1 }, 0);
+    send(&mut port, Cmd::Setpoints { first: 0, count: 1, points }, 1);
+    let mut rx = Receiver::default();
+    let mut buf = [0u8; 256];
+    let mut out = [0u8; MAX_FRAME];
+    let started = Instant::now();
+    let mut refused = None;
+    while started.elapsed() < Duration::from_secs(2) && refused.is_none() {
+        let n = port.read(&mut buf).unwrap_or(0);
+        for &b in &buf[..n] {
+            if let Some(len) = rx.push(b, &mut out) {
+                if let Some(Reply::Nak { seq: 1, reason }) = Reply::decode(&out[..len]) {
+                    refused = Some(reason);
+                }
+            }
+        }
+    }
+    assert_eq!(refused, Some(Reason::Limit));
+}
