@@ -2,7 +2,9 @@
 //! on the host. The digital twin runs the same controller code.
 #![no_std]
 
+pub mod app;
 pub mod controller;
 pub mod frame;
 pub mod machine;
 pub mod protocol;
+pub mod servo;

@@ -1,9 +1,8 @@
 //! `armc emulate`: the firmware's own state machine on this computer, behind a pseudo-terminal
 //! that opens like the robot's serial port. Ideal servos: the arm is where it is commanded.
 
-use super::link::{send, FrameReader};
-use armc_fw_core::machine::Machine;
-use armc_fw_core::protocol::Reply;
+use armc_fw_core::app::{App, Board};
+use armc_fw_core::servo::Calibration;
 use armc_lang::robot::Robot;
 use serialport::{SerialPort, TTYPort};
 use std::io::{self, Read, Write};
@@ -77,69 +76,108 @@ impl Write for Wire {
     }
 }
 
+/// The pseudo-terminal as the firmware's board: ideal servos (the arm is where it is told).
+struct PtyBoard {
+    wire: Wire,
+    t0: Instant,
+    inbox: Vec<u8>,
+    pos: usize,
+    log: Option<io::BufWriter<std::fs::File>>,
+    log_rx: armc_fw_core::frame::Receiver,
+    error: Option<io::Error>,
+}
+
+impl PtyBoard {
+    fn log_line(&mut self, who: &str, bytes: &[u8]) {
+        let t = self.t0.elapsed().as_millis();
+        if let Some(l) = self.log.as_mut() {
+            let _ = writeln!(l, "{t} {who} {}", hex(bytes));
+        }
+    }
+}
+
+impl Board for PtyBoard {
+    fn now_ms(&mut self) -> u32 {
+        self.t0.elapsed().as_millis() as u32
+    }
+    fn read_byte(&mut self) -> Option<u8> {
+        if self.pos >= self.inbox.len() {
+            let mut buf = [0u8; 512];
+            let n = match self.wire.read(&mut buf) {
+                Ok(n) => n,
+                Err(e) if matches!(e.kind(), io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock) => 0,
+                // No host has the port open: wait for one.
+                Err(e) if e.raw_os_error() == Some(5) => {
+                    std::thread::sleep(Duration::from_millis(5));
+                    0
+                }
+                Err(e) => {
+                    self.error = Some(e);
+                    0
+                }
+            };
+            self.inbox.clear();
+            self.inbox.extend_from_slice(&buf[..n]);
+            self.pos = 0;
+            if self.log.is_some() {
+                let mut out = [0u8; armc_fw_core::frame::MAX_FRAME];
+                for &b in &buf[..n] {
+                    if let Some(len) = self.log_rx.push(b, &mut out) {
+                        let frame = out[..len].to_vec();
+                        self.log_line("host", &frame);
+                    }
+                }
+            }
+            if n == 0 {
+                return None;
+            }
+        }
+        self.pos += 1;
+        Some(self.inbox[self.pos - 1])
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        if self.log.is_some() {
+            let mut out = [0u8; armc_fw_core::frame::MAX_FRAME];
+            let frame = bytes.strip_suffix(&[0]).unwrap_or(bytes);
+            if let Ok(len) = armc_fw_core::frame::decode(frame, &mut out) {
+                let payload = out[..len].to_vec();
+                self.log_line("firmware", &payload);
+            }
+        }
+        let _ = self.wire.write_all(bytes);
+    }
+    fn set_servo_pulse_us(&mut self, _k: usize, _us: f64) {}
+    fn set_magnet(&mut self, _on: bool) {}
+}
+
 /// Serves until the process is killed (or the terminal fails). `ready` receives the path of the
-/// port to open, once it can be opened.
+/// port to open, once it can be opened. The loop is the firmware's own (`armc_fw_core::app`).
 pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> io::Result<()> {
     let (mut master, slave) = TTYPort::pair().map_err(io::Error::other)?;
     let path = slave.name().ok_or_else(|| io::Error::other("the pseudo-terminal has no name"))?;
     // Keep the far end open (never read it here), so the port survives a host that closes it.
     let _slave = slave;
     master.set_timeout(Duration::from_millis(1)).map_err(io::Error::other)?;
-    let mut log = match &options.log {
+    let log = match &options.log {
         Some(p) => Some(io::BufWriter::new(std::fs::File::create(p)?)),
         None => None,
     };
     let start = options.start_deg.unwrap_or(robot.home.joints_deg);
-    let mut machine = Machine::new(super::firmware_config(robot, start));
-    let mut wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
-    let mut reader = FrameReader::default();
+    let servos = [0, 1, 2].map(|k| {
+        let s = &robot.servos[k];
+        Calibration { offset_deg: s.offset_deg, gain: s.gain, pulse_min_us: s.pulse_min_us, pulse_max_us: s.pulse_max_us }
+    });
+    let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
+    let mut board = PtyBoard { wire, t0: Instant::now(), inbox: Vec::new(), pos: 0, log, log_rx: Default::default(), error: None };
+    let mut app = App::new(super::firmware_config(robot, start), servos, 0);
     ready(&path);
-    let t0 = Instant::now();
-    let now_ms = || t0.elapsed().as_millis() as u32;
-    let mut next_tick = 10u32;
-    let mut next_telemetry = 50u32;
-    let mut host_seen = false;
-    let mut reply_buf = [0u8; 300];
     loop {
-        let payloads = match reader.poll(&mut wire) {
-            Ok(p) => p,
-            // No host has the port open: wait for one.
-            Err(e) if e.raw_os_error() == Some(5) => {
-                std::thread::sleep(Duration::from_millis(5));
-                Vec::new()
-            }
-            Err(e) => return Err(e),
-        };
-        for p in payloads {
-            let t = now_ms();
-            if let Some(l) = log.as_mut() {
-                writeln!(l, "{t} host {}", hex(&p))?;
-            }
-            // Replies echoed back by a terminal still in cooked mode are not commands.
-            if p.first().is_some_and(|b| *b >= 0x80) {
-                continue;
-            }
-            host_seen = true;
-            if let Some(reply) = machine.on_payload(&p, t) {
-                if let Some(n) = reply.encode(&mut reply_buf) {
-                    if let Some(l) = log.as_mut() {
-                        writeln!(l, "{t} firmware {}", hex(&reply_buf[..n]))?;
-                    }
-                    let _ = send(&mut wire, &reply_buf[..n]);
-                }
-            }
+        app.poll(&mut board);
+        if let Some(e) = board.error.take() {
+            return Err(e);
         }
-        let t = now_ms();
-        while t >= next_tick {
-            machine.tick(next_tick);
-            next_tick += 10;
-        }
-        if host_seen && t >= next_telemetry {
-            next_telemetry = t + 50;
-            let tel = machine.telemetry(machine.joints_deg(), [0; 3]);
-            if let Some(n) = Reply::Telemetry(tel).encode(&mut reply_buf) {
-                let _ = send(&mut wire, &reply_buf[..n]);
-            }
+        if let Some(l) = board.log.as_mut() {
+            l.flush()?;
         }
     }
 }

@@ -1,0 +1,182 @@
+//! The firmware's main loop, for any board: bytes in, frames decoded, the state machine fed,
+//! a tick every 10 ms, servo pulses and the magnet set, telemetry every 50 ms. The ESP32 crate
+//! implements [`Board`] with its UART, LEDC and GPIO; `armc emulate` with a pseudo-terminal.
+
+use crate::frame::{encode, Receiver, MAX_FRAME};
+use crate::machine::{Config, Machine};
+use crate::protocol::{Reply, SETPOINT_PERIOD_MS};
+use crate::servo::{servo_coordinates, Calibration};
+
+/// What the firmware needs from a board.
+pub trait Board {
+    /// Milliseconds since start (wrapping).
+    fn now_ms(&mut self) -> u32;
+    /// The next received byte, if one is waiting.
+    fn read_byte(&mut self) -> Option<u8>;
+    /// Sends bytes to the host.
+    fn write(&mut self, bytes: &[u8]);
+    /// Sets servo `k`'s pulse width (µs, 50 Hz).
+    fn set_servo_pulse_us(&mut self, k: usize, us: f64);
+    fn set_magnet(&mut self, on: bool);
+    /// The measured joints (degrees) and motor voltages (mV), where the board has them; by
+    /// default the commanded joints (hobby servos report nothing).
+    fn measured(&mut self, commanded_deg: [f64; 3]) -> ([f64; 3], [i16; 3]) {
+        (commanded_deg, [0; 3])
+    }
+}
+
+pub const TELEMETRY_MS: u32 = 50;
+
+pub struct App {
+    pub machine: Machine,
+    servos: [Calibration; 3],
+    receiver: Receiver,
+    next_tick: u32,
+    next_telemetry: u32,
+    host_seen: bool,
+    payload: [u8; MAX_FRAME],
+}
+
+fn send(board: &mut impl Board, reply: &Reply) {
+    let mut payload = [0u8; 300];
+    let mut wire = [0u8; MAX_FRAME];
+    if let Some(n) = reply.encode(&mut payload) {
+        if let Ok(m) = encode(&payload[..n], &mut wire) {
+            board.write(&wire[..m]);
+        }
+    }
+}
+
+impl App {
+    pub fn new(cfg: Config, servos: [Calibration; 3], now_ms: u32) -> App {
+        App {
+            machine: Machine::new(cfg),
+            servos,
+            receiver: Receiver::default(),
+            next_tick: now_ms.wrapping_add(SETPOINT_PERIOD_MS),
+            next_telemetry: now_ms.wrapping_add(TELEMETRY_MS),
+            host_seen: false,
+            payload: [0; MAX_FRAME],
+        }
+    }
+
+    /// Frames dropped as corrupted.
+    pub fn dropped(&self) -> u32 {
+        self.receiver.dropped
+    }
+
+    /// One pass of the main loop; call it as often as the board allows.
+    pub fn poll(&mut self, board: &mut impl Board) {
+        while let Some(b) = board.read_byte() {
+            if let Some(len) = self.receiver.push(b, &mut self.payload) {
+                // A reply echoed back by a terminal is not a command.
+                if self.payload[0] >= 0x80 {
+                    continue;
+                }
+                self.host_seen = true;
+                let now = board.now_ms();
+                if let Some(reply) = self.machine.on_payload(&self.payload[..len], now) {
+                    send(board, &reply);
+                }
+            }
+        }
+        let now = board.now_ms();
+        while (now.wrapping_sub(self.next_tick) as i32) >= 0 {
+            self.machine.tick(self.next_tick);
+            self.next_tick = self.next_tick.wrapping_add(SETPOINT_PERIOD_MS);
+            let q = servo_coordinates(self.machine.joints_deg());
+            for k in 0..3 {
+                board.set_servo_pulse_us(k, self.servos[k].pulse_us(q[k]));
+            }
+            board.set_magnet(self.machine.magnet());
+        }
+        if self.host_seen && (now.wrapping_sub(self.next_telemetry) as i32) >= 0 {
+            self.next_telemetry = now.wrapping_add(TELEMETRY_MS);
+            let (measured, mv) = board.measured(self.machine.joints_deg());
+            send(board, &Reply::Telemetry(self.machine.telemetry(measured, mv)));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::{Command, Setpoint, MAX_NAME, MAX_SETPOINTS_PER_FRAME};
+
+    /// A board on the bench: bytes in a buffer, outputs recorded, a clock we turn.
+    struct Bench {
+        now: u32,
+        input: [u8; 1024],
+        in_len: usize,
+        in_pos: usize,
+        output: [u8; 4096],
+        out_len: usize,
+        pulses: [f64; 3],
+        magnet: bool,
+    }
+
+    impl Board for Bench {
+        fn now_ms(&mut self) -> u32 {
+            self.now
+        }
+        fn read_byte(&mut self) -> Option<u8> {
+            (self.in_pos < self.in_len).then(|| {
+                self.in_pos += 1;
+                self.input[self.in_pos - 1]
+            })
+        }
+        fn write(&mut self, bytes: &[u8]) {
+            let n = bytes.len().min(self.output.len() - self.out_len);
+            self.output[self.out_len..self.out_len + n].copy_from_slice(&bytes[..n]);
+            self.out_len += n;
+        }
+        fn set_servo_pulse_us(&mut self, k: usize, us: f64) {
+            self.pulses[k] = us;
+        }
+        fn set_magnet(&mut self, on: bool) {
+            self.magnet = on;
+        }
+    }
+
+    fn frame_into(b: &mut Bench, c: Command, seq: u8) {
+        let mut p = [0u8; 300];
+        let n = c.encode(seq, &mut p).unwrap();
+        let mut w = [0u8; MAX_FRAME];
+        let m = encode(&p[..n], &mut w).unwrap();
+        b.input[b.in_len..b.in_len + m].copy_from_slice(&w[..m]);
+        b.in_len += m;
+    }
+
+    #[test]
+    fn setpoints_become_servo_pulses_and_the_magnet() {
+        let cal = Calibration { offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 };
+        let base = Calibration { offset_deg: 90.0, gain: 2.0, ..cal };
+        let phi = Calibration { offset_deg: 90.0, ..cal };
+        let cfg = Config {
+            limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
+            max_speed_deg_s: [90.0, 150.0, 150.0],
+            max_accel_deg_s2: [360.0, 600.0, 600.0],
+            name: [0; MAX_NAME],
+            name_len: 0,
+            start_deg: [0.0, 90.0, -90.0],
+        };
+        let mut app = App::new(cfg, [base, cal, phi], 0);
+        let mut bench = Bench { now: 0, input: [0; 1024], in_len: 0, in_pos: 0, output: [0; 4096], out_len: 0, pulses: [0.0; 3], magnet: false };
+        let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+        points[0] = Setpoint { joints_mdeg: [500, 90_000, -90_000], magnet: true };
+        frame_into(&mut bench, Command::Setpoints { first: 0, count: 1, points }, 0);
+        app.poll(&mut bench);
+        assert!(bench.out_len > 0, "an Ack went back");
+        bench.now = 10;
+        app.poll(&mut bench);
+        // j1 = 0.5° → servo 1 at 90 + 2·0.5 = 91° → 500 + 2000·91/180 µs.
+        assert!((bench.pulses[0] - (500.0 + 2000.0 * 91.0 / 180.0)).abs() < 1e-9);
+        assert_eq!(bench.pulses[1], 1500.0);
+        assert_eq!(bench.pulses[2], 1500.0);
+        assert!(bench.magnet);
+        bench.now = 60;
+        let before = bench.out_len;
+        app.poll(&mut bench);
+        assert!(bench.out_len > before, "telemetry once a host has spoken");
+    }
+}
