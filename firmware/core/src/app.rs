@@ -85,8 +85,8 @@ impl App {
             self.machine.tick(self.next_tick);
             self.next_tick = self.next_tick.wrapping_add(SETPOINT_PERIOD_MS);
             let q = servo_coordinates(self.machine.joints_deg());
-            for k in 0..3 {
-                board.set_servo_pulse_us(k, self.servos[k].pulse_us(q[k]));
+            for (k, (servo, angle)) in self.servos.iter().zip(q).enumerate() {
+                board.set_servo_pulse_us(k, servo.pulse_us(angle));
             }
             board.set_magnet(self.machine.magnet());
         }
