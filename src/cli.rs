@@ -121,7 +121,7 @@ enum Command {
         /// Start away from HOME, at these joint angles (degrees).
         #[arg(long, value_names = ["J1", "J2", "J3"], num_args = 3)]
         start_joints: Option<Vec<f64>>,
-        /// Drive the digital twin instead of ideal servos (not available yet).
+        /// Drive the digital twin instead of ideal servos: hardware-in-the-loop without hardware.
         #[arg(long)]
         twin: bool,
         /// Flip bytes on the link with this probability, to test recovery (0..1).
@@ -522,10 +522,6 @@ fn run_sim(
 }
 
 fn emulate(robot: &str, log: Option<std::path::PathBuf>, start: Option<Vec<f64>>, twin: bool, flip: f64, drop: f64) -> i32 {
-    if twin {
-        eprintln!("armc emulate: --twin is not available yet; the emulator drives ideal servos");
-        return 2;
-    }
     if !(0.0..=1.0).contains(&flip) || !(0.0..=1.0).contains(&drop) {
         eprintln!("armc emulate: --flip-bytes and --drop-bytes are probabilities, from 0 to 1");
         return 2;
@@ -541,7 +537,7 @@ fn emulate(robot: &str, log: Option<std::path::PathBuf>, start: Option<Vec<f64>>
             return 2;
         }
     }
-    let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED };
+    let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED, twin };
     let result = armc_runtime::serial::emulator::serve(&robot, &options, &mut |port| {
         println!("port: {port}");
         let _ = std::io::stdout().flush();

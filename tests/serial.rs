@@ -177,3 +177,75 @@ fn a_hostile_host_is_refused_by_the_firmware() {
     }
     assert_eq!(refused, Some(Reason::Limit));
 }
+
+#[test]
+fn the_emulator_closes_the_loop_through_the_twin() {
+    let emu = Emulator::start(&["--twin"]);
+    let summary = tmp("twin.json");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary_of(&summary);
+    // Real dynamics: the measured joints lag the commanded ones a little, never by a fault's 15°.
+    let e: Vec<f64> = s["max_tracking_error_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(e.iter().any(|v| *v > 0.1) && e.iter().all(|v| *v < 15.0), "{e:?}");
+}
+
+#[test]
+fn ctrl_c_stops_the_robot_and_exits_3() {
+    let emu = Emulator::start(&[]);
+    let child = Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(["run", "--port", &emu.port, "examples/palletize.arm"])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1200));
+    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("Ctrl-C") && err.contains("told to stop"), "{err}");
+}
+
+/// A host that sends a few setpoints and then stalls: the firmware holds and latches a
+/// watchdog fault within its 200 ms.
+#[test]
+fn a_stalled_host_trips_the_firmware_watchdog() {
+    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME};
+    let emu = Emulator::start(&[]);
+    let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
+    let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+    for (i, p) in points.iter_mut().enumerate() {
+        p.joints_mdeg = [800 * (i as i32 + 1), 90_000, -90_000]; // j1 at 80°/s
+    }
+    for (seq, c) in [Cmd::Hello { protocol: 1 }, Cmd::Setpoints { first: 0, count: 16, points }].into_iter().enumerate() {
+        let mut payload = [0u8; 300];
+        let n = c.encode(seq as u8, &mut payload).unwrap();
+        let mut wire = [0u8; MAX_FRAME];
+        let m = encode(&payload[..n], &mut wire).unwrap();
+        port.write_all(&wire[..m]).unwrap();
+    }
+    let stalled = Instant::now();
+    let mut rx = Receiver::default();
+    let (mut buf, mut out) = ([0u8; 256], [0u8; MAX_FRAME]);
+    let mut faulted = None;
+    while stalled.elapsed() < Duration::from_secs(2) && faulted.is_none() {
+        let n = port.read(&mut buf).unwrap_or(0);
+        for &b in &buf[..n] {
+            if let Some(len) = rx.push(b, &mut out) {
+                if let Some(Reply::Telemetry(t)) = Reply::decode(&out[..len]) {
+                    if t.state == State::Fault as u8 {
+                        faulted = Some((stalled.elapsed(), Reason::from_u8(t.fault)));
+                    }
+                }
+            }
+        }
+    }
+    let (after, reason) = faulted.expect("the firmware faults when the host stalls");
+    assert_eq!(reason, Reason::Watchdog);
+    // 160 ms of setpoints, then 200 ms of silence; telemetry comes every 50 ms.
+    assert!(after < Duration::from_millis(160 + 200 + 150), "{after:?}");
+}

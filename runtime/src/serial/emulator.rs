@@ -19,6 +19,68 @@ pub struct Options {
     pub flip: f64,
     pub drop: f64,
     pub seed: u64,
+    /// Close the loop through the digital twin instead of ideal servos: the servo commands
+    /// drive the twin's controllers and motors, and telemetry reports the twin's joints.
+    pub twin: bool,
+}
+
+/// The digital twin as the servos: hardware-in-the-loop without the hardware.
+struct TwinServos {
+    arm: crate::twin::arm::Arm,
+    ctl: [armc_fw_core::controller::JointController; 3],
+    servos: [Calibration; 3],
+    /// Commanded actuated coordinates (j1, j2, φ) in degrees, and their speed.
+    cmd: [f64; 3],
+    speed: [f64; 3],
+    volts: [f64; 3],
+    steps: u64,
+    physics_hz: f64,
+    per_tick: u64,
+}
+
+impl TwinServos {
+    fn new(robot: &Robot, servos: [Calibration; 3], start: [f64; 3]) -> io::Result<TwinServos> {
+        let arm = crate::twin::arm::Arm::build(robot).map_err(io::Error::other)?;
+        let design = crate::servo_loop::pi_design(robot);
+        let ctl = [0, 1, 2].map(|k| armc_fw_core::controller::JointController::new(design, robot.controller.position_gain_per_s, robot.motor.gear_ratio[k]));
+        let physics_hz = robot.twin.physics_hz;
+        Ok(TwinServos {
+            arm,
+            ctl,
+            servos,
+            cmd: [start[0], start[1], start[1] + start[2]],
+            speed: [0.0; 3],
+            volts: [0.0; 3],
+            steps: 0,
+            physics_hz,
+            per_tick: (physics_hz / design.rate_hz).round().max(1.0) as u64,
+        })
+    }
+
+    /// The coordinate a servo pulse asks for: the calibration read backwards.
+    fn command(&mut self, k: usize, us: f64) {
+        let c = &self.servos[k];
+        let angle = (us - c.pulse_min_us) / (c.pulse_max_us - c.pulse_min_us) * 180.0;
+        let q = (angle - c.offset_deg) / c.gain;
+        self.speed[k] = (q - self.cmd[k]) / 0.01;
+        self.cmd[k] = q;
+    }
+
+    /// Runs the twin up to `seconds` of wall time.
+    fn advance(&mut self, seconds: f64) {
+        while (self.steps as f64) / self.physics_hz < seconds {
+            if self.steps % self.per_tick == 0 {
+                let c = self.arm.coordinates();
+                for k in 0..3 {
+                    let sp = armc_fw_core::controller::Setpoint { position: self.cmd[k].to_radians(), speed: self.speed[k].to_radians() };
+                    self.volts[k] = self.ctl[k].step(sp, c.position[k], c.speed[k]);
+                }
+            }
+            self.arm.drive(self.volts);
+            self.arm.step();
+            self.steps += 1;
+        }
+    }
 }
 
 /// A tiny deterministic generator for the link's noise.
@@ -85,6 +147,7 @@ struct PtyBoard {
     log: Option<io::BufWriter<std::fs::File>>,
     log_rx: armc_fw_core::frame::Receiver,
     error: Option<io::Error>,
+    twin: Option<TwinServos>,
 }
 
 impl PtyBoard {
@@ -98,7 +161,11 @@ impl PtyBoard {
 
 impl Board for PtyBoard {
     fn now_ms(&mut self) -> u32 {
-        self.t0.elapsed().as_millis() as u32
+        let t = self.t0.elapsed();
+        if let Some(twin) = self.twin.as_mut() {
+            twin.advance(t.as_secs_f64());
+        }
+        t.as_millis() as u32
     }
     fn read_byte(&mut self) -> Option<u8> {
         if self.pos >= self.inbox.len() {
@@ -146,8 +213,18 @@ impl Board for PtyBoard {
         }
         let _ = self.wire.write_all(bytes);
     }
-    fn set_servo_pulse_us(&mut self, _k: usize, _us: f64) {}
+    fn set_servo_pulse_us(&mut self, k: usize, us: f64) {
+        if let Some(twin) = self.twin.as_mut() {
+            twin.command(k, us);
+        }
+    }
     fn set_magnet(&mut self, _on: bool) {}
+    fn measured(&mut self, commanded_deg: [f64; 3]) -> ([f64; 3], [i16; 3]) {
+        match self.twin.as_ref() {
+            Some(twin) => (twin.arm.coordinates().joints_deg(), twin.volts.map(|v| (v * 1000.0) as i16)),
+            None => (commanded_deg, [0; 3]),
+        }
+    }
 }
 
 /// Serves until the process is killed (or the terminal fails). `ready` receives the path of the
@@ -168,7 +245,11 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
         Calibration { offset_deg: s.offset_deg, gain: s.gain, pulse_min_us: s.pulse_min_us, pulse_max_us: s.pulse_max_us }
     });
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
-    let mut board = PtyBoard { wire, t0: Instant::now(), inbox: Vec::new(), pos: 0, log, log_rx: Default::default(), error: None };
+    let twin = if options.twin { Some(TwinServos::new(robot, servos, start)?) } else { None };
+    if twin.is_some() && start != robot.home.joints_deg {
+        return Err(io::Error::other("the twin starts at HOME: --twin cannot be combined with --start-joints"));
+    }
+    let mut board = PtyBoard { wire, t0: Instant::now(), inbox: Vec::new(), pos: 0, log, log_rx: Default::default(), error: None, twin };
     let mut app = App::new(super::firmware_config(robot, start), servos, 0);
     ready(&path);
     loop {
