@@ -69,7 +69,7 @@ impl TwinServos {
     /// Runs the twin up to `seconds` of wall time.
     fn advance(&mut self, seconds: f64) {
         while (self.steps as f64) / self.physics_hz < seconds {
-            if self.steps % self.per_tick == 0 {
+            if self.steps.is_multiple_of(self.per_tick) {
                 let c = self.arm.coordinates();
                 for k in 0..3 {
                     let sp = armc_fw_core::controller::Setpoint { position: self.cmd[k].to_radians(), speed: self.speed[k].to_radians() };
