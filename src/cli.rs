@@ -596,7 +596,7 @@ fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs,
         Ok(r) => r,
         Err(e) => {
             eprintln!("armc run: {e}");
-            return 3;
+            return if matches!(e, host::StartError::Open(_)) { 2 } else { 3 };
         }
     };
     if let Some(f) = summary_file.as_mut() {

@@ -37,3 +37,11 @@ pub fn arm_files(dir: &str) -> Vec<String> {
     v.sort();
     v
 }
+
+/// A file in this test process's own temporary folder.
+#[allow(dead_code)]
+pub fn tmp(group: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("armc-{group}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}

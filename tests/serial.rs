@@ -42,9 +42,7 @@ fn summary_of(path: &std::path::Path) -> serde_json::Value {
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("armc-serial-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("serial", name)
 }
 
 /// The plan's last joints, from `armc plan --format json`.
@@ -142,24 +140,27 @@ fn a_noisy_link_is_recovered_or_fails_cleanly_and_never_misplaces_the_arm() {
     }
 }
 
+/// Writes one command as a raw frame, as a host of our own making would.
+fn send_raw(port: &mut serialport::TTYPort, c: armc_fw_core::protocol::Command, seq: u8) {
+    use armc_fw_core::frame::{encode, MAX_FRAME};
+    let mut payload = [0u8; 300];
+    let n = c.encode(seq, &mut payload).unwrap();
+    let mut wire = [0u8; MAX_FRAME];
+    let m = encode(&payload[..n], &mut wire).unwrap();
+    port.write_all(&wire[..m]).unwrap();
+}
+
 /// Talks to the emulator as a hostile host would: raw frames straight onto the port.
 #[test]
 fn a_hostile_host_is_refused_by_the_firmware() {
-    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::frame::{Receiver, MAX_FRAME};
     use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
     let emu = Emulator::start(&[]);
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(20)).open_native().unwrap();
-    fn send(port: &mut serialport::TTYPort, c: Cmd, seq: u8) {
-        let mut payload = [0u8; 300];
-        let n = c.encode(seq, &mut payload).unwrap();
-        let mut wire = [0u8; MAX_FRAME];
-        let m = encode(&payload[..n], &mut wire).unwrap();
-        port.write_all(&wire[..m]).unwrap();
-    }
     let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
     points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false }; // j1 = 80°: past its 45°
-    send(&mut port, Cmd::Hello { protocol: 1 }, 0);
-    send(&mut port, Cmd::Setpoints { first: 0, count: 1, points }, 1);
+    send_raw(&mut port, Cmd::Hello { protocol: 1 }, 0);
+    send_raw(&mut port, Cmd::Setpoints { first: 0, count: 1, points }, 1);
     let mut rx = Receiver::default();
     let mut buf = [0u8; 256];
     let mut out = [0u8; MAX_FRAME];
@@ -213,7 +214,7 @@ fn ctrl_c_stops_the_robot_and_exits_3() {
 /// watchdog fault within its 200 ms.
 #[test]
 fn a_stalled_host_trips_the_firmware_watchdog() {
-    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::frame::{Receiver, MAX_FRAME};
     use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME};
     let emu = Emulator::start(&[]);
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
@@ -221,13 +222,8 @@ fn a_stalled_host_trips_the_firmware_watchdog() {
     for (i, p) in points.iter_mut().enumerate() {
         p.joints_mdeg = [800 * (i as i32 + 1), 90_000, -90_000]; // j1 at 80°/s
     }
-    for (seq, c) in [Cmd::Hello { protocol: 1 }, Cmd::Setpoints { first: 0, count: 16, points }].into_iter().enumerate() {
-        let mut payload = [0u8; 300];
-        let n = c.encode(seq as u8, &mut payload).unwrap();
-        let mut wire = [0u8; MAX_FRAME];
-        let m = encode(&payload[..n], &mut wire).unwrap();
-        port.write_all(&wire[..m]).unwrap();
-    }
+    send_raw(&mut port, Cmd::Hello { protocol: 1 }, 0);
+    send_raw(&mut port, Cmd::Setpoints { first: 0, count: 16, points }, 1);
     let stalled = Instant::now();
     let mut rx = Receiver::default();
     let (mut buf, mut out) = ([0u8; 256], [0u8; MAX_FRAME]);

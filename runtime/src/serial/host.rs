@@ -90,13 +90,34 @@ struct InFlight {
     sent: Instant,
 }
 
+/// Why a run could not even start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartError {
+    /// The port cannot be opened (an I/O error: exit status 2).
+    Open(String),
+    /// The port opened, but the robot does not answer as it should (exit status 3).
+    Link(String),
+}
+
+impl std::fmt::Display for StartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartError::Open(m) | StartError::Link(m) => f.write_str(m),
+        }
+    }
+}
+
 /// Streams a plan to the robot at `path`. `stop` is checked continually (Ctrl-C).
-pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut dyn FnMut(Event)) -> Result<Report, String> {
-    let robot = &plan.robot;
+pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut dyn FnMut(Event)) -> Result<Report, StartError> {
     let mut port = serialport::new(path, baud)
         .timeout(Duration::from_millis(2))
         .open_native()
-        .map_err(|e| format!("cannot open {path}: {e}"))?;
+        .map_err(|e| StartError::Open(format!("cannot open {path}: {e}")))?;
+    stream(path, &mut port, plan, stop, events).map_err(StartError::Link)
+}
+
+fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &AtomicBool, events: &mut dyn FnMut(Event)) -> Result<Report, String> {
+    let robot = &plan.robot;
     // Boards like the ESP32 reset when DTR/RTS toggle: hold both released (a pseudo-terminal
     // has no such lines, so errors are ignored).
     let _ = port.write_data_terminal_ready(false);
@@ -113,10 +134,10 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
     let mut telemetry: Option<Telemetry> = None;
     'tries: for _ in 0..3 {
         let n = Command::Hello { protocol: PROTOCOL_VERSION }.encode(seq, &mut buf).unwrap_or(0);
-        send(&mut port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
+        send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
         let asked = Instant::now();
         while asked.elapsed() < Duration::from_millis(SILENCE_MS) {
-            for p in reader.poll(&mut port).map_err(|e| format!("{path}: {e}"))? {
+            for p in reader.poll(port).map_err(|e| format!("{path}: {e}"))? {
                 match Reply::decode(&p) {
                     Some(r @ Reply::HelloAck { .. }) => {
                         hello = Some(r);
@@ -162,7 +183,7 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
     // Where is the robot? Telemetry follows the handshake.
     let asked = Instant::now();
     while telemetry.is_none() && asked.elapsed() < Duration::from_millis(SILENCE_MS) {
-        for p in reader.poll(&mut port).map_err(|e| format!("{path}: {e}"))? {
+        for p in reader.poll(port).map_err(|e| format!("{path}: {e}"))? {
             if let Some(Reply::Telemetry(t)) = Reply::decode(&p) {
                 telemetry = Some(t);
             }
@@ -219,12 +240,12 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
     };
     // Ask for the credit first: a heartbeat's acknowledgement carries it.
     let n = Command::Heartbeat.encode(seq, &mut buf).unwrap_or(0);
-    send(&mut port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
+    send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
     seq = seq.wrapping_add(1);
     loop {
         if stop.load(Ordering::SeqCst) {
             let n = Command::Stop.encode(seq, &mut buf).unwrap_or(0);
-            let _ = send(&mut port, &buf[..n]);
+            let _ = send(port, &buf[..n]);
             report.fault = Some(fault("stop_requested", stop_message(&last_tel)));
             break;
         }
@@ -235,7 +256,7 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
             if credit < in_flight_points + count {
                 break;
             }
-            if let Err(e) = send_frame(&mut port, &mut buf, seq, next_to_send, count) {
+            if let Err(e) = send_frame(port, &mut buf, seq, next_to_send, count) {
                 report.fault = Some(fault("link_lost", format!("{e} {}", where_text(&last_tel))));
                 break;
             }
@@ -255,7 +276,7 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
         }
         if report.fault.is_none() && last_sent.elapsed() > Duration::from_millis(HEARTBEAT_MS) {
             let n = Command::Heartbeat.encode(seq, &mut buf).unwrap_or(0);
-            if let Err(e) = send(&mut port, &buf[..n]) {
+            if let Err(e) = send(port, &buf[..n]) {
                 report.fault = Some(fault("link_lost", format!("cannot write to {path}: {e} {}", where_text(&last_tel))));
             }
             seq = seq.wrapping_add(1);
@@ -265,7 +286,7 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
             break;
         }
         // A read error means the far end closed: the silence check below decides.
-        let payloads: Vec<Vec<u8>> = reader.poll(&mut port).unwrap_or_default();
+        let payloads: Vec<Vec<u8>> = reader.poll(port).unwrap_or_default();
         for p in payloads {
             last_heard = Instant::now();
             match Reply::decode(&p) {
@@ -324,7 +345,7 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
         }
         if report.fault.is_some() {
             let n = Command::Stop.encode(seq, &mut buf).unwrap_or(0);
-            let _ = send(&mut port, &buf[..n]);
+            let _ = send(port, &buf[..n]);
             break;
         }
         if last_heard.elapsed() > Duration::from_millis(SILENCE_MS) {
