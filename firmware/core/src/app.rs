@@ -2,6 +2,7 @@
 //! a tick every 10 ms, servo pulses and the magnet set, telemetry every 50 ms. The ESP32 crate
 //! implements [`Board`] with its UART, LEDC and GPIO; `armc emulate` with a pseudo-terminal.
 
+use crate::controller::{JointController, PiDesign, Setpoint as ControlSetpoint};
 use crate::frame::{encode, Receiver, MAX_FRAME};
 use crate::machine::{Config, Machine};
 use crate::protocol::{Reply, SETPOINT_PERIOD_MS};
@@ -18,17 +19,30 @@ pub trait Board {
     /// Sets servo `k`'s pulse width (µs, 50 Hz).
     fn set_servo_pulse_us(&mut self, k: usize, us: f64);
     fn set_magnet(&mut self, on: bool);
-    /// The measured joints (degrees) and motor voltages (mV), where the board has them; by
-    /// default the commanded joints (hobby servos report nothing).
-    fn measured(&mut self, commanded_deg: [f64; 3]) -> ([f64; 3], [i16; 3]) {
-        (commanded_deg, [0; 3])
+    /// For DC motors with encoders (the dissertation's servos): the actuated coordinates'
+    /// positions (rad) and speeds (rad/s). Hobby servos measure nothing: `None`.
+    fn encoders(&mut self) -> Option<([f64; 3], [f64; 3])> {
+        None
     }
+    /// Drives motor `k` at a voltage (DC motors only).
+    fn set_motor_voltage(&mut self, _k: usize, _volts: f64) {}
 }
 
 pub const TELEMETRY_MS: u32 = 50;
 
+/// The velocity controller for boards with DC motors and encoders.
+pub struct MotorControl {
+    pub design: PiDesign,
+    /// Position gain (1/s) and each motor's gear.
+    pub kp: f64,
+    pub gear: [f64; 3],
+}
+
 pub struct App {
     pub machine: Machine,
+    motors: Option<([JointController; 3], u32)>,
+    next_control: u32,
+    volts: [f64; 3],
     servos: [Calibration; 3],
     receiver: Receiver,
     next_tick: u32,
@@ -51,6 +65,9 @@ impl App {
     pub fn new(cfg: Config, servos: [Calibration; 3], now_ms: u32) -> App {
         App {
             machine: Machine::new(cfg),
+            motors: None,
+            next_control: now_ms,
+            volts: [0.0; 3],
             servos,
             receiver: Receiver::default(),
             next_tick: now_ms.wrapping_add(SETPOINT_PERIOD_MS),
@@ -58,6 +75,13 @@ impl App {
             host_seen: false,
             payload: [0; MAX_FRAME],
         }
+    }
+
+    /// Runs the joint controllers (for DC motors with encoders) at the design's rate.
+    pub fn with_motor_control(mut self, m: MotorControl) -> App {
+        let period = (1000.0 / m.design.rate_hz) as u32;
+        self.motors = Some(([0, 1, 2].map(|k| JointController::new(m.design, m.kp, m.gear[k])), period.max(1)));
+        self
     }
 
     /// Frames dropped as corrupted.
@@ -90,9 +114,29 @@ impl App {
             }
             board.set_magnet(self.machine.magnet());
         }
+        if let Some((ctl, period)) = self.motors.as_mut() {
+            if (now.wrapping_sub(self.next_control) as i32) >= 0 {
+                self.next_control = now.wrapping_add(*period);
+                if let Some((pos, speed)) = board.encoders() {
+                    let (target, target_speed) = self.machine.actuated_at(now);
+                    for k in 0..3 {
+                        let sp = ControlSetpoint { position: target[k].to_radians(), speed: target_speed[k].to_radians() };
+                        self.volts[k] = ctl[k].step(sp, pos[k], speed[k]);
+                        board.set_motor_voltage(k, self.volts[k]);
+                    }
+                }
+            }
+        }
         if self.host_seen && (now.wrapping_sub(self.next_telemetry) as i32) >= 0 {
             self.next_telemetry = now.wrapping_add(TELEMETRY_MS);
-            let (measured, mv) = board.measured(self.machine.joints_deg());
+            let measured = match board.encoders() {
+                Some((pos, _)) => {
+                    let d = pos.map(f64::to_degrees);
+                    [d[0], d[1], d[2] - d[1]]
+                }
+                None => self.machine.joints_deg(),
+            };
+            let mv = self.volts.map(|v| (v * 1000.0) as i16);
             send(board, &Reply::Telemetry(self.machine.telemetry(measured, mv)));
         }
     }

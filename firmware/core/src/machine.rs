@@ -91,6 +91,9 @@ pub struct Machine {
     last_frame_ms: u32,
     /// The last queued setpoint, which the next one is checked against.
     last_queued: [f64; 3],
+    /// The position at the previous tick, and when the latest tick was: for interpolation.
+    previous: [f64; 3],
+    tick_ms: u32,
 }
 
 impl Machine {
@@ -110,6 +113,8 @@ impl Machine {
             magnet: false,
             last_frame_ms: 0,
             last_queued: start,
+            previous: start,
+            tick_ms: 0,
         }
     }
 
@@ -126,6 +131,16 @@ impl Machine {
     }
 
     /// The commanded joints j1, j2, j3 in degrees: what the servos are told.
+    /// The commanded actuated coordinates (j1, j2, φ) at `now_ms`, interpolated between the last
+    /// two ticks — for outputs that update faster than setpoints arrive (a DC motor's controller)
+    /// — and their speed, in degrees and degrees per second.
+    pub fn actuated_at(&self, now_ms: u32) -> ([f64; 3], [f64; 3]) {
+        let dt = SETPOINT_PERIOD_MS as f64;
+        let f = (now_ms.wrapping_sub(self.tick_ms) as i32 as f64 / dt).clamp(0.0, 1.0);
+        let p = [0, 1, 2].map(|k| self.previous[k] + (self.position[k] - self.previous[k]) * f);
+        (p, self.speed)
+    }
+
     pub fn joints_deg(&self) -> [f64; 3] {
         let c = self.position;
         [c[0], c[1], c[2] - c[1]]
@@ -270,6 +285,8 @@ impl Machine {
             self.latch(Reason::Watchdog);
         }
         let dt = SETPOINT_PERIOD_MS as f64 / 1000.0;
+        self.previous = self.position;
+        self.tick_ms = now_ms;
         if self.state == State::Running {
             if self.len == 0 {
                 // The stream ended (or starved): come to rest where the last setpoint was.
@@ -428,6 +445,19 @@ mod tests {
         assert_eq!(m.fault(), Reason::Watchdog);
         // At rest within v²/2a = 80²/720 ≈ 9° of where the stream stopped.
         assert!(m.joints_deg()[0] < 12.8 + 9.5, "{}", m.joints_deg()[0]);
+    }
+
+    #[test]
+    fn commands_are_interpolated_between_ticks() {
+        let mut m = Machine::new(cfg());
+        let pts = ramp(0, 2);
+        send(&mut m, 0, &pts[..2], 0);
+        m.tick(10);
+        m.tick(20);
+        let (p, v) = m.actuated_at(25);
+        assert!((p[0] - 0.3).abs() < 1e-9, "{p:?}"); // halfway from 0.2° to 0.4°
+        assert!((v[0] - 20.0).abs() < 1e-9);
+        assert_eq!(m.actuated_at(40).0[0], 0.4);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! `armc emulate`: the firmware's own state machine on this computer, behind a pseudo-terminal
 //! that opens like the robot's serial port. Ideal servos: the arm is where it is commanded.
 
-use armc_fw_core::app::{App, Board};
+use armc_fw_core::app::{App, Board, MotorControl};
 use armc_fw_core::servo::Calibration;
 use armc_lang::robot::Robot;
 use serialport::{SerialPort, TTYPort};
@@ -24,58 +24,25 @@ pub struct Options {
     pub twin: bool,
 }
 
-/// The digital twin as the servos: hardware-in-the-loop without the hardware.
-struct TwinServos {
+/// The digital twin as the motors: hardware-in-the-loop without the hardware. The firmware's
+/// own joint controllers (in `App`) read the twin's encoders and set its motor voltages; the
+/// twin's physics keeps pace with the wall clock.
+struct TwinMotors {
     arm: crate::twin::arm::Arm,
-    ctl: [armc_fw_core::controller::JointController; 3],
-    servos: [Calibration; 3],
-    /// Commanded actuated coordinates (j1, j2, φ) in degrees, and their speed.
-    cmd: [f64; 3],
-    speed: [f64; 3],
     volts: [f64; 3],
     steps: u64,
     physics_hz: f64,
-    per_tick: u64,
 }
 
-impl TwinServos {
-    fn new(robot: &Robot, servos: [Calibration; 3], start: [f64; 3]) -> io::Result<TwinServos> {
+impl TwinMotors {
+    fn new(robot: &Robot) -> io::Result<TwinMotors> {
         let arm = crate::twin::arm::Arm::build(robot).map_err(io::Error::other)?;
-        let design = crate::servo_loop::pi_design(robot);
-        let ctl = [0, 1, 2].map(|k| armc_fw_core::controller::JointController::new(design, robot.controller.position_gain_per_s, robot.motor.gear_ratio[k]));
-        let physics_hz = robot.twin.physics_hz;
-        Ok(TwinServos {
-            arm,
-            ctl,
-            servos,
-            cmd: [start[0], start[1], start[1] + start[2]],
-            speed: [0.0; 3],
-            volts: [0.0; 3],
-            steps: 0,
-            physics_hz,
-            per_tick: (physics_hz / design.rate_hz).round().max(1.0) as u64,
-        })
-    }
-
-    /// The coordinate a servo pulse asks for: the calibration read backwards.
-    fn command(&mut self, k: usize, us: f64) {
-        let c = &self.servos[k];
-        let angle = (us - c.pulse_min_us) / (c.pulse_max_us - c.pulse_min_us) * 180.0;
-        let q = (angle - c.offset_deg) / c.gain;
-        self.speed[k] = (q - self.cmd[k]) / 0.01;
-        self.cmd[k] = q;
+        Ok(TwinMotors { arm, volts: [0.0; 3], steps: 0, physics_hz: robot.twin.physics_hz })
     }
 
     /// Runs the twin up to `seconds` of wall time.
     fn advance(&mut self, seconds: f64) {
         while (self.steps as f64) / self.physics_hz < seconds {
-            if self.steps.is_multiple_of(self.per_tick) {
-                let c = self.arm.coordinates();
-                for k in 0..3 {
-                    let sp = armc_fw_core::controller::Setpoint { position: self.cmd[k].to_radians(), speed: self.speed[k].to_radians() };
-                    self.volts[k] = self.ctl[k].step(sp, c.position[k], c.speed[k]);
-                }
-            }
             self.arm.drive(self.volts);
             self.arm.step();
             self.steps += 1;
@@ -147,7 +114,7 @@ struct PtyBoard {
     log: Option<io::BufWriter<std::fs::File>>,
     log_rx: armc_fw_core::frame::Receiver,
     error: Option<io::Error>,
-    twin: Option<TwinServos>,
+    twin: Option<TwinMotors>,
 }
 
 impl PtyBoard {
@@ -213,16 +180,17 @@ impl Board for PtyBoard {
         }
         let _ = self.wire.write_all(bytes);
     }
-    fn set_servo_pulse_us(&mut self, k: usize, us: f64) {
-        if let Some(twin) = self.twin.as_mut() {
-            twin.command(k, us);
-        }
-    }
+    fn set_servo_pulse_us(&mut self, _k: usize, _us: f64) {}
     fn set_magnet(&mut self, _on: bool) {}
-    fn measured(&mut self, commanded_deg: [f64; 3]) -> ([f64; 3], [i16; 3]) {
-        match self.twin.as_ref() {
-            Some(twin) => (twin.arm.coordinates().joints_deg(), twin.volts.map(|v| (v * 1000.0) as i16)),
-            None => (commanded_deg, [0; 3]),
+    fn encoders(&mut self) -> Option<([f64; 3], [f64; 3])> {
+        self.twin.as_ref().map(|t| {
+            let c = t.arm.coordinates();
+            (c.position, c.speed)
+        })
+    }
+    fn set_motor_voltage(&mut self, k: usize, volts: f64) {
+        if let Some(t) = self.twin.as_mut() {
+            t.volts[k] = volts;
         }
     }
 }
@@ -245,12 +213,19 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
         Calibration { offset_deg: s.offset_deg, gain: s.gain, pulse_min_us: s.pulse_min_us, pulse_max_us: s.pulse_max_us }
     });
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
-    let twin = if options.twin { Some(TwinServos::new(robot, servos, start)?) } else { None };
+    let twin = if options.twin { Some(TwinMotors::new(robot)?) } else { None };
     if twin.is_some() && start != robot.home.joints_deg {
         return Err(io::Error::other("the twin starts at HOME: --twin cannot be combined with --start-joints"));
     }
     let mut board = PtyBoard { wire, t0: Instant::now(), inbox: Vec::new(), pos: 0, log, log_rx: Default::default(), error: None, twin };
     let mut app = App::new(super::firmware_config(robot, start), servos, 0);
+    if options.twin {
+        app = app.with_motor_control(MotorControl {
+            design: crate::servo_loop::pi_design(robot),
+            kp: robot.controller.position_gain_per_s,
+            gear: robot.motor.gear_ratio,
+        });
+    }
     ready(&path);
     loop {
         app.poll(&mut board);
