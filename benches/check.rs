@@ -3,6 +3,10 @@
 
 use armc_lang::{check, lexer, parser};
 
+// The same allocator as the armc binary.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     divan::main();
 }

@@ -4,6 +4,10 @@
 use armc_lang::robot::Robot;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 
+// The same allocator as the armc binary.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     divan::main();
 }

@@ -7,6 +7,10 @@ use armc_planner::plan::plan;
 use armc_runtime::twin::scene::Scene;
 use armc_runtime::twin::sim::{run, Options};
 
+// The same allocator as the armc binary.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     divan::main();
 }

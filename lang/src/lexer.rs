@@ -325,7 +325,7 @@ fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
 }
 
 pub fn lex(src: &str) -> Lexed {
-    let mut out = Lexed::default();
+    let mut out = Lexed { tokens: Vec::with_capacity(src.len() / 4 + 1), ..Lexed::default() };
     let mut lx = Raw::lexer(src);
     let mut depth = 0usize; // parentheses open
     let mut prefix_run = 0usize; // consecutive `-` / NOT

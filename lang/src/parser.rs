@@ -262,19 +262,20 @@ where
         Err(args) => StmtKind::Call { name, args },
     });
 
+    // Alternatives in order of how often lines start with them: each miss costs a token match.
     let stmt = choice((
-        const_decl,
+        assign_or_call,
         var_decl,
+        const_decl,
+        kw(Kw::Wait).ignore_then(expr.clone()).map(|e| StmtKind::Wait(Box::new(e))),
         kw(Kw::Speed).ignore_then(expr.clone()).map(|e| StmtKind::Speed(Box::new(e))),
         kw(Kw::Accel).ignore_then(expr.clone()).map(|e| StmtKind::Accel(Box::new(e))),
         magnet,
-        kw(Kw::Wait).ignore_then(expr.clone()).map(|e| StmtKind::Wait(Box::new(e))),
         print,
         assert,
+        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(|e| StmtKind::Return(e.map(Box::new))),
         kw(Kw::Break).to(StmtKind::Break),
         kw(Kw::Continue).to(StmtKind::Continue),
-        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(|e| StmtKind::Return(e.map(Box::new))),
-        assign_or_call,
     ))
     .map(Line::Stmt);
 
@@ -289,19 +290,19 @@ where
         .map(|(((var, from), to), step)| Line::For(Box::new((var, from, to, step))));
 
     let line = choice((
-        kw(Kw::Program).ignore_then(ident).map(Line::Program),
-        kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
-        proc_header,
-        func_header,
-        kw(Kw::If).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::If),
-        kw(Kw::Elseif).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::ElseIf),
-        kw(Kw::Else).to(Line::Else),
-        kw(Kw::While).ignore_then(expr.clone()).then_ignore(kw(Kw::Do)).map(Line::While),
-        for_header,
-        kw(Kw::Loop).to(Line::Loop),
-        kw(Kw::End).to(Line::End),
         motion,
         stmt,
+        kw(Kw::End).to(Line::End),
+        kw(Kw::If).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::If),
+        for_header,
+        kw(Kw::While).ignore_then(expr.clone()).then_ignore(kw(Kw::Do)).map(Line::While),
+        kw(Kw::Loop).to(Line::Loop),
+        kw(Kw::Elseif).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::ElseIf),
+        kw(Kw::Else).to(Line::Else),
+        proc_header,
+        func_header,
+        kw(Kw::Program).ignore_then(ident).map(Line::Program),
+        kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
     ));
     line.then_ignore(just(Tok::Newline)).then_ignore(end())
 }
@@ -367,10 +368,11 @@ pub struct Parsed {
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
     let toks: Vec<(Tok, SimpleSpan)> = lexed.tokens.iter().map(|(t, s)| (*t, (*s).into())).collect();
+    let line_count = toks.iter().filter(|(t, _)| *t == Tok::Newline).count();
     let fast = line_parser::<EmptyErr>(src, &lexed.strings);
     let rich = line_parser::<Rich<'_, Tok, SimpleSpan>>(src, &lexed.strings);
     let mut diags = lexed.diagnostics.clone();
-    let mut lines = Vec::new();
+    let mut lines = Vec::with_capacity(line_count);
     let mut start = 0;
     let mut lexical = lexed.diagnostics.iter().filter_map(|d| d.span).peekable();
     for (i, (t, _)) in toks.iter().enumerate() {
