@@ -553,8 +553,8 @@ fn emulate(robot: &str, log: Option<std::path::PathBuf>, start: Option<Vec<f64>>
 
 fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs, program: &ProgramOpts) -> i32 {
     use armc_runtime::serial::host::{self, Event};
-    if outputs.trace.is_some() || outputs.plot.is_some() {
-        eprintln!("armc run: --trace and --plot belong to --sim for now; --summary works with --port");
+    if outputs.plot.is_some() {
+        eprintln!("armc run: --plot belongs to --sim for now; --trace and --summary work with --port");
         return 2;
     }
     let (_, plan) = match load_plan(path, program) {
@@ -565,6 +565,14 @@ fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs,
         Ok(t) => t,
         Err(status) => return status,
     };
+    let mut trace = match outputs.trace.as_deref().map(create).transpose() {
+        Ok(t) => t,
+        Err(status) => return status,
+    };
+    if let Some(t) = trace.as_mut() {
+        let _ = writeln!(t, "{}", armc_runtime::twin::plot::TRACE_HEADER);
+    }
+    let robot = plan.robot.clone();
     static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::SeqCst));
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -588,7 +596,25 @@ fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs,
                 b.set_message(format!("{done}/{total} setpoints, tracking error {tracking_deg:.2}°"));
             }
         }
+        Event::Telemetry { t, commanded_deg, measured_deg, millivolts, magnet } => {
+            if let Some(f) = trace.as_mut() {
+                // The robot reports no currents: those columns stay empty.
+                let mut row = format!("{t:.4}");
+                for k in 0..3 {
+                    row.push_str(&format!(",{:.4},{:.4},{:.4},", commanded_deg[k], measured_deg[k], millivolts[k] as f64 / 1000.0));
+                }
+                let p = robot.fk(measured_deg);
+                row.push_str(&format!(",{:.3},{:.3},{:.3},{}", p[0], p[1], p[2], u8::from(magnet)));
+                let _ = writeln!(f, "{row}");
+            }
+        }
     });
+    if let Some(t) = trace.as_mut() {
+        if t.flush().is_err() {
+            eprintln!("armc run: cannot write the trace");
+            return 2;
+        }
+    }
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -85,6 +85,21 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
 }
 
 #[test]
+fn the_serial_trace_holds_what_the_robot_reports() {
+    let emu = Emulator::start(&["--twin"]);
+    let trace = tmp("serial_trace.csv");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--trace", trace.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().starts_with("t_s,j1_cmd_deg,j1_deg,j1_u_V,j1_i_A"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 40, "telemetry every 50 ms");
+    assert!(rows.iter().all(|r| r.len() == 17 && r[4].is_empty()), "no currents reported: empty columns");
+    assert!(rows.iter().any(|r| r[3].parse::<f64>().unwrap() != 0.0), "the twin's motor voltages");
+}
+
+#[test]
 fn a_robot_away_from_home_is_brought_there_first() {
     let emu = Emulator::start(&["--start-joints", "20", "70", "-100"]);
     let summary = tmp("home.json");

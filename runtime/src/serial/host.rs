@@ -54,6 +54,9 @@ pub enum Event<'a> {
     Note(&'a str),
     Print(&'a str),
     Progress { done: usize, total: usize, tracking_deg: f64 },
+    /// A telemetry report: time since the run started, the setpoint commanded at its index,
+    /// and what the robot reports.
+    Telemetry { t: f64, commanded_deg: [f64; 3], measured_deg: [f64; 3], millivolts: [i16; 3], magnet: bool },
 }
 
 /// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
@@ -313,13 +316,15 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
                 Some(Reply::Telemetry(t)) => {
                     last_tel = t;
                     let i = t.index as usize;
+                    let meas = t.joints_mdeg.map(|v| v as f64 / 1000.0);
                     if i > 0 && i <= points.len() {
                         let cmd = points[i - 1].1;
-                        let meas = t.joints_mdeg.map(|v| v as f64 / 1000.0);
                         for k in 0..3 {
                             report.max_tracking_error_deg[k] = report.max_tracking_error_deg[k].max((cmd[k] - meas[k]).abs());
                         }
                     }
+                    let commanded_deg = if i == 0 { at_start } else { points[(i - 1).min(points.len() - 1)].1 };
+                    events(Event::Telemetry { t: at(), commanded_deg, measured_deg: meas, millivolts: t.millivolts, magnet: t.magnet });
                     while next_print < prints.len() && prints[next_print].0 <= i {
                         events(Event::Print(prints[next_print].1));
                         next_print += 1;
