@@ -37,6 +37,17 @@ impl Drop for Emulator {
     }
 }
 
+/// `armc run --port PORT FILE` as a child process, for tests that interrupt it.
+fn run_in_background(port: &str, file: &str) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(["run", "--port", port, file])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 fn summary_of(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -112,13 +123,7 @@ fn a_robot_away_from_home_is_brought_there_first() {
 #[test]
 fn a_killed_emulator_ends_the_run_with_exit_3_quickly() {
     let mut emu = Emulator::start(&[]);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armc"))
-        .args(["run", "--port", &emu.port, "examples/palletize.arm"])
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = run_in_background(&emu.port, "examples/palletize.arm");
     std::thread::sleep(Duration::from_millis(1500));
     emu.child.kill().unwrap();
     let killed = Instant::now();
@@ -209,13 +214,7 @@ fn the_emulator_closes_the_loop_through_the_twin() {
 #[test]
 fn ctrl_c_stops_the_robot_and_exits_3() {
     let emu = Emulator::start(&[]);
-    let child = Command::new(env!("CARGO_BIN_EXE_armc"))
-        .args(["run", "--port", &emu.port, "examples/palletize.arm"])
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = run_in_background(&emu.port, "examples/palletize.arm");
     std::thread::sleep(Duration::from_millis(1200));
     let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(sent.success());

@@ -10,7 +10,7 @@
 //!
 //! The motors' own inertia (reflected through their gears) is added to the links they turn.
 
-use super::model::{Model, Shape};
+use super::model::Shape;
 use crate::motor::{MotorModel, MotorOutput};
 use armc_lang::robot::Robot;
 use rapier3d::prelude::*;
@@ -110,7 +110,6 @@ impl Arm {
                 world.insert_collider(collider, Some(handle));
             }
         }
-        let _: &Model = &model;
 
         // The chain: revolute joints with the description's limits, around HOME.
         let minus_y = Vector::new(0.0, -1.0, 0.0);
