@@ -391,6 +391,33 @@ struct RunOutputs {
     plot: Option<std::path::PathBuf>,
 }
 
+type Output = std::io::BufWriter<std::fs::File>;
+
+impl RunOutputs {
+    /// Opens the trace (with its header) and the summary before a run, so that a bad path
+    /// fails now rather than after it.
+    fn open(&self) -> Result<(Option<Output>, Option<Output>), i32> {
+        let mut trace = self.trace.as_deref().map(create).transpose()?;
+        if let Some(t) = trace.as_mut() {
+            let _ = writeln!(t, "{}", armc_runtime::twin::plot::TRACE_HEADER);
+        }
+        let summary = self.summary.as_deref().map(create).transpose()?;
+        Ok((trace, summary))
+    }
+}
+
+/// A progress bar on a terminal, nothing elsewhere.
+fn progress_bar(what: &str, len: u64) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(len);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(&format!("{{spinner}} {what} {{bar:40}} {{msg}}"))
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    })
+}
+
 fn create(path: &std::path::Path) -> Result<std::io::BufWriter<std::fs::File>, i32> {
     std::fs::File::create(path).map(std::io::BufWriter::new).map_err(|e| {
         print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", path.display())));
@@ -421,28 +448,11 @@ fn run_sim(
         },
         None => Scene::default(),
     };
-    // Open every output before the run, so a bad path fails now rather than after it.
-    let mut trace = match outputs.trace.as_deref().map(create).transpose() {
-        Ok(t) => t,
+    let (mut trace, mut summary_file) = match outputs.open() {
+        Ok(o) => o,
         Err(status) => return status,
     };
-    let mut summary_file = match outputs.summary.as_deref().map(create).transpose() {
-        Ok(t) => t,
-        Err(status) => return status,
-    };
-    if let Some(t) = trace.as_mut() {
-        let _ = writeln!(t, "{}", plot::TRACE_HEADER);
-    }
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} twin {bar:40} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    let bar = progress_bar("twin", 1000);
     let prints: Vec<(f64, String)> = plan.prints().map(|(t, p)| (t, p.to_string())).collect();
     let mut next_print = 0;
     let mut rows = Vec::new();
@@ -462,7 +472,7 @@ fn run_sim(
                 next_print += 1;
             }
             if let Some(t) = trace.as_mut() {
-                if let Err(e) = writeln!(t, "{}", plot::trace_line(row)) {
+                if let Err(e) = writeln!(t, "{}", plot::trace_line(row, true)) {
                     write_error.get_or_insert(e.to_string());
                 }
             }
@@ -561,27 +571,14 @@ fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs,
         Ok(p) => p,
         Err(status) => return status,
     };
-    let mut summary_file = match outputs.summary.as_deref().map(create).transpose() {
-        Ok(t) => t,
+    let (mut trace, mut summary_file) = match outputs.open() {
+        Ok(o) => o,
         Err(status) => return status,
     };
-    let mut trace = match outputs.trace.as_deref().map(create).transpose() {
-        Ok(t) => t,
-        Err(status) => return status,
-    };
-    if let Some(t) = trace.as_mut() {
-        let _ = writeln!(t, "{}", armc_runtime::twin::plot::TRACE_HEADER);
-    }
     let robot = plan.robot.clone();
     static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::SeqCst));
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(1);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} robot {bar:40} {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
+    let bar = progress_bar("robot", 1);
     let say = |bar: &Option<indicatif::ProgressBar>, text: &str| match bar {
         Some(b) => b.println(text),
         None => eprintln!("{text}"),
@@ -598,14 +595,17 @@ fn run_port(path: &std::path::Path, port: &str, baud: u32, outputs: &RunOutputs,
         }
         Event::Telemetry { t, commanded_deg, measured_deg, millivolts, magnet } => {
             if let Some(f) = trace.as_mut() {
+                let row = armc_runtime::twin::sim::TraceRow {
+                    t,
+                    cmd_deg: commanded_deg,
+                    meas_deg: measured_deg,
+                    volts: millivolts.map(|v| v as f64 / 1000.0),
+                    amps: [0.0; 3],
+                    tcp_mm: robot.fk(measured_deg),
+                    magnet,
+                };
                 // The robot reports no currents: those columns stay empty.
-                let mut row = format!("{t:.4}");
-                for k in 0..3 {
-                    row.push_str(&format!(",{:.4},{:.4},{:.4},", commanded_deg[k], measured_deg[k], millivolts[k] as f64 / 1000.0));
-                }
-                let p = robot.fk(measured_deg);
-                row.push_str(&format!(",{:.3},{:.3},{:.3},{}", p[0], p[1], p[2], u8::from(magnet)));
-                let _ = writeln!(f, "{row}");
+                let _ = writeln!(f, "{}", armc_runtime::twin::plot::trace_line(&row, false));
             }
         }
     });

@@ -71,33 +71,39 @@ struct Wire {
 }
 
 impl Wire {
-    fn mangle(&mut self, bytes: &[u8]) -> Vec<u8> {
-        let mut out = Vec::with_capacity(bytes.len());
-        for &b in bytes {
+    /// Applies the noise to `bytes` in place; returns how many are left after drops.
+    fn mangle(&mut self, bytes: &mut [u8]) -> usize {
+        if self.flip == 0.0 && self.drop == 0.0 {
+            return bytes.len();
+        }
+        let mut kept = 0;
+        for i in 0..bytes.len() {
             if self.drop > 0.0 && self.noise.next() < self.drop {
                 continue;
             }
-            let b = if self.flip > 0.0 && self.noise.next() < self.flip { b ^ (1 << (self.noise.next() * 8.0) as u8) } else { b };
-            out.push(b);
+            let mut b = bytes[i];
+            if self.flip > 0.0 && self.noise.next() < self.flip {
+                b ^= 1 << (self.noise.next() * 8.0) as u8;
+            }
+            bytes[kept] = b;
+            kept += 1;
         }
-        out
+        kept
     }
 }
 
 impl Read for Wire {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
-        let mut raw = vec![0u8; buf.len()];
-        let n = self.port.read(&mut raw)?;
-        let m = self.mangle(&raw[..n]);
-        buf[..m.len()].copy_from_slice(&m);
-        Ok(m.len())
+        let n = self.port.read(buf)?;
+        Ok(self.mangle(&mut buf[..n]))
     }
 }
 
 impl Write for Wire {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let m = self.mangle(buf);
-        self.port.write_all(&m)?;
+        let mut copy = buf.to_vec();
+        let n = self.mangle(&mut copy);
+        self.port.write_all(&copy[..n])?;
         Ok(buf.len())
     }
     fn flush(&mut self) -> io::Result<()> {

@@ -217,13 +217,15 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
 
     // Every setpoint of the run, 10 ms apart, with the plan's joints kept for tracking.
     let mut points: Vec<(Setpoint, [f64; 3])> = Vec::new();
+    let mut program_start = 0;
     for p in &streams {
+        program_start = points.len(); // the program's own plan comes last
         for s in p.samples(0.01) {
             points.push((Setpoint { joints_mdeg: s.joints.map(to_mdeg), magnet: s.magnet }, s.joints));
         }
     }
     report.setpoints = points.len();
-    let prints: Vec<(usize, &str)> = plan.prints().map(|(t, text)| ((t / 0.01).round() as usize + (points.len() - plan.samples(0.01).count()), text)).collect();
+    let prints: Vec<(usize, &str)> = plan.prints().map(|(t, text)| (program_start + (t / 0.01).round() as usize, text)).collect();
     let mut next_print = 0;
 
     let mut next_to_send = 0usize;

@@ -59,11 +59,15 @@ pub fn write_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String
 /// The trace CSV's header (cli.md).
 pub const TRACE_HEADER: &str = "t_s,j1_cmd_deg,j1_deg,j1_u_V,j1_i_A,j2_cmd_deg,j2_deg,j2_u_V,j2_i_A,j3_cmd_deg,j3_deg,j3_u_V,j3_i_A,x_mm,y_mm,z_mm,magnet";
 
-/// One trace row as CSV.
-pub fn trace_line(r: &TraceRow) -> String {
+/// One trace row as CSV; `currents: false` leaves the current columns empty (a backend that
+/// does not measure them).
+pub fn trace_line(r: &TraceRow, currents: bool) -> String {
     let mut s = format!("{:.4}", r.t);
     for k in 0..3 {
-        s.push_str(&format!(",{:.4},{:.4},{:.4},{:.5}", r.cmd_deg[k], r.meas_deg[k], r.volts[k], r.amps[k]));
+        s.push_str(&format!(",{:.4},{:.4},{:.4},", r.cmd_deg[k], r.meas_deg[k], r.volts[k]));
+        if currents {
+            s.push_str(&format!("{:.5}", r.amps[k]));
+        }
     }
     s.push_str(&format!(",{:.3},{:.3},{:.3},{}", r.tcp_mm[0], r.tcp_mm[1], r.tcp_mm[2], u8::from(r.magnet)));
     s
