@@ -145,7 +145,7 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::protocol::{Command, Setpoint, MAX_NAME, MAX_SETPOINTS_PER_FRAME};
+    use crate::protocol::{Command, Setpoint, MAX_SETPOINTS_PER_FRAME};
 
     /// A board on the bench: bytes in a buffer, outputs recorded, a clock we turn.
     struct Bench {
@@ -196,15 +196,7 @@ mod tests {
         let cal = Calibration { offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 };
         let base = Calibration { offset_deg: 90.0, gain: 2.0, ..cal };
         let phi = Calibration { offset_deg: 90.0, ..cal };
-        let cfg = Config {
-            limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
-            max_speed_deg_s: [90.0, 150.0, 150.0],
-            max_accel_deg_s2: [360.0, 600.0, 600.0],
-            name: [0; MAX_NAME],
-            name_len: 0,
-            start_deg: [0.0, 90.0, -90.0],
-        };
-        let mut app = App::new(cfg, [base, cal, phi], 0);
+        let mut app = App::new(Config::eezybot_mk2(), [base, cal, phi], 0);
         let mut bench = Bench { now: 0, input: [0; 1024], in_len: 0, in_pos: 0, output: [0; 4096], out_len: 0, pulses: [0.0; 3], magnet: false };
         let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
         points[0] = Setpoint { joints_mdeg: [500, 90_000, -90_000], magnet: true };

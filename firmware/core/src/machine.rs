@@ -31,6 +31,21 @@ pub struct Config {
 }
 
 impl Config {
+    /// What a board built for the default description (`robots/eezybot-mk2.toml`) enforces.
+    /// A test on the host checks that it matches the description, so the two cannot drift.
+    pub fn eezybot_mk2() -> Config {
+        let mut name = [0u8; MAX_NAME];
+        name[..11].copy_from_slice(b"eezybot-mk2");
+        Config {
+            limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
+            max_speed_deg_s: [90.0, 150.0, 150.0],
+            max_accel_deg_s2: [360.0, 600.0, 600.0],
+            name,
+            name_len: 11,
+            start_deg: [0.0, 90.0, -90.0],
+        }
+    }
+
     /// A digest of what the firmware enforces, so that a host can refuse a robot whose limits
     /// differ from its description: FNV-1a over the limits, speeds and accelerations (as
     /// little-endian f64) and the name.
@@ -334,16 +349,7 @@ mod tests {
     use crate::protocol::MAX_SETPOINTS_PER_FRAME;
 
     fn cfg() -> Config {
-        let mut name = [0u8; MAX_NAME];
-        name[..11].copy_from_slice(b"eezybot-mk2");
-        Config {
-            limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
-            max_speed_deg_s: [90.0, 150.0, 150.0],
-            max_accel_deg_s2: [360.0, 600.0, 600.0],
-            name,
-            name_len: 11,
-            start_deg: [0.0, 90.0, -90.0],
-        }
+        Config::eezybot_mk2()
     }
 
     fn frame(first: u32, joints: &[[f64; 3]]) -> [u8; 256] {

@@ -9,7 +9,6 @@
 
 use armc_fw_core::app::{App, Board};
 use armc_fw_core::machine::Config;
-use armc_fw_core::protocol::MAX_NAME;
 use armc_fw_core::servo::Calibration;
 use esp_backtrace as _;
 use esp_hal::gpio::{Level, Output, OutputConfig};
@@ -20,19 +19,11 @@ use esp_hal::time::{Instant, Rate};
 use esp_hal::uart::{Config as UartConfig, Uart};
 use esp_hal::main;
 
-/// What this build enforces: the numbers of robots/eezybot-mk2.toml. A host refuses to run if
-/// its description's digest differs, so change both together.
+/// What this build enforces: the default description's numbers (a host test checks that
+/// `Config::eezybot_mk2` matches robots/eezybot-mk2.toml). A host refuses a robot whose digest
+/// differs from its description's, so another build changes both together.
 fn config() -> Config {
-    let mut name = [0u8; MAX_NAME];
-    name[..11].copy_from_slice(b"eezybot-mk2");
-    Config {
-        limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
-        max_speed_deg_s: [90.0, 150.0, 150.0],
-        max_accel_deg_s2: [360.0, 600.0, 600.0],
-        name,
-        name_len: 11,
-        start_deg: [0.0, 90.0, -90.0],
-    }
+    Config::eezybot_mk2()
 }
 
 const SERVOS: [Calibration; 3] = [

@@ -23,3 +23,15 @@ pub fn firmware_config(robot: &Robot, start_deg: [f64; 3]) -> Config {
         start_deg,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_board_build_enforces_exactly_the_default_description() {
+        let robot = Robot::default_robot();
+        assert_eq!(firmware_config(&robot, robot.home.joints_deg), Config::eezybot_mk2());
+        assert_eq!(firmware_config(&robot, robot.home.joints_deg).limits_digest(), Config::eezybot_mk2().limits_digest());
+    }
+}
