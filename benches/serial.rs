@@ -22,7 +22,10 @@ fn main() {
     let per = m as f64 / 16.0;
     let rate = 115_200.0 / 10.0 / per;
     eprintln!("a frame of 16 setpoints: {m} bytes on the wire, {per:.2} bytes per setpoint");
-    eprintln!("115200 baud (8N1) sustains {rate:.0} setpoints/s; 100 setpoints/s use {:.1}% of it", 100.0 / rate * 100.0);
+    eprintln!(
+        "115200 baud (8N1) sustains {rate:.0} setpoints/s; 100 setpoints/s use {:.1}% of it",
+        100.0 / rate * 100.0
+    );
     divan::main();
 }
 

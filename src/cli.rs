@@ -55,7 +55,9 @@ enum Command {
         program: ProgramOpts,
     },
     /// Compile a program to its motion plan and write it: CSV samples, JSON segments, an SVG plot.
-    #[command(after_help = "PRINT output goes to stderr as the program is evaluated; stdout carries only the plan.\nExit status: 0 planned, 1 the program has errors, 2 usage or I/O error.")]
+    #[command(
+        after_help = "PRINT output goes to stderr as the program is evaluated; stdout carries only the plan.\nExit status: 0 planned, 1 the program has errors, 2 usage or I/O error."
+    )]
     Plan {
         /// The .arm file to plan.
         #[arg(value_name = "FILE")]
@@ -76,7 +78,9 @@ enum Command {
         program: ProgramOpts,
     },
     /// Run a program: on the digital twin (--sim), or on the real arm over serial (--port, to come).
-    #[command(after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault (a following error: the arm could not follow the plan).")]
+    #[command(
+        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault (a following error: the arm could not follow the plan)."
+    )]
     Run {
         /// The .arm file to run.
         #[arg(value_name = "FILE")]
@@ -142,7 +146,9 @@ enum Command {
     },
     /// Inverse kinematics: the joint angles (degrees) that put the TCP at a point (mm).
     #[command(allow_negative_numbers = true)]
-    #[command(after_help = "Exit status: 0 reachable, 1 unreachable (E300) or outside a limit (E301), 2 usage or I/O error.")]
+    #[command(
+        after_help = "Exit status: 0 reachable, 1 unreachable (E300) or outside a limit (E301), 2 usage or I/O error."
+    )]
     Ik {
         /// The TCP position x, y, z in millimetres.
         #[arg(value_name = "COORD", num_args = 3, required = true)]
@@ -192,7 +198,9 @@ pub fn main() -> i32 {
                 (true, _) => run_sim(&file, scene.as_deref(), &outputs, realtime, &program),
                 (false, Some(port)) => run_port(&file, &port, baud, &outputs, &program),
                 (false, None) => {
-                    eprintln!("armc run: choose where to run: --sim for the digital twin, or --port PATH for the robot");
+                    eprintln!(
+                        "armc run: choose where to run: --sim for the digital twin, or --port PATH for the robot"
+                    );
                     2
                 }
             }
@@ -229,7 +237,10 @@ fn fk(j: &[f64], opts: &RobotArg) -> i32 {
     };
     let q = [j[0], j[1], j[2]];
     if let Err(b) = robot.check_limits(q) {
-        print_plain(&Diagnostic::whole_file(armc_lang::Code::W301, format!("the angles are outside the limits: {}", b.describe())));
+        print_plain(&Diagnostic::whole_file(
+            armc_lang::Code::W301,
+            format!("the angles are outside the limits: {}", b.describe()),
+        ));
     }
     let p = robot.fk(q);
     match opts.format {
@@ -307,7 +318,8 @@ fn compile_and_plan(
     path: &std::path::Path,
     program: &ProgramOpts,
 ) -> (Vec<Diagnostic>, bool, Option<armc_planner::plan::Plan>) {
-    let choice = RobotChoice { command_line: program.robot.clone(), program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let choice =
+        RobotChoice { command_line: program.robot.clone(), program_dir: path.parent().map(|p| p.to_path_buf()) };
     let c = compile(&source.text, bad_utf8, source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
     let plan = c.motion_program().map(|mp| armc_planner::plan::plan(mp, source));
@@ -338,7 +350,10 @@ fn plan_command(
         Some(p) => match std::fs::File::create(p) {
             Ok(f) => Box::new(std::io::BufWriter::new(f)),
             Err(e) => {
-                print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, format!("cannot write {}: {e}", p.display())));
+                print_plain(&Diagnostic::whole_file(
+                    armc_lang::Code::E001,
+                    format!("cannot write {}: {e}", p.display()),
+                ));
                 return 2;
             }
         },
@@ -531,7 +546,14 @@ fn run_sim(
     }
 }
 
-fn emulate(robot: &str, log: Option<std::path::PathBuf>, start: Option<Vec<f64>>, twin: bool, flip: f64, drop: f64) -> i32 {
+fn emulate(
+    robot: &str,
+    log: Option<std::path::PathBuf>,
+    start: Option<Vec<f64>>,
+    twin: bool,
+    flip: f64,
+    drop: f64,
+) -> i32 {
     if !(0.0..=1.0).contains(&flip) || !(0.0..=1.0).contains(&drop) {
         eprintln!("armc emulate: --flip-bytes and --drop-bytes are probabilities, from 0 to 1");
         return 2;
@@ -706,7 +728,13 @@ fn check(files: Vec<std::path::PathBuf>, format: Format, program: &ProgramOpts) 
         } else {
             ok += 1;
         }
-        status = status.max(if r.io_error { 2 } else if has_errors { 1 } else { 0 });
+        status = status.max(if r.io_error {
+            2
+        } else if has_errors {
+            1
+        } else {
+            0
+        });
     }
     match format {
         Format::Human => {

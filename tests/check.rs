@@ -19,7 +19,8 @@ fn every_example_checks_clean() {
 /// The codes a file in examples/errors/ announces in its `// expect:` comment.
 fn announced(path: &str) -> BTreeSet<String> {
     let text = std::fs::read_to_string(root().join(path)).unwrap();
-    let line = text.lines().find_map(|l| l.split("expect:").nth(1)).unwrap_or_else(|| panic!("{path} announces no codes"));
+    let line =
+        text.lines().find_map(|l| l.split("expect:").nth(1)).unwrap_or_else(|| panic!("{path} announces no codes"));
     line.split_whitespace().map(str::to_string).collect()
 }
 

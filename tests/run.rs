@@ -89,8 +89,14 @@ fn run_refuses_bad_input_clearly() {
     assert_eq!(o.status.code(), Some(1));
     let bad = tmp("bad_scene.toml");
     std::fs::write(&bad, "[[parts]]\nname = 'x'\n").unwrap();
-    assert_eq!(armc(&["run", "--sim", "examples/pick_and_place.arm", "--scene", bad.to_str().unwrap()]).status.code(), Some(2));
-    assert_eq!(armc(&["run", "--sim", "examples/pick_and_place.arm", "--trace", "/no/such/dir/t.csv"]).status.code(), Some(2));
+    assert_eq!(
+        armc(&["run", "--sim", "examples/pick_and_place.arm", "--scene", bad.to_str().unwrap()]).status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        armc(&["run", "--sim", "examples/pick_and_place.arm", "--trace", "/no/such/dir/t.csv"]).status.code(),
+        Some(2)
+    );
 }
 
 #[test]

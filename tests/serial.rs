@@ -61,7 +61,8 @@ fn plan_end(file: &str) -> Vec<f64> {
     let o = armc(&["plan", "--format", "json", file]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let segs = v["segments"].as_array().unwrap();
-    segs.iter().rev().find(|s| s["kind"] == "movj" || s["kind"] == "movl" || s["kind"] == "movc").unwrap()["end_joints_deg"]
+    segs.iter().rev().find(|s| s["kind"] == "movj" || s["kind"] == "movl" || s["kind"] == "movc").unwrap()
+        ["end_joints_deg"]
         .as_array()
         .unwrap()
         .iter()

@@ -78,13 +78,37 @@ pub struct Stmt {
 pub enum StmtKind {
     // Large parts are boxed: statements are moved around a lot while parsing.
     Const(Box<ConstDecl>),
-    Var { name: Ident, ty: Option<TypeName>, value: Box<Expr> },
-    Assign { target: Ident, value: Box<Expr> },
-    Call { name: Ident, args: Vec<Expr> },
-    If { branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>> },
-    While { cond: Expr, body: Vec<Stmt> },
-    For { var: Ident, from: Box<Expr>, to: Box<Expr>, step: Option<Box<Expr>>, body: Vec<Stmt> },
-    Loop { body: Vec<Stmt> },
+    Var {
+        name: Ident,
+        ty: Option<TypeName>,
+        value: Box<Expr>,
+    },
+    Assign {
+        target: Ident,
+        value: Box<Expr>,
+    },
+    Call {
+        name: Ident,
+        args: Vec<Expr>,
+    },
+    If {
+        branches: Vec<(Expr, Vec<Stmt>)>,
+        otherwise: Option<Vec<Stmt>>,
+    },
+    While {
+        cond: Expr,
+        body: Vec<Stmt>,
+    },
+    For {
+        var: Ident,
+        from: Box<Expr>,
+        to: Box<Expr>,
+        step: Option<Box<Expr>>,
+        body: Vec<Stmt>,
+    },
+    Loop {
+        body: Vec<Stmt>,
+    },
     Break,
     Continue,
     Return(Option<Box<Expr>>),
@@ -94,7 +118,10 @@ pub enum StmtKind {
     Magnet(bool),
     Wait(Box<Expr>),
     Print(Vec<Expr>),
-    Assert { cond: Box<Expr>, message: Option<Box<Expr>> },
+    Assert {
+        cond: Box<Expr>,
+        message: Option<Box<Expr>>,
+    },
     /// A line that did not parse (already reported); kept so that checking goes on around it.
     Broken,
 }
@@ -147,11 +174,21 @@ pub enum ExprKind {
     Bool(bool),
     Str(String),
     Name(Ident),
-    Call { name: Ident, args: Vec<Expr> },
-    Field { base: Box<Expr>, field: Ident },
+    Call {
+        name: Ident,
+        args: Vec<Expr>,
+    },
+    Field {
+        base: Box<Expr>,
+        field: Ident,
+    },
     Neg(Box<Expr>),
     Not(Box<Expr>),
-    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    Binary {
+        op: BinOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
     Paren(Box<Expr>),
     /// A token that was already reported as a lexical error.
     Error,

@@ -27,8 +27,8 @@ pub enum Builtin {
 }
 
 pub const NAMES: [&str; 18] = [
-    "home", "pose", "joints", "offs", "fk", "ik", "dist", "curpos", "abs", "min", "max", "sqrt", "sin", "cos",
-    "tan", "atan2", "round", "floor",
+    "home", "pose", "joints", "offs", "fk", "ik", "dist", "curpos", "abs", "min", "max", "sqrt", "sin", "cos", "tan",
+    "atan2", "round", "floor",
 ];
 
 const ALL: [Builtin; 18] = [

@@ -140,8 +140,8 @@ impl<'p> Checker<'p> {
                 continue; // a header that did not parse
             }
             if builtins::lookup(&name.name).is_some() {
-                self.err(Code::E204, name.span, format!("`{}` is a built-in name", name.name))
-                    .help = Some("choose another name".into());
+                self.err(Code::E204, name.span, format!("`{}` is a built-in name", name.name)).help =
+                    Some("choose another name".into());
                 continue;
             }
             if let Some(prev) = self.globals.get(&name.name) {
@@ -435,11 +435,7 @@ impl<'p> Checker<'p> {
         self.pop_scope();
         if r.kind == RoutineKind::Func && r.header_ok && !always_returns(&r.body) {
             let at = r.body.last().map(|s| s.span);
-            let d = self.err(
-                Code::E205,
-                r.span,
-                format!("FUNC `{}` can reach its END without RETURN", r.name.name),
-            );
+            let d = self.err(Code::E205, r.span, format!("FUNC `{}` can reach its END without RETURN", r.name.name));
             if let Some(at) = at {
                 d.labels.push(crate::diag::Label { span: at, message: "the last statement does not return".into() });
             }
@@ -458,8 +454,8 @@ impl<'p> Checker<'p> {
             Some(Global::Routine(i)) => {
                 let Item::Routine(r) = &program.items[*i] else { return };
                 if r.kind != RoutineKind::Proc || !r.params.is_empty() {
-                    self.err(Code::E210, r.span, "`main` must be declared as PROC main() with no parameters")
-                        .help = Some("execution starts at PROC main()".into());
+                    self.err(Code::E210, r.span, "`main` must be declared as PROC main() with no parameters").help =
+                        Some("execution starts at PROC main()".into());
                 }
             }
             Some(Global::Const(i)) => {
@@ -475,8 +471,8 @@ impl<'p> Checker<'p> {
                         Item::Routine(r) => r.span,
                     })
                     .unwrap_or_default();
-                self.err(Code::E210, Span::new(end.start, end.start), "the program has no PROC main()")
-                    .help = Some("execution starts at PROC main() ... END".into());
+                self.err(Code::E210, Span::new(end.start, end.start), "the program has no PROC main()").help =
+                    Some("execution starts at PROC main() ... END".into());
             }
         }
     }
@@ -494,8 +490,12 @@ impl<'p> Checker<'p> {
                 Item::Routine(_) => "function",
             };
             self.diags.push(
-                Diagnostic::new(Code::W100, global_name(&program.items[i]).span, format!("{what} `{name}` is never used"))
-                    .with_help("remove it, or use it"),
+                Diagnostic::new(
+                    Code::W100,
+                    global_name(&program.items[i]).span,
+                    format!("{what} `{name}` is never used"),
+                )
+                .with_help("remove it, or use it"),
             );
         }
     }
@@ -516,8 +516,8 @@ impl<'p> Checker<'p> {
 
     fn no_effects_in_func(&mut self, span: Span, what: &str) {
         if self.in_func() {
-            self.err(Code::E207, span, format!("{what} is not allowed inside a FUNC"))
-                .help = Some("a FUNC computes a value and cannot move the robot; use a PROC".into());
+            self.err(Code::E207, span, format!("{what} is not allowed inside a FUNC")).help =
+                Some("a FUNC computes a value and cannot move the robot; use a PROC".into());
         }
     }
 
@@ -559,7 +559,8 @@ impl<'p> Checker<'p> {
                         if !found.fits(want) {
                             let help = self.number_help(value, want);
                             let d = self.mismatch(value.span, &want.to_string(), found);
-                            d.labels.push(crate::diag::Label { span: t.span, message: format!("declared as {want} here") });
+                            d.labels
+                                .push(crate::diag::Label { span: t.span, message: format!("declared as {want} here") });
                             d.help = help;
                         }
                         want
@@ -578,7 +579,10 @@ impl<'p> Checker<'p> {
                         if !found.fits(want) {
                             let help = self.number_help(value, want);
                             let d = self.mismatch(value.span, &want.to_string(), found);
-                            d.labels.push(crate::diag::Label { span: decl, message: format!("`{}` is {want}", target.name) });
+                            d.labels.push(crate::diag::Label {
+                                span: decl,
+                                message: format!("`{}` is {want}", target.name),
+                            });
                             d.help = help;
                         }
                     }
@@ -618,8 +622,12 @@ impl<'p> Checker<'p> {
                     Some(_) => {
                         let ty = self.call(name, args, s.span);
                         if !ty.is_error() {
-                            self.err(Code::E201, name.span, format!("`{}` is a function: its value ({ty}) is unused", name.name))
-                                .help = Some("a call statement needs a PROC; use the value, e.g. VAR x = ...".into());
+                            self.err(
+                                Code::E201,
+                                name.span,
+                                format!("`{}` is a function: its value ({ty}) is unused", name.name),
+                            )
+                            .help = Some("a call statement needs a PROC; use the value, e.g. VAR x = ...".into());
                         }
                     }
                 }
@@ -668,8 +676,8 @@ impl<'p> Checker<'p> {
                     }
                     None if !ty.fits(Type::NUMBER) => {
                         let unit = ty.unit_hint().unwrap_or("mm");
-                        self.err(Code::E201, s.span, format!("a FOR over {ty} needs a STEP"))
-                            .help = Some(format!("add STEP with a unit, e.g. STEP 1{unit}"));
+                        self.err(Code::E201, s.span, format!("a FOR over {ty} needs a STEP")).help =
+                            Some(format!("add STEP with a unit, e.g. STEP 1{unit}"));
                     }
                     None => {}
                 }
@@ -688,8 +696,8 @@ impl<'p> Checker<'p> {
             StmtKind::Break | StmtKind::Continue => {
                 if self.loop_depth == 0 {
                     let kw = if s.kind == StmtKind::Break { "BREAK" } else { "CONTINUE" };
-                    self.err(Code::E206, s.span, format!("{kw} outside a loop"))
-                        .help = Some("BREAK and CONTINUE belong inside WHILE, FOR or LOOP".into());
+                    self.err(Code::E206, s.span, format!("{kw} outside a loop")).help =
+                        Some("BREAK and CONTINUE belong inside WHILE, FOR or LOOP".into());
                 }
             }
             StmtKind::Return(value) => {
@@ -698,11 +706,12 @@ impl<'p> Checker<'p> {
                 match (kind, value) {
                     (RoutineKind::Proc, Some(v)) => {
                         self.expr(v);
-                        self.err(Code::E205, s.span, "RETURN with a value in a PROC")
-                            .help = Some("a PROC returns nothing; make it a FUNC to return a value".into());
+                        self.err(Code::E205, s.span, "RETURN with a value in a PROC").help =
+                            Some("a PROC returns nothing; make it a FUNC to return a value".into());
                     }
                     (RoutineKind::Func, None) => {
-                        let d = self.err(Code::E205, s.span, format!("RETURN without a value in a FUNC returning {ret}"));
+                        let d =
+                            self.err(Code::E205, s.span, format!("RETURN without a value in a FUNC returning {ret}"));
                         if let Some(span) = ret_span {
                             d.labels.push(crate::diag::Label { span, message: "the FUNC's type".into() });
                         }
@@ -836,8 +845,8 @@ impl<'p> Checker<'p> {
                     for a in args {
                         self.expr(a);
                     }
-                    self.err(Code::E201, name.span, format!("`{}` is a PROC and has no value", name.name))
-                        .help = Some("call a PROC as a statement of its own".into());
+                    self.err(Code::E201, name.span, format!("`{}` is a PROC and has no value", name.name)).help =
+                        Some("call a PROC as a statement of its own".into());
                     return Type::Error;
                 }
                 self.check_args(i, name, args, span);
@@ -903,8 +912,8 @@ impl<'p> Checker<'p> {
                         Resolved::Local(i) => self.locals[i].ty,
                         Resolved::Global(Global::Const(i)) => self.const_types[i],
                         Resolved::Global(Global::Routine(_)) => {
-                            self.err(Code::E201, n.span, format!("`{}` is a routine, not a value", n.name))
-                                .help = Some(format!("call it: {}(...)", n.name));
+                            self.err(Code::E201, n.span, format!("`{}` is a routine, not a value", n.name)).help =
+                                Some(format!("call it: {}(...)", n.name));
                             Type::Error
                         }
                         Resolved::Builtin(Builtin::Home) => Type::Joints,
@@ -924,16 +933,16 @@ impl<'p> Checker<'p> {
                     Type::Joints => (&["j1", "j2", "j3"], Type::ANGLE),
                     Type::Error => return Type::Error,
                     other => {
-                        self.err(Code::E201, field.span, format!("{other} has no fields"))
-                            .help = Some("fields belong to POSE (x, y, z) and JOINTS (j1, j2, j3)".into());
+                        self.err(Code::E201, field.span, format!("{other} has no fields")).help =
+                            Some("fields belong to POSE (x, y, z) and JOINTS (j1, j2, j3)".into());
                         return Type::Error;
                     }
                 };
                 if fields.contains(&field.name.as_str()) {
                     ty
                 } else {
-                    self.err(Code::E200, field.span, format!("{t} has no field `{}`", field.name))
-                        .help = Some(format!("its fields are {}", fields.join(", ")));
+                    self.err(Code::E200, field.span, format!("{t} has no field `{}`", field.name)).help =
+                        Some(format!("its fields are {}", fields.join(", ")));
                     Type::Error
                 }
             }
@@ -974,7 +983,8 @@ impl<'p> Checker<'p> {
             BinOp::And | BinOp::Or => {
                 for (x, t) in [(lhs, a), (rhs, b)] {
                     if t != Type::Bool {
-                        self.mismatch(x.span, "BOOL", t).primary_label = Some(format!("{} needs BOOL values", op.symbol()));
+                        self.mismatch(x.span, "BOOL", t).primary_label =
+                            Some(format!("{} needs BOOL values", op.symbol()));
                     }
                 }
                 return Type::Bool;
@@ -990,8 +1000,8 @@ impl<'p> Checker<'p> {
                     return Type::Bool;
                 }
                 if a == b {
-                    self.err(Code::E201, e.span, format!("{a} values cannot be compared with {}", op.symbol()))
-                        .help = Some("compare their fields, or use DIST".into());
+                    self.err(Code::E201, e.span, format!("{a} values cannot be compared with {}", op.symbol())).help =
+                        Some("compare their fields, or use DIST".into());
                     return Type::Bool;
                 }
                 None
@@ -1052,8 +1062,9 @@ impl<'p> Checker<'p> {
         d.labels.push(crate::diag::Label { span: lhs.span, message: format!("this is {a}") });
         d.labels.push(crate::diag::Label { span: rhs.span, message: format!("this is {b}") });
         d.help = help.or_else(|| {
-            (a == Percent || b == Percent)
-                .then(|| "a percentage scales a value by multiplication (50% * 100mm); other mixes are not allowed".into())
+            (a == Percent || b == Percent).then(|| {
+                "a percentage scales a value by multiplication (50% * 100mm); other mixes are not allowed".into()
+            })
         });
         if op.is_comparison() {
             Type::Bool

@@ -198,21 +198,19 @@ impl Diagnostic {
     /// Renders with miette's graphical handler: source snippet, labels, help.
     pub fn render(&self, src: &SourceFile, color: bool) -> String {
         use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic};
-        let mut d = MietteDiagnostic::new(self.message.clone())
-            .with_code(self.code.as_str())
-            .with_severity(match self.severity {
-                Severity::Error => miette::Severity::Error,
-                Severity::Warning => miette::Severity::Warning,
-                Severity::Note => miette::Severity::Advice,
-            });
+        let mut d = MietteDiagnostic::new(self.message.clone()).with_code(self.code.as_str()).with_severity(match self
+            .severity
+        {
+            Severity::Error => miette::Severity::Error,
+            Severity::Warning => miette::Severity::Warning,
+            Severity::Note => miette::Severity::Advice,
+        });
         let mut labels = Vec::new();
         // A bare underline of the whole span would hide labels inside it: leave it out then.
-        let covers_labels = |span: Span| self.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
+        let covers_labels =
+            |span: Span| self.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
         if let Some(span) = self.span.filter(|s| self.primary_label.is_some() || !covers_labels(*s)) {
-            labels.push(LabeledSpan::new_primary_with_span(
-                self.primary_label.clone(),
-                (span.start, span.len()),
-            ));
+            labels.push(LabeledSpan::new_primary_with_span(self.primary_label.clone(), (span.start, span.len())));
         }
         for l in &self.labels {
             labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start, l.span.len())));

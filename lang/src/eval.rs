@@ -80,7 +80,13 @@ impl Default for Options {
 }
 
 /// Evaluates a program that checked without errors.
-pub fn evaluate(program: &Program, checked: &crate::check::Checked, robot: &Robot, source: &SourceFile, options: &Options) -> Evaluation {
+pub fn evaluate(
+    program: &Program,
+    checked: &crate::check::Checked,
+    robot: &Robot,
+    source: &SourceFile,
+    options: &Options,
+) -> Evaluation {
     let home = robot.home.joints_deg;
     let mut ev = Evaluator {
         program,
@@ -128,7 +134,10 @@ pub fn evaluate(program: &Program, checked: &crate::check::Checked, robot: &Robo
         let (d, others) = &ev.failures[key];
         let mut d = d.clone();
         if *others > 0 {
-            let note = format!("{others} other evaluation{} of this statement also failed", if *others == 1 { "" } else { "s" });
+            let note = format!(
+                "{others} other evaluation{} of this statement also failed",
+                if *others == 1 { "" } else { "s" }
+            );
             d.help = Some(match d.help {
                 Some(h) => format!("{h}; {note}"),
                 None => note,
@@ -311,7 +320,9 @@ impl<'p> Evaluator<'p> {
             }
             StmtKind::While { cond, body } => return self.looping(s, "WHILE", Some(cond), body),
             StmtKind::Loop { body } => return self.looping(s, "LOOP", None, body),
-            StmtKind::For { var, from, to, step, body } => return self.for_loop(s, var, from, to, step.as_deref(), body),
+            StmtKind::For { var, from, to, step, body } => {
+                return self.for_loop(s, var, from, to, step.as_deref(), body)
+            }
             StmtKind::Break => return Ok(Flow::Break),
             StmtKind::Continue => return Ok(Flow::Continue),
             StmtKind::Return(v) => {
@@ -424,10 +435,15 @@ impl<'p> Evaluator<'p> {
         };
         type Make = fn(f64, &Value) -> Value;
         let (make, a, b, st): (Make, f64, f64, f64) = match (&a, &b, &st) {
-            (Value::Q(a, _), Value::Q(b, _), Value::Q(s, _)) => (|x, t| match t {
-                Value::Q(_, d) => Value::Q(x, *d),
-                _ => Value::Q(x, Dim::NUMBER),
-            }, *a, *b, *s),
+            (Value::Q(a, _), Value::Q(b, _), Value::Q(s, _)) => (
+                |x, t| match t {
+                    Value::Q(_, d) => Value::Q(x, *d),
+                    _ => Value::Q(x, Dim::NUMBER),
+                },
+                *a,
+                *b,
+                *s,
+            ),
             (Value::Pct(a), Value::Pct(b), Value::Pct(s)) => (|x, _| Value::Pct(x), *a, *b, *s),
             _ => return Ok(Flow::Normal),
         };
@@ -454,7 +470,12 @@ impl<'p> Evaluator<'p> {
                     _ => None,
                 },
             };
-            let saved = self.push_context(Frame::Iteration { keyword: "FOR", var: Some((var_name.clone(), shown)), pass: k + 1, line });
+            let saved = self.push_context(Frame::Iteration {
+                keyword: "FOR",
+                var: Some((var_name.clone(), shown)),
+                pass: k + 1,
+                line,
+            });
             self.locals.push((var.name.as_str(), value));
             let flow = self.block(body);
             self.locals.pop();
@@ -485,7 +506,8 @@ impl<'p> Evaluator<'p> {
             return Err(Stop(Box::new(self.with_context(d))));
         }
         let line = self.line(span);
-        let callee: Rc<str> = self.routine_names.get(r.name.name.as_str()).cloned().unwrap_or_else(|| Rc::from(r.name.name.as_str()));
+        let callee: Rc<str> =
+            self.routine_names.get(r.name.name.as_str()).cloned().unwrap_or_else(|| Rc::from(r.name.name.as_str()));
         let caller = std::mem::replace(&mut self.routine_name, callee.clone());
         let saved_ctx = self.push_context(Frame::Call { routine: callee, caller: caller.clone(), line });
         let saved_base = self.frame_base;
@@ -530,7 +552,10 @@ impl<'p> Evaluator<'p> {
         } else {
             format!("speed {}mm/s is over the robot's TCP limit of {}mm/s", fmt_number(v), fmt_number(max))
         };
-        self.fail(Diagnostic::new(Code::E303, span, msg).with_help(format!("TCP speeds must lie in (0, {}] mm/s", fmt_number(max))));
+        self.fail(
+            Diagnostic::new(Code::E303, span, msg)
+                .with_help(format!("TCP speeds must lie in (0, {}] mm/s", fmt_number(max))),
+        );
         false
     }
 
@@ -543,8 +568,12 @@ impl<'p> Evaluator<'p> {
                     Some(JointSpeed::Cap(*x))
                 } else {
                     self.fail(
-                        Diagnostic::new(Code::E303, span, format!("joint speed {}deg/s is out of range", fmt_number(*x)))
-                            .with_help(format!("it must lie in (0, {}] deg/s, the fastest joint's limit", fmt_number(max))),
+                        Diagnostic::new(
+                            Code::E303,
+                            span,
+                            format!("joint speed {}deg/s is out of range", fmt_number(*x)),
+                        )
+                        .with_help(format!("it must lie in (0, {}] deg/s, the fastest joint's limit", fmt_number(max))),
                     );
                     None
                 }
@@ -763,8 +792,22 @@ impl<'p> Evaluator<'p> {
             ExprKind::Paren(x) => self.expr(x)?,
             ExprKind::Error => Value::Q(0.0, Dim::NUMBER),
             ExprKind::Field { base, field } => match (self.expr(base)?, field.name.as_str()) {
-                (Value::Pose(p), f) => Value::Q(p[match f { "x" => 0, "y" => 1, _ => 2 }], Dim::LENGTH),
-                (Value::Joints(j), f) => Value::Q(j[match f { "j1" => 0, "j2" => 1, _ => 2 }], Dim::ANGLE),
+                (Value::Pose(p), f) => Value::Q(
+                    p[match f {
+                        "x" => 0,
+                        "y" => 1,
+                        _ => 2,
+                    }],
+                    Dim::LENGTH,
+                ),
+                (Value::Joints(j), f) => Value::Q(
+                    j[match f {
+                        "j1" => 0,
+                        "j2" => 1,
+                        _ => 2,
+                    }],
+                    Dim::ANGLE,
+                ),
                 (v, _) => v,
             },
             ExprKind::Neg(x) => match self.expr(x)? {
@@ -958,10 +1001,19 @@ fn reach_error(e: IkError, stmt: Span, value: Span, what: &str, p: Point) -> Dia
             format!("{what} {at} breaks a limit: {}", b.describe()),
             "move the point, or reach it from another height",
         ),
-        IkError::TooFar { .. } => (Code::E300, format!("{what} {at} cannot be reached: {}", e.describe()), "bring the point closer to the base"),
-        IkError::TooClose { .. } => (Code::E300, format!("{what} {at} cannot be reached: {}", e.describe()), "move the point away from the base"),
-        IkError::NotFinite => (Code::E300, format!("{what} cannot be reached: {}", e.describe()), "check the arithmetic"),
+        IkError::TooFar { .. } => (
+            Code::E300,
+            format!("{what} {at} cannot be reached: {}", e.describe()),
+            "bring the point closer to the base",
+        ),
+        IkError::TooClose { .. } => (
+            Code::E300,
+            format!("{what} {at} cannot be reached: {}", e.describe()),
+            "move the point away from the base",
+        ),
+        IkError::NotFinite => {
+            (Code::E300, format!("{what} cannot be reached: {}", e.describe()), "check the arithmetic")
+        }
     };
     Diagnostic::new(code, stmt, msg).with_label(value, format!("{what} is {at}")).with_help(help)
 }
-

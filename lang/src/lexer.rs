@@ -243,8 +243,7 @@ fn word_len(s: &[u8]) -> usize {
     }
 }
 
-const UNIT_HELP: &str =
-    "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
+const UNIT_HELP: &str = "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
 
 /// Reads the unit written right after a number. Returns the unit and its length in bytes, or an
 /// error message with the length of the bad suffix.
@@ -301,19 +300,14 @@ fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
                 Some((_, '"')) => out.push('"'),
                 Some((_, '\\')) => out.push('\\'),
                 Some((_, 'n')) => out.push('\n'),
-                Some((j, '\n')) => {
-                    return (j, Err((Span::new(0, j), "string is not closed on this line".into())))
-                }
+                Some((j, '\n')) => return (j, Err((Span::new(0, j), "string is not closed on this line".into()))),
                 Some((j, other)) => {
                     // Skip to the closing quote so the rest of the line lexes normally.
                     let end = rest[j..].find(['"', '\n']).map(|k| j + k).unwrap_or(rest.len());
                     let end = if rest[end..].starts_with('"') { end + 1 } else { end };
                     return (
                         end,
-                        Err((
-                            Span::new(i, j + other.len_utf8()),
-                            format!("unknown escape `\\{other}` in a string"),
-                        )),
+                        Err((Span::new(i, j + other.len_utf8()), format!("unknown escape `\\{other}` in a string"))),
                     );
                 }
                 None => break,
@@ -417,9 +411,13 @@ pub fn lex(src: &str) -> Lexed {
                             let num = &src[nspan.start..nspan.end];
                             let whole = Span::new(nspan.start, span.end);
                             out.diagnostics.push(
-                                Diagnostic::new(Code::E102, whole, format!("unit `{word}` is separated from its number"))
-                                    .with_primary("no space between a number and its unit")
-                                    .with_help(format!("write {num}{word}")),
+                                Diagnostic::new(
+                                    Code::E102,
+                                    whole,
+                                    format!("unit `{word}` is separated from its number"),
+                                )
+                                .with_primary("no space between a number and its unit")
+                                .with_help(format!("write {num}{word}")),
                             );
                             out.tokens.pop();
                             out.tokens.push((Tok::Error, whole));
@@ -544,14 +542,20 @@ mod tests {
 
     #[test]
     fn keywords_are_case_insensitive() {
-        assert_eq!(kinds("movj MovJ MOVJ"), vec![Tok::Kw(Kw::Movj); 3].into_iter().chain([Tok::Newline]).collect::<Vec<_>>());
+        assert_eq!(
+            kinds("movj MovJ MOVJ"),
+            vec![Tok::Kw(Kw::Movj); 3].into_iter().chain([Tok::Newline]).collect::<Vec<_>>()
+        );
     }
 
     #[test]
     fn numbers_with_units_convert_exactly() {
         let l = lex("12.5cm 0.1m 90deg 1rad 200ms 40% 1e3mm .5s 3m/s 2m/s2");
-        let vals: Vec<(f64, Unit)> =
-            l.tokens.iter().filter_map(|(t, _)| if let Tok::Number(v, u) = t { Some((*v, *u)) } else { None }).collect();
+        let vals: Vec<(f64, Unit)> = l
+            .tokens
+            .iter()
+            .filter_map(|(t, _)| if let Tok::Number(v, u) = t { Some((*v, *u)) } else { None })
+            .collect();
         assert_eq!(vals[0], (125.0, Unit::Cm));
         assert_eq!(vals[1], (100.0, Unit::M));
         assert_eq!(vals[2], (90.0, Unit::Deg));

@@ -11,8 +11,8 @@ pub mod diag;
 pub mod eval;
 pub mod geometry;
 pub mod kinematics;
-pub mod motion;
 pub mod lexer;
+pub mod motion;
 pub mod parser;
 pub mod robot;
 pub mod source;
@@ -57,8 +57,9 @@ fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
         };
     }
     if let Some(at) = text.find('\0') {
-        let d = Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file contains a NUL byte: it is not a text file")
-            .with_help("a program is plain UTF-8 text");
+        let d =
+            Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file contains a NUL byte: it is not a text file")
+                .with_help("a program is plain UTF-8 text");
         return FrontEnd {
             program: ast::Program { name: None, robot: None, items: Vec::new() },
             checked: check::Checked::default(),
@@ -131,7 +132,13 @@ pub fn load_robot(program: &ast::Program, choice: &RobotChoice) -> Result<robot:
 }
 
 /// Lexes, parses, checks and evaluates a program against its robot.
-pub fn compile(text: &str, bad_utf8: Option<usize>, source: &SourceFile, choice: &RobotChoice, options: &eval::Options) -> Compiled {
+pub fn compile(
+    text: &str,
+    bad_utf8: Option<usize>,
+    source: &SourceFile,
+    choice: &RobotChoice,
+    options: &eval::Options,
+) -> Compiled {
     on_big_stack(|| {
         let front = front_end_here(text, bad_utf8);
         let mut diagnostics = front.diagnostics.clone();
@@ -163,10 +170,8 @@ pub fn compile(text: &str, bad_utf8: Option<usize>, source: &SourceFile, choice:
 /// input within those bounds far from a stack overflow, in debug builds too.
 pub fn on_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|scope| {
-        let handle = std::thread::Builder::new()
-            .name("armc-front-end".into())
-            .stack_size(256 << 20)
-            .spawn_scoped(scope, f);
+        let handle =
+            std::thread::Builder::new().name("armc-front-end".into()).stack_size(256 << 20).spawn_scoped(scope, f);
         match handle {
             Ok(h) => match h.join() {
                 Ok(v) => v,

@@ -26,7 +26,13 @@ pub const MAX_BLOCK_DEPTH: usize = 256;
 enum Line {
     Program(Ident),
     Robot(String, Span),
-    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, ok: bool },
+    Routine {
+        kind: RoutineKind,
+        name: Ident,
+        params: Vec<Param>,
+        ret: Option<TypeName>,
+        ok: bool,
+    },
     If(Expr),
     ElseIf(Expr),
     Else,
@@ -70,8 +76,14 @@ fn motion(
             None => false,
         };
         if taken {
-            let what = if slot == Some("zone") { "the zone (ZONE= or FINE)".to_string() } else { written.to_ascii_uppercase() };
-            diags.push(Diagnostic::new(Code::E100, span, format!("{what} is given twice")).with_help("give each option once"));
+            let what = if slot == Some("zone") {
+                "the zone (ZONE= or FINE)".to_string()
+            } else {
+                written.to_ascii_uppercase()
+            };
+            diags.push(
+                Diagnostic::new(Code::E100, span, format!("{what} is given twice")).with_help("give each option once"),
+            );
             continue;
         }
         match (slot, value) {
@@ -82,7 +94,12 @@ fn motion(
             (None, Some(_)) if matches!(name.name.as_str(), "v" | "vj") => diags.push(Diagnostic::new(
                 Code::E100,
                 span,
-                format!("{} takes {}=, not {}=", kind.keyword(), speed_name.to_ascii_uppercase(), written.to_ascii_uppercase()),
+                format!(
+                    "{} takes {}=, not {}=",
+                    kind.keyword(),
+                    speed_name.to_ascii_uppercase(),
+                    written.to_ascii_uppercase()
+                ),
             )),
             (None, _) => diags.push(Diagnostic::new(
                 Code::E100,
@@ -133,10 +150,8 @@ where
             Some(args) => ExprKind::Call { name, args },
             None => ExprKind::Name(name),
         });
-        let paren = expr
-            .clone()
-            .delimited_by(just(Tok::LParen), just(Tok::RParen))
-            .map(|e: Expr| ExprKind::Paren(Box::new(e)));
+        let paren =
+            expr.clone().delimited_by(just(Tok::LParen), just(Tok::RParen)).map(|e: Expr| ExprKind::Paren(Box::new(e)));
         let atom = choice((literal, name_or_call, paren))
             .map_with(|kind, e| Expr { kind, span: to_span(e.span()) })
             .labelled("an expression");
@@ -189,16 +204,13 @@ where
     ))
     .labelled("a type");
     let annotation = just(Tok::Colon).ignore_then(type_name).or_not();
-    let string = select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
+    let string =
+        select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
 
-    let const_decl = kw(Kw::Const)
-        .ignore_then(ident)
-        .then(annotation)
-        .then_ignore(just(Tok::Eq))
-        .then(expr.clone())
-        .map_with(|((name, ty), value), e| {
-            StmtKind::Const(Box::new(ConstDecl { name, ty, value, span: to_span(e.span()) }))
-        });
+    let const_decl =
+        kw(Kw::Const).ignore_then(ident).then(annotation).then_ignore(just(Tok::Eq)).then(expr.clone()).map_with(
+            |((name, ty), value), e| StmtKind::Const(Box::new(ConstDecl { name, ty, value, span: to_span(e.span()) })),
+        );
     let var_decl = kw(Kw::Var)
         .ignore_then(ident)
         .then(annotation)
@@ -207,28 +219,24 @@ where
         .map(|((name, ty), value)| StmtKind::Var { name, ty, value: Box::new(value) });
 
     let param = ident.then_ignore(just(Tok::Colon)).then(type_name).map(|(name, ty)| Param { name, ty });
-    let params = param
-        .separated_by(just(Tok::Comma))
-        .collect::<Vec<_>>()
-        .delimited_by(just(Tok::LParen), just(Tok::RParen));
-    let proc_header = kw(Kw::Proc)
-        .ignore_then(ident)
-        .then(params)
-        .map(|(name, params)| Line::Routine { kind: RoutineKind::Proc, name, params, ret: None, ok: true });
-    let func_header = kw(Kw::Func)
-        .ignore_then(ident)
-        .then(params)
-        .then_ignore(just(Tok::Colon))
-        .then(type_name)
-        .map(|((name, params), ret)| Line::Routine { kind: RoutineKind::Func, name, params, ret: Some(ret), ok: true });
+    let params =
+        param.separated_by(just(Tok::Comma)).collect::<Vec<_>>().delimited_by(just(Tok::LParen), just(Tok::RParen));
+    let proc_header = kw(Kw::Proc).ignore_then(ident).then(params).map(|(name, params)| Line::Routine {
+        kind: RoutineKind::Proc,
+        name,
+        params,
+        ret: None,
+        ok: true,
+    });
+    let func_header =
+        kw(Kw::Func).ignore_then(ident).then(params).then_ignore(just(Tok::Colon)).then(type_name).map(
+            |((name, params), ret)| Line::Routine { kind: RoutineKind::Func, name, params, ret: Some(ret), ok: true },
+        );
 
     // Motion options: `NAME=value` or `FINE`, checked against the move kind afterwards.
     // A value is required after `=`; a name without `=` (FINE, or a mistake) has none.
     let option = ident.then(
-        just(Tok::Eq)
-            .ignore_then(expr.clone())
-            .map(Some)
-            .or(any().filter(|t: &Tok| *t != Tok::Eq).rewind().to(None)),
+        just(Tok::Eq).ignore_then(expr.clone()).map(Some).or(any().filter(|t: &Tok| *t != Tok::Eq).rewind().to(None)),
     );
     let options = option.repeated().collect::<Vec<(Ident, Option<Expr>)>>();
     let movj = kw(Kw::Movj).to(MoveKind::Joint).then(expr.clone().map(|t| (None, t)));
@@ -253,14 +261,12 @@ where
         .separated_by(just(Tok::Comma))
         .collect::<Vec<Expr>>()
         .delimited_by(just(Tok::LParen), just(Tok::RParen));
-    let assign_or_call = ident.then(choice((
-        just(Tok::Eq).ignore_then(expr.clone()).map(Ok),
-        call_args.map(Err),
-    )))
-    .map(|(name, rest)| match rest {
-        Ok(value) => StmtKind::Assign { target: name, value: Box::new(value) },
-        Err(args) => StmtKind::Call { name, args },
-    });
+    let assign_or_call = ident.then(choice((just(Tok::Eq).ignore_then(expr.clone()).map(Ok), call_args.map(Err)))).map(
+        |(name, rest)| match rest {
+            Ok(value) => StmtKind::Assign { target: name, value: Box::new(value) },
+            Err(args) => StmtKind::Call { name, args },
+        },
+    );
 
     // Alternatives in order of how often lines start with them: each miss costs a token match.
     let stmt = choice((
@@ -429,7 +435,9 @@ fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
         Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
         Tok::Kw(Kw::Else) => Line::Else,
         Tok::Kw(Kw::While) => Line::While(err()),
-        Tok::Kw(Kw::For) => Line::For(Box::new((Ident { name: String::new(), span: Span::default() }, err(), err(), None))),
+        Tok::Kw(Kw::For) => {
+            Line::For(Box::new((Ident { name: String::new(), span: Span::default() }, err(), err(), None)))
+        }
         Tok::Kw(Kw::Loop) => Line::Loop,
         Tok::Kw(Kw::End) => Line::End,
         Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {

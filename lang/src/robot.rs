@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 pub const BUILT_IN: [(&str, &str); 1] = [("eezybot-mk2", include_str!("../../robots/eezybot-mk2.toml"))];
 
 /// Files the built-in descriptions refer to (their twin models), by name.
-pub const BUILT_IN_FILES: [(&str, &str); 1] = [("eezybot-mk2.simtwo.xml", include_str!("../../robots/eezybot-mk2.simtwo.xml"))];
+pub const BUILT_IN_FILES: [(&str, &str); 1] =
+    [("eezybot-mk2.simtwo.xml", include_str!("../../robots/eezybot-mk2.simtwo.xml"))];
 
 pub const DEFAULT: &str = "eezybot-mk2";
 
@@ -246,7 +247,8 @@ impl Robot {
     /// Checks that every number makes sense, naming the first field that does not.
     pub fn validate(&self) -> Result<(), String> {
         let g = &self.geometry;
-        let finite = |field: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("{field} is not a finite number")) };
+        let finite =
+            |field: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("{field} is not a finite number")) };
         let positive = |field: &str, v: f64| {
             finite(field, v)?;
             if v > 0.0 {
@@ -260,7 +262,9 @@ impl Robot {
         }
         positive("geometry.d2_mm", g.d2_mm)?;
         positive("geometry.d3_mm", g.d3_mm)?;
-        for (f, v) in [("geometry.d1_mm", g.d1_mm), ("geometry.tool_dx_mm", g.tool_dx_mm), ("geometry.tool_dz_mm", g.tool_dz_mm)] {
+        for (f, v) in
+            [("geometry.d1_mm", g.d1_mm), ("geometry.tool_dx_mm", g.tool_dx_mm), ("geometry.tool_dz_mm", g.tool_dz_mm)]
+        {
             finite(f, v)?;
             if v < 0.0 && f != "geometry.tool_dz_mm" {
                 return Err(format!("{f} must not be negative, but is {v}"));
@@ -280,7 +284,9 @@ impl Robot {
         }
         let h = self.home.joints_deg;
         let hphi = h[1] + h[2];
-        for (k, (name, v)) in [("j1", h[0]), ("j2", h[1]), ("j3", h[2]), ("phi = j2 + j3", hphi)].into_iter().enumerate() {
+        for (k, (name, v)) in
+            [("j1", h[0]), ("j2", h[1]), ("j3", h[2]), ("phi = j2 + j3", hphi)].into_iter().enumerate()
+        {
             let [lo, hi] = self.limit(k);
             if v < lo - 1e-9 || v > hi + 1e-9 {
                 return Err(format!("home.joints_deg: {name} = {v} is outside its limits {lo}..{hi}"));
@@ -302,7 +308,13 @@ impl Robot {
         for (i, (s, want)) in self.servos.iter().zip([Coordinate::J1, Coordinate::J2, Coordinate::Phi]).enumerate() {
             let field = format!("servos[{i}]");
             if s.coordinate != want {
-                return Err(format!("{field}.coordinate: servo {} drives {:?}, expected {:?}", i + 1, s.coordinate, want).to_lowercase());
+                return Err(format!(
+                    "{field}.coordinate: servo {} drives {:?}, expected {:?}",
+                    i + 1,
+                    s.coordinate,
+                    want
+                )
+                .to_lowercase());
             }
             finite(&format!("{field}.offset_deg"), s.offset_deg)?;
             finite(&format!("{field}.gain"), s.gain)?;
@@ -335,7 +347,9 @@ impl Robot {
         ] {
             positive(f, v)?;
         }
-        for (f, v) in [("motor.viscous_friction", mo.viscous_friction), ("motor.coulomb_friction_nm", mo.coulomb_friction_nm)] {
+        for (f, v) in
+            [("motor.viscous_friction", mo.viscous_friction), ("motor.coulomb_friction_nm", mo.coulomb_friction_nm)]
+        {
             finite(f, v)?;
             if v < 0.0 {
                 return Err(format!("{f} must not be negative, but is {v}"));
@@ -357,7 +371,12 @@ impl Robot {
         finite("twin.tool_level_damping", t.tool_level_damping)?;
         positive("twin.magnet_reach_mm", t.magnet_reach_mm)?;
         finite("twin.model_turn_deg", t.model_turn_deg)?;
-        for (f, v) in [("twin.turntable", &t.turntable), ("twin.upper_arm", &t.upper_arm), ("twin.forearm", &t.forearm), ("twin.tool", &t.tool)] {
+        for (f, v) in [
+            ("twin.turntable", &t.turntable),
+            ("twin.upper_arm", &t.upper_arm),
+            ("twin.forearm", &t.forearm),
+            ("twin.tool", &t.tool),
+        ] {
             if v.is_empty() {
                 return Err(format!("{f} must name at least one solid of the model"));
             }

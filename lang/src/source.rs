@@ -24,10 +24,7 @@ impl SourceFile {
     pub fn from_bytes(name: impl Into<String>, bytes: &[u8]) -> (Self, Option<usize>) {
         match std::str::from_utf8(bytes) {
             Ok(s) => (Self::new(name, s), None),
-            Err(e) => (
-                Self::new(name, String::from_utf8_lossy(bytes).into_owned()),
-                Some(e.valid_up_to()),
-            ),
+            Err(e) => (Self::new(name, String::from_utf8_lossy(bytes).into_owned()), Some(e.valid_up_to())),
         }
     }
 

@@ -193,7 +193,8 @@ fn e205_returns() {
     assert_has(&in_main("  RETURN 1"), Code::E205, 2);
     assert_has("FUNC f(): NUMBER\n  RETURN\nEND\nPROC main()\n  PRINT f()\nEND\n", Code::E205, 2);
     assert_has("FUNC f(): NUMBER\n  PRINT 1\nEND\nPROC main()\n  PRINT f()\nEND\n", Code::E205, 1);
-    let if_without_else = "FUNC f(x: NUMBER): NUMBER\n  IF x > 0 THEN\n    RETURN 1\n  END\nEND\nPROC main()\n  PRINT f(1)\nEND\n";
+    let if_without_else =
+        "FUNC f(x: NUMBER): NUMBER\n  IF x > 0 THEN\n    RETURN 1\n  END\nEND\nPROC main()\n  PRINT f(1)\nEND\n";
     assert_has(if_without_else, Code::E205, 1);
     let all_paths = "FUNC f(x: NUMBER): NUMBER\n  IF x > 0 THEN\n    RETURN 1\n  ELSEIF x < 0 THEN\n    RETURN -1\n  ELSE\n    RETURN 0\n  END\nEND\nPROC main()\n  PRINT f(1)\nEND\n";
     assert_eq!(codes(all_paths), vec![]);
@@ -210,7 +211,9 @@ fn e206_break_outside_loops() {
 #[test]
 fn e207_effects_in_functions() {
     for stmt in ["MOVJ HOME", "MOVL FK(HOME)", "MAGNET ON", "WAIT 1s", "SPEED 50%", "ACCEL 50%", "p()"] {
-        let src = format!("PROC p()\nEND\nFUNC f(): NUMBER\n  {stmt}\n  RETURN 1\nEND\nPROC main()\n  p()\n  PRINT f()\nEND\n");
+        let src = format!(
+            "PROC p()\nEND\nFUNC f(): NUMBER\n  {stmt}\n  RETURN 1\nEND\nPROC main()\n  p()\n  PRINT f()\nEND\n"
+        );
         assert_has(&src, Code::E207, 4);
     }
     let ok = "FUNC f(): POSE\n  PRINT 1\n  ASSERT TRUE\n  RETURN CURPOS()\nEND\nPROC main()\n  PRINT f()\nEND\n";

@@ -90,12 +90,18 @@ fn e303_values_out_of_range() {
 fn e304_degenerate_arcs() {
     assert_only(&in_main("  MOVC FK(HOME), POSE(240mm, 0mm, 150mm)"), &[(Code::E304, 2)]);
     assert_only(&in_main("  MOVC POSE(234mm, 0mm, 200mm), POSE(234mm, 0mm, 150mm)"), &[(Code::E304, 2)]);
-    assert_only(&in_main("  MOVL POSE(230mm, 0mm, 150mm)\n  MOVC POSE(260mm, 30mm, 150mm), POSE(290mm, 0mm, 150mm)"), &[]);
+    assert_only(
+        &in_main("  MOVL POSE(230mm, 0mm, 150mm)\n  MOVC POSE(260mm, 30mm, 150mm), POSE(290mm, 0mm, 150mm)"),
+        &[],
+    );
 }
 
 #[test]
 fn e400_assert() {
-    assert_only(&in_main("  MOVJ HOME\n  ASSERT 1 > 2, \"math is broken\"\n  MOVJ POSE(999mm, 0mm, 0mm)"), &[(Code::E400, 3)]);
+    assert_only(
+        &in_main("  MOVJ HOME\n  ASSERT 1 > 2, \"math is broken\"\n  MOVJ POSE(999mm, 0mm, 0mm)"),
+        &[(Code::E400, 3)],
+    );
     let (c, _) = run_with(&in_main("  ASSERT FALSE, \"stop here\""), 1000);
     assert_eq!(c.diagnostics[0].message, "assertion failed: stop here");
 }
@@ -132,7 +138,10 @@ fn e403_recursion_depth() {
 
 #[test]
 fn ik_failure_stops_evaluation() {
-    assert_only(&in_main("  CONST j = IK(POSE(999mm, 0mm, 0mm))\n  MOVJ POSE(999mm, 0mm, 0mm)\n  PRINT j"), &[(Code::E300, 2)]);
+    assert_only(
+        &in_main("  CONST j = IK(POSE(999mm, 0mm, 0mm))\n  MOVJ POSE(999mm, 0mm, 0mm)\n  PRINT j"),
+        &[(Code::E300, 2)],
+    );
 }
 
 #[test]
@@ -155,27 +164,37 @@ fn motion_errors_do_not_stop_evaluation() {
 #[test]
 fn for_loops_follow_the_reference() {
     assert_eq!(prints(&in_main("  VAR n = 0\n  FOR x = 0 TO 0.7 STEP 0.1 DO\n    n = n + 1\n  END\n  PRINT n")), ["8"]);
-    assert_eq!(prints(&in_main("  FOR d = 30mm TO 0mm STEP -10mm DO\n    PRINT d\n  END")), ["30mm", "20mm", "10mm", "0mm"]);
+    assert_eq!(
+        prints(&in_main("  FOR d = 30mm TO 0mm STEP -10mm DO\n    PRINT d\n  END")),
+        ["30mm", "20mm", "10mm", "0mm"]
+    );
     assert_eq!(prints(&in_main("  FOR i = 3 TO 1 DO\n    PRINT i\n  END")), Vec::<String>::new());
 }
 
 #[test]
 fn arithmetic_follows_the_reference() {
-    assert_eq!(prints(&in_main("  PRINT -7 MOD 2, -7 DIV 2, 7 / 2, 0.1 + 0.2 = 0.3, 200mm / 2s, 50% * 100mm, 1rad")), [
-        "-1 -3 3.5 TRUE 100mm/s 50mm 57.29578deg"
-    ]);
-    assert_eq!(prints(&in_main("  PRINT 40% + 10%, 2 * 10%, 60% / 20%, SQRT(9mm * 4mm), ATAN2(1mm, 1mm)")), [
-        "50% 20% 3 6mm 45deg"
-    ]);
-    assert_eq!(prints(&in_main("  PRINT ROUND(2.5), FLOOR(-0.5), MIN(3mm, 1mm, 2mm), ABS(-2deg), \"x\", TRUE AND NOT FALSE")), [
-        "3 -1 1mm 2deg x TRUE"
-    ]);
+    assert_eq!(
+        prints(&in_main("  PRINT -7 MOD 2, -7 DIV 2, 7 / 2, 0.1 + 0.2 = 0.3, 200mm / 2s, 50% * 100mm, 1rad")),
+        ["-1 -3 3.5 TRUE 100mm/s 50mm 57.29578deg"]
+    );
+    assert_eq!(
+        prints(&in_main("  PRINT 40% + 10%, 2 * 10%, 60% / 20%, SQRT(9mm * 4mm), ATAN2(1mm, 1mm)")),
+        ["50% 20% 3 6mm 45deg"]
+    );
+    assert_eq!(
+        prints(&in_main("  PRINT ROUND(2.5), FLOOR(-0.5), MIN(3mm, 1mm, 2mm), ABS(-2deg), \"x\", TRUE AND NOT FALSE")),
+        ["3 -1 1mm 2deg x TRUE"]
+    );
 }
 
 #[test]
 fn positions_defaults_and_curpos() {
     let p = program(&in_main("  PRINT CURPOS()\n  MOVL POSE(240mm, 0mm, 150mm)\n  PRINT CURPOS(), FK(HOME)"));
-    let texts: Vec<String> = p.motions.iter().filter_map(|m| if let MotionKind::Print(t) = &m.kind { Some(t.clone()) } else { None }).collect();
+    let texts: Vec<String> = p
+        .motions
+        .iter()
+        .filter_map(|m| if let MotionKind::Print(t) = &m.kind { Some(t.clone()) } else { None })
+        .collect();
     assert_eq!(texts, ["POSE(234mm, 0mm, 227mm)", "POSE(240mm, 0mm, 150mm) POSE(234mm, 0mm, 227mm)"]);
     let (_, mv) = p.moves().next().unwrap();
     assert_eq!(mv.tcp_speed, 100.0);
@@ -196,14 +215,20 @@ fn speed_and_accel_carry_across_procedures() {
 
 #[test]
 fn constants_evaluate_in_dependency_order() {
-    assert_eq!(prints("CONST a = b * 2\nCONST b = c + 1mm\nCONST c = 1mm\nPROC main()\n  PRINT a, b\nEND\n"), ["4mm 2mm"]);
+    assert_eq!(
+        prints("CONST a = b * 2\nCONST b = c + 1mm\nCONST c = 1mm\nPROC main()\n  PRINT a, b\nEND\n"),
+        ["4mm 2mm"]
+    );
 }
 
 #[test]
 fn robot_descriptions_are_chosen_and_validated() {
     let dir = std::env::temp_dir().join(format!("armc-robot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let good = armc_lang::robot::BUILT_IN[0].1.replace("j1_deg = [-45.0, 45.0]", "j1_deg = [-80.0, 80.0]").replace("gain = 2.0", "gain = 1.0");
+    let good = armc_lang::robot::BUILT_IN[0]
+        .1
+        .replace("j1_deg = [-45.0, 45.0]", "j1_deg = [-80.0, 80.0]")
+        .replace("gain = 2.0", "gain = 1.0");
     std::fs::write(dir.join("wide.toml"), &good).unwrap();
     std::fs::write(dir.join("bad.toml"), good.replace("d2_mm = 135.0", "d2_mm = -135.0")).unwrap();
     let src = "ROBOT \"wide.toml\"\nPROC main()\n  MOVJ JOINTS(60deg, 90deg, -90deg)\nEND\n";
@@ -212,7 +237,13 @@ fn robot_descriptions_are_chosen_and_validated() {
     let c = compile(src, None, &file, &choice, &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
     // The default robot refuses the same move; --robot takes precedence over ROBOT.
-    let c = compile(src, None, &file, &RobotChoice { command_line: Some("eezybot-mk2".into()), ..choice.clone() }, &eval::Options::default());
+    let c = compile(
+        src,
+        None,
+        &file,
+        &RobotChoice { command_line: Some("eezybot-mk2".into()), ..choice.clone() },
+        &eval::Options::default(),
+    );
     assert_eq!(c.diagnostics[0].code, Code::E301);
     let bad = src.replace("wide.toml", "bad.toml");
     let file = SourceFile::new("t.arm", &bad);
@@ -225,7 +256,13 @@ fn robot_descriptions_are_chosen_and_validated() {
     let c = compile(&missing, None, &file, &choice, &eval::Options::default());
     assert_eq!(c.diagnostics[0].code, Code::E001);
     assert!(c.io_error);
-    let c = compile(src, None, &file, &RobotChoice { command_line: Some("nosuch".into()), ..choice }, &eval::Options::default());
+    let c = compile(
+        src,
+        None,
+        &file,
+        &RobotChoice { command_line: Some("nosuch".into()), ..choice },
+        &eval::Options::default(),
+    );
     assert_eq!(c.diagnostics[0].code, Code::E500);
 }
 
@@ -233,5 +270,8 @@ fn robot_descriptions_are_chosen_and_validated() {
 fn motions_carry_their_provenance() {
     let p = program("PROC pick()\n  MOVJ HOME\nEND\nPROC main()\n  FOR i = 1 TO 2 DO\n    pick()\n  END\nEND\n");
     let texts: Vec<String> = p.motions.iter().map(|m| p.context_text(m.context)).collect();
-    assert_eq!(texts, ["called from main at line 6, in FOR i = 1 at line 5", "called from main at line 6, in FOR i = 2 at line 5"]);
+    assert_eq!(
+        texts,
+        ["called from main at line 6, in FOR i = 1 at line 5", "called from main at line 6, in FOR i = 2 at line 5"]
+    );
 }

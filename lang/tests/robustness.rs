@@ -34,8 +34,36 @@ fn examples() -> Vec<String> {
 
 /// Pieces of the language to splice into programs.
 const FRAGMENTS: &[&str] = &[
-    "(", ")", "\"", "\n", "END", "IF", "THEN", "PROC", "FUNC", "MOVJ", "MOVC", ",", "=", "%", "mm", " deg",
-    "1e999", ".", "-", "NOT", "//", "\\", "ELSE", "FOR i = 0 TO", "RETURN", "ZONE=", "FINE", "é", "\0", "\r\n",
+    "(",
+    ")",
+    "\"",
+    "\n",
+    "END",
+    "IF",
+    "THEN",
+    "PROC",
+    "FUNC",
+    "MOVJ",
+    "MOVC",
+    ",",
+    "=",
+    "%",
+    "mm",
+    " deg",
+    "1e999",
+    ".",
+    "-",
+    "NOT",
+    "//",
+    "\\",
+    "ELSE",
+    "FOR i = 0 TO",
+    "RETURN",
+    "ZONE=",
+    "FINE",
+    "é",
+    "\0",
+    "\r\n",
 ];
 
 #[derive(Debug, Clone)]

@@ -93,7 +93,12 @@ impl Mul for Jet {
     fn mul(self, o: Jet) -> Jet {
         let [f0, f1, f2, f3] = self.0;
         let [g0, g1, g2, g3] = o.0;
-        Jet([f0 * g0, f1 * g0 + f0 * g1, f2 * g0 + 2.0 * f1 * g1 + f0 * g2, f3 * g0 + 3.0 * f2 * g1 + 3.0 * f1 * g2 + f0 * g3])
+        Jet([
+            f0 * g0,
+            f1 * g0 + f0 * g1,
+            f2 * g0 + 2.0 * f1 * g1 + f0 * g2,
+            f3 * g0 + 3.0 * f2 * g1 + 3.0 * f1 * g2 + f0 * g3,
+        ])
     }
 }
 impl Mul<f64> for Jet {

@@ -244,7 +244,9 @@ impl Planner<'_> {
                     self.magnet = *on;
                     self.segments.push(rest(SegmentKind::Magnet, 0.0, q, *on, None));
                 }
-                MotionKind::Print(text) => self.segments.push(rest(SegmentKind::Print, 0.0, q, self.magnet, Some(text.clone()))),
+                MotionKind::Print(text) => {
+                    self.segments.push(rest(SegmentKind::Print, 0.0, q, self.magnet, Some(text.clone())))
+                }
                 MotionKind::Move(cmd) => {
                     // A zone needs a move to blend into; the next statement that is not a PRINT decides.
                     let next = motions[i + 1..].iter().find(|n| !matches!(n.kind, MotionKind::Print(_)));
@@ -309,17 +311,31 @@ impl Planner<'_> {
                 }
                 let dist = if lim.v.is_finite() { 1.0 } else { 0.0 };
                 let lim = if lim.v.is_finite() { lim } else { Limits { v: 1.0, a: 1.0, j: 1.0 } };
-                (Path::Joint { q0: cmd.start_joints, q1: cmd.target_joints }, SCurve::new(dist, lim), None, SegmentKind::Movj)
+                (
+                    Path::Joint { q0: cmd.start_joints, q1: cmd.target_joints },
+                    SCurve::new(dist, lim),
+                    None,
+                    SegmentKind::Movj,
+                )
             }
             MoveKind::Linear | MoveKind::Circular => {
                 let (path, len, kind) = match (cmd.kind, cmd.via) {
                     (MoveKind::Circular, Some(via)) => match Arc::through(cmd.start, via, cmd.target) {
                         Ok(arc) => (Path::Arc(arc), arc.length(), SegmentKind::Movc),
-                        Err(_) => (Path::Line { p0: cmd.start, p1: cmd.target }, geometry::dist(cmd.start, cmd.target), SegmentKind::Movc),
+                        Err(_) => (
+                            Path::Line { p0: cmd.start, p1: cmd.target },
+                            geometry::dist(cmd.start, cmd.target),
+                            SegmentKind::Movc,
+                        ),
                     },
-                    _ => (Path::Line { p0: cmd.start, p1: cmd.target }, geometry::dist(cmd.start, cmd.target), SegmentKind::Movl),
+                    _ => (
+                        Path::Line { p0: cmd.start, p1: cmd.target },
+                        geometry::dist(cmd.start, cmd.target),
+                        SegmentKind::Movl,
+                    ),
                 };
-                let tcp = Limits { v: cmd.tcp_speed, a: cmd.acc * m.max_tcp_accel_mm_s2, j: cmd.acc * m.max_tcp_jerk_mm_s3 };
+                let tcp =
+                    Limits { v: cmd.tcp_speed, a: cmd.acc * m.max_tcp_accel_mm_s2, j: cmd.acc * m.max_tcp_jerk_mm_s3 };
                 let lim = self.joint_safe_limits(&path, len, tcp, cmd);
                 if lim.v < tcp.v * (1.0 - 1e-9) {
                     self.warn(
@@ -546,7 +562,14 @@ impl Plan {
         let t = t.clamp(0.0, self.duration);
         let home = self.robot.home.joints_deg;
         if self.segments.is_empty() {
-            return Sample { t, joints: home, joint_speeds: [0.0; 3], joint_accels: [0.0; 3], tcp: self.robot.fk(home), magnet: false };
+            return Sample {
+                t,
+                joints: home,
+                joint_speeds: [0.0; 3],
+                joint_accels: [0.0; 3],
+                tcp: self.robot.fk(home),
+                magnet: false,
+            };
         }
         let i = self.index_at(t);
         let seg = &self.segments[i];

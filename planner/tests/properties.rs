@@ -224,7 +224,13 @@ fn rest_to_rest_movj_is_time_optimal() {
         for frac in [1.0, 0.5, 0.2] {
             let src = format!(
                 "PROC main()\n  MOVJ JOINTS({}deg, {}deg, {}deg)\n  MOVJ JOINTS({}deg, {}deg, {}deg) VJ={}%\nEND\n",
-                a[0], a[1], a[2], b[0], b[1], b[2], frac * 100.0
+                a[0],
+                a[1],
+                a[2],
+                b[0],
+                b[1],
+                b[2],
+                frac * 100.0
             );
             let p = plan_src(&src).expect("plans");
             let seg = p.segments.iter().filter(|s| s.kind == SegmentKind::Movj).nth(1).unwrap();
@@ -234,7 +240,8 @@ fn rest_to_rest_movj_is_time_optimal() {
             let optimal = (0..3)
                 .map(|k| {
                     let d = (cb[k] - ca[k]).abs();
-                    let lim = Limits { v: frac * m.max_speed_deg_s[k], a: m.max_accel_deg_s2[k], j: m.max_jerk_deg_s3[k] };
+                    let lim =
+                        Limits { v: frac * m.max_speed_deg_s[k], a: m.max_accel_deg_s2[k], j: m.max_jerk_deg_s3[k] };
                     reference_time(d, lim)
                 })
                 .fold(0.0, f64::max);

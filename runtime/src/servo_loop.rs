@@ -9,12 +9,24 @@ use armc_lang::robot::Robot;
 /// The controller design of a robot description.
 pub fn pi_design(robot: &Robot) -> PiDesign {
     let c = &robot.controller;
-    PiDesign { b1: c.pi_b1, b0: c.pi_b0, a1: c.pi_a1, feedforward: c.feedforward, rate_hz: c.rate_hz, u_max: robot.motor.supply_v }
+    PiDesign {
+        b1: c.pi_b1,
+        b0: c.pi_b0,
+        a1: c.pi_a1,
+        feedforward: c.feedforward,
+        rate_hz: c.rate_hz,
+        u_max: robot.motor.supply_v,
+    }
 }
 
 /// Runs a velocity reference through the PI at its rate (zero-order hold) and the motor at
 /// `physics_hz`; returns (time, speed, motor output) at every physics step.
-pub fn velocity_response(robot: &Robot, reference: impl Fn(f64) -> f64, seconds: f64, physics_hz: f64) -> Vec<(f64, f64, MotorOutput)> {
+pub fn velocity_response(
+    robot: &Robot,
+    reference: impl Fn(f64) -> f64,
+    seconds: f64,
+    physics_hz: f64,
+) -> Vec<(f64, f64, MotorOutput)> {
     let motor = MotorModel::from_description(&robot.motor);
     let design = pi_design(robot);
     let mut pi = VelocityPi::new(design);

@@ -22,7 +22,10 @@ fn simulate(src: &str, scene: &Scene) -> (Report, Vec<TraceRow>) {
 
 #[test]
 fn the_arm_follows_a_joint_move_and_holds_home_under_gravity() {
-    let (r, rows) = simulate("PROC main()\n  WAIT 0.5s\n  MOVJ JOINTS(30deg, 70deg, -100deg)\n  MOVJ HOME\nEND\n", &Scene::default());
+    let (r, rows) = simulate(
+        "PROC main()\n  WAIT 0.5s\n  MOVJ JOINTS(30deg, 70deg, -100deg)\n  MOVJ HOME\nEND\n",
+        &Scene::default(),
+    );
     eprintln!("{r:?}");
     assert!(r.ok(), "{:?}", r.fault);
     assert!(r.max_tracking_error_deg.iter().all(|e| *e < 5.0), "{:?}", r.max_tracking_error_deg);
@@ -91,7 +94,11 @@ fn every_example_runs_on_the_twin() {
 
 #[test]
 fn scenes_refuse_nonsense() {
-    assert!(Scene::from_toml("[[parts]]\nname='a'\nsize_mm=[0,1,1]\nmass_g=1\ncenter_mm=[0,0,0]\n", "s").unwrap_err().contains("size_mm"));
-    assert!(Scene::from_toml("[[parts]]\nname='a'\nsize_mm=[1,1,1]\nmass_g=-1\ncenter_mm=[0,0,0]\n", "s").unwrap_err().contains("mass_g"));
+    assert!(Scene::from_toml("[[parts]]\nname='a'\nsize_mm=[0,1,1]\nmass_g=1\ncenter_mm=[0,0,0]\n", "s")
+        .unwrap_err()
+        .contains("size_mm"));
+    assert!(Scene::from_toml("[[parts]]\nname='a'\nsize_mm=[1,1,1]\nmass_g=-1\ncenter_mm=[0,0,0]\n", "s")
+        .unwrap_err()
+        .contains("mass_g"));
     assert!(Scene::from_toml("colour = 'red'\n", "s").is_err());
 }

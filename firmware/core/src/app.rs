@@ -120,7 +120,8 @@ impl App {
                 if let Some((pos, speed)) = board.encoders() {
                     let (target, target_speed) = self.machine.actuated_at(now);
                     for k in 0..3 {
-                        let sp = ControlSetpoint { position: target[k].to_radians(), speed: target_speed[k].to_radians() };
+                        let sp =
+                            ControlSetpoint { position: target[k].to_radians(), speed: target_speed[k].to_radians() };
                         self.volts[k] = ctl[k].step(sp, pos[k], speed[k]);
                         board.set_motor_voltage(k, self.volts[k]);
                     }
@@ -197,7 +198,16 @@ mod tests {
         let base = Calibration { offset_deg: 90.0, gain: 2.0, ..cal };
         let phi = Calibration { offset_deg: 90.0, ..cal };
         let mut app = App::new(Config::eezybot_mk2(), [base, cal, phi], 0);
-        let mut bench = Bench { now: 0, input: [0; 1024], in_len: 0, in_pos: 0, output: [0; 4096], out_len: 0, pulses: [0.0; 3], magnet: false };
+        let mut bench = Bench {
+            now: 0,
+            input: [0; 1024],
+            in_len: 0,
+            in_pos: 0,
+            output: [0; 4096],
+            out_len: 0,
+            pulses: [0.0; 3],
+            magnet: false,
+        };
         let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
         points[0] = Setpoint { joints_mdeg: [500, 90_000, -90_000], magnet: true };
         frame_into(&mut bench, Command::Setpoints { first: 0, count: 1, points }, 0);

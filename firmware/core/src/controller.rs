@@ -43,7 +43,14 @@ impl VelocityPi {
         let t = 1.0 / d.rate_hz;
         let kp = d.b1 / d.a1;
         let ki_half = d.b0 / d.a1 * t / 2.0;
-        VelocityPi { c0: kp + ki_half, c1: ki_half - kp, feedforward: d.feedforward, u_max: d.u_max, state: 0.0, last_error: 0.0 }
+        VelocityPi {
+            c0: kp + ki_half,
+            c1: ki_half - kp,
+            feedforward: d.feedforward,
+            u_max: d.u_max,
+            state: 0.0,
+            last_error: 0.0,
+        }
     }
 
     /// One controller period: the voltage for a speed reference and a measured speed (rad/s).

@@ -168,7 +168,9 @@ mod tests {
             *b = (i * 7 % 5) as u8; // plenty of zeros
         }
         let dense = [0xABu8; MAX_PAYLOAD]; // no zeros: COBS's 254-byte blocks
-        for (payload, len) in [0usize, 1, 2, 100, 252, 253, 254, 255, MAX_PAYLOAD].into_iter().flat_map(|l| [(&sparse, l), (&dense, l)]) {
+        for (payload, len) in
+            [0usize, 1, 2, 100, 252, 253, 254, 255, MAX_PAYLOAD].into_iter().flat_map(|l| [(&sparse, l), (&dense, l)])
+        {
             let mut wire = [0u8; MAX_FRAME];
             let n = encode(&payload[..len], &mut wire).unwrap();
             assert_eq!(wire[n - 1], 0);

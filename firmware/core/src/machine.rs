@@ -7,7 +7,9 @@
 //! overflow — latches Fault until ClearFault. Whenever the arm must stop (Hold, Stop, Fault) it
 //! decelerates within its acceleration limits rather than freezing mid-motion.
 
-use crate::protocol::{Command, Reason, Reply, Setpoint, State, Telemetry, MAX_NAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS};
+use crate::protocol::{
+    Command, Reason, Reply, Setpoint, State, Telemetry, MAX_NAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
+};
 
 /// The firmware's version, reported in the handshake.
 pub const FIRMWARE_VERSION: [u8; 3] = [0, 1, 0];

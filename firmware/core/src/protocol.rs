@@ -87,9 +87,15 @@ impl Reason {
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Command {
-    Hello { protocol: u8 },
+    Hello {
+        protocol: u8,
+    },
     /// Setpoints `first`, `first + 1`, … (their index in the run).
-    Setpoints { first: u32, count: u8, points: [Setpoint; MAX_SETPOINTS_PER_FRAME] },
+    Setpoints {
+        first: u32,
+        count: u8,
+        points: [Setpoint; MAX_SETPOINTS_PER_FRAME],
+    },
     /// Real-time commands: they bypass the queue.
     Stop,
     Hold,
@@ -101,11 +107,23 @@ pub enum Command {
 /// Firmware to host.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reply {
-    HelloAck { protocol: u8, firmware: [u8; 3], name: [u8; MAX_NAME], name_len: u8, limits_digest: u32 },
+    HelloAck {
+        protocol: u8,
+        firmware: [u8; 3],
+        name: [u8; MAX_NAME],
+        name_len: u8,
+        limits_digest: u32,
+    },
     /// A command accepted; `free` setpoints fit in the queue now (the host's credit).
-    Ack { seq: u8, free: u16 },
+    Ack {
+        seq: u8,
+        free: u16,
+    },
     /// A command refused, and why.
-    Nak { seq: u8, reason: Reason },
+    Nak {
+        seq: u8,
+        reason: Reason,
+    },
     Telemetry(Telemetry),
 }
 
@@ -362,7 +380,10 @@ mod tests {
             assert_eq!(seq, i as u8);
             // Only the counted setpoints travel.
             match (c, back) {
-                (Command::Setpoints { first, count, points }, Command::Setpoints { first: f2, count: c2, points: p2 }) => {
+                (
+                    Command::Setpoints { first, count, points },
+                    Command::Setpoints { first: f2, count: c2, points: p2 },
+                ) => {
                     assert_eq!((*first, *count), (f2, c2));
                     assert_eq!(&points[..*count as usize], &p2[..c2 as usize]);
                 }
@@ -379,7 +400,15 @@ mod tests {
             Reply::HelloAck { protocol: 1, firmware: [0, 1, 0], name, name_len: 11, limits_digest: 0xDEADBEEF },
             Reply::Ack { seq: 7, free: 200 },
             Reply::Nak { seq: 8, reason: Reason::Limit },
-            Reply::Telemetry(Telemetry { state: 1, fault: 0, queued: 12, index: 99, joints_mdeg: [1, 2, 3], millivolts: [-5000, 0, 5000], magnet: true }),
+            Reply::Telemetry(Telemetry {
+                state: 1,
+                fault: 0,
+                queued: 12,
+                index: 99,
+                joints_mdeg: [1, 2, 3],
+                millivolts: [-5000, 0, 5000],
+                magnet: true,
+            }),
         ];
         for r in replies {
             let mut buf = [0u8; 256];
@@ -394,6 +423,7 @@ mod tests {
         assert_eq!(Command::decode(&[0x42, 0]), None);
         assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 200]), None); // count over the maximum
         assert_eq!(Command::decode(&[STOP, 0, 1]), None); // trailing bytes
-        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2]), None); // magnet 2
+        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2]), None);
+        // magnet 2
     }
 }

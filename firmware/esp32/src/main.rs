@@ -15,9 +15,9 @@ use esp_hal::gpio::{Level, Output, OutputConfig};
 use esp_hal::ledc::channel::{self, ChannelIFace};
 use esp_hal::ledc::timer::{self, TimerIFace};
 use esp_hal::ledc::{LSGlobalClkSource, Ledc, LowSpeed};
+use esp_hal::main;
 use esp_hal::time::{Instant, Rate};
 use esp_hal::uart::{Config as UartConfig, Uart};
-use esp_hal::main;
 
 /// What this build enforces: the default description's numbers (a host test checks that
 /// `Config::eezybot_mk2` matches robots/eezybot-mk2.toml). A host refuses a robot whose digest
@@ -68,7 +68,8 @@ impl Board for D1R32<'_> {
 #[main]
 fn main() -> ! {
     let p = esp_hal::init(esp_hal::Config::default());
-    let uart = Uart::new(p.UART0, UartConfig::default().with_baudrate(115_200)).unwrap().with_tx(p.GPIO1).with_rx(p.GPIO3);
+    let uart =
+        Uart::new(p.UART0, UartConfig::default().with_baudrate(115_200)).unwrap().with_tx(p.GPIO1).with_rx(p.GPIO3);
     let mut ledc = Ledc::new(p.LEDC);
     ledc.set_global_slow_clock(LSGlobalClkSource::APBClk);
     let mut t0 = ledc.timer::<LowSpeed>(timer::Number::Timer0);
@@ -82,8 +83,12 @@ fn main() -> ! {
     let mut ch1 = ledc.channel(channel::Number::Channel1, p.GPIO26);
     let mut ch2 = ledc.channel(channel::Number::Channel2, p.GPIO27);
     for ch in [&mut ch0, &mut ch1, &mut ch2] {
-        ch.configure(channel::config::Config { timer: &t0, duty_pct: 0, pin_config: channel::config::PinConfig::PushPull })
-            .unwrap();
+        ch.configure(channel::config::Config {
+            timer: &t0,
+            duty_pct: 0,
+            pin_config: channel::config::PinConfig::PushPull,
+        })
+        .unwrap();
     }
     let magnet = Output::new(p.GPIO14, Level::Low, OutputConfig::default());
     let mut board = D1R32 { uart, servos: [ch0, ch1, ch2], magnet, start: Instant::now() };

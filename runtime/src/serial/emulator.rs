@@ -216,14 +216,28 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
     let start = options.start_deg.unwrap_or(robot.home.joints_deg);
     let servos = [0, 1, 2].map(|k| {
         let s = &robot.servos[k];
-        Calibration { offset_deg: s.offset_deg, gain: s.gain, pulse_min_us: s.pulse_min_us, pulse_max_us: s.pulse_max_us }
+        Calibration {
+            offset_deg: s.offset_deg,
+            gain: s.gain,
+            pulse_min_us: s.pulse_min_us,
+            pulse_max_us: s.pulse_max_us,
+        }
     });
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
     let twin = if options.twin { Some(TwinMotors::new(robot)?) } else { None };
     if twin.is_some() && start != robot.home.joints_deg {
         return Err(io::Error::other("the twin starts at HOME: --twin cannot be combined with --start-joints"));
     }
-    let mut board = PtyBoard { wire, t0: Instant::now(), inbox: Vec::new(), pos: 0, log, log_rx: Default::default(), error: None, twin };
+    let mut board = PtyBoard {
+        wire,
+        t0: Instant::now(),
+        inbox: Vec::new(),
+        pos: 0,
+        log,
+        log_rx: Default::default(),
+        error: None,
+        twin,
+    };
     let mut app = App::new(super::firmware_config(robot, start), servos, 0);
     if options.twin {
         app = app.with_motor_control(MotorControl {

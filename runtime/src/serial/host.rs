@@ -5,7 +5,9 @@
 
 use super::link::{send, FrameReader};
 use armc_fw_core::machine::to_mdeg;
-use armc_fw_core::protocol::{Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
+use armc_fw_core::protocol::{
+    Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
+};
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
 use armc_lang::robot::Robot;
@@ -53,17 +55,33 @@ impl Report {
 pub enum Event<'a> {
     Note(&'a str),
     Print(&'a str),
-    Progress { done: usize, total: usize, tracking_deg: f64 },
+    Progress {
+        done: usize,
+        total: usize,
+        tracking_deg: f64,
+    },
     /// A telemetry report: time since the run started, the setpoint commanded at its index,
     /// and what the robot reports.
-    Telemetry { t: f64, commanded_deg: [f64; 3], measured_deg: [f64; 3], millivolts: [i16; 3], magnet: bool },
+    Telemetry {
+        t: f64,
+        commanded_deg: [f64; 3],
+        measured_deg: [f64; 3],
+        millivolts: [i16; 3],
+        magnet: bool,
+    },
 }
 
 /// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
 /// `from` is within the limits.
 pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
     if let Err(b) = robot.check_limits(from) {
-        return Err(format!("the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}", from[0], from[1], from[2], b.describe()));
+        return Err(format!(
+            "the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}",
+            from[0],
+            from[1],
+            from[2],
+            b.describe()
+        ));
     }
     let home = robot.home.joints_deg;
     let cmd = MoveCmd {
@@ -111,7 +129,13 @@ impl std::fmt::Display for StartError {
 }
 
 /// Streams a plan to the robot at `path`. `stop` is checked continually (Ctrl-C).
-pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut dyn FnMut(Event)) -> Result<Report, StartError> {
+pub fn run(
+    path: &str,
+    baud: u32,
+    plan: &Plan,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+) -> Result<Report, StartError> {
     let mut port = serialport::new(path, baud)
         .timeout(Duration::from_millis(2))
         .open_native()
@@ -119,7 +143,13 @@ pub fn run(path: &str, baud: u32, plan: &Plan, stop: &AtomicBool, events: &mut d
     stream(path, &mut port, plan, stop, events).map_err(StartError::Link)
 }
 
-fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &AtomicBool, events: &mut dyn FnMut(Event)) -> Result<Report, String> {
+fn stream(
+    path: &str,
+    port: &mut serialport::TTYPort,
+    plan: &Plan,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+) -> Result<Report, String> {
     let robot = &plan.robot;
     // Boards like the ESP32 reset when DTR/RTS toggle: hold both released (a pseudo-terminal
     // has no such lines, so errors are ignored).
@@ -147,7 +177,9 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
                         break 'tries;
                     }
                     Some(Reply::Nak { reason: Reason::Unknown, .. }) => {
-                        return Err(format!("the robot at {path} speaks another protocol version (armc speaks {PROTOCOL_VERSION})"));
+                        return Err(format!(
+                            "the robot at {path} speaks another protocol version (armc speaks {PROTOCOL_VERSION})"
+                        ));
                     }
                     Some(Reply::Telemetry(t)) => telemetry = Some(t),
                     _ => {}
@@ -181,7 +213,10 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
         ));
         return Ok(report);
     }
-    events(Event::Note(&format!("connected to '{name}' (firmware {}.{}.{}) at {path}", firmware[0], firmware[1], firmware[2])));
+    events(Event::Note(&format!(
+        "connected to '{name}' (firmware {}.{}.{}) at {path}",
+        firmware[0], firmware[1], firmware[2]
+    )));
 
     // Where is the robot? Telemetry follows the handshake.
     let asked = Instant::now();
@@ -193,11 +228,15 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
         }
     }
     let Some(first_tel) = telemetry else {
-        report.fault = Some(fault("link_lost", format!("the robot at {path} answered the handshake but sends no telemetry")));
+        report.fault =
+            Some(fault("link_lost", format!("the robot at {path} answered the handshake but sends no telemetry")));
         return Ok(report);
     };
     if first_tel.state == State::Fault as u8 {
-        report.fault = Some(fault("firmware_fault", format!("the robot reports a latched fault ({:?}); clear it first", Reason::from_u8(first_tel.fault))));
+        report.fault = Some(fault(
+            "firmware_fault",
+            format!("the robot reports a latched fault ({:?}); clear it first", Reason::from_u8(first_tel.fault)),
+        ));
         return Ok(report);
     }
     let at_start = first_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
@@ -225,7 +264,8 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
         }
     }
     report.setpoints = points.len();
-    let prints: Vec<(usize, &str)> = plan.prints().map(|(t, text)| (program_start + (t / 0.01).round() as usize, text)).collect();
+    let prints: Vec<(usize, &str)> =
+        plan.prints().map(|(t, text)| (program_start + (t / 0.01).round() as usize, text)).collect();
     let mut next_print = 0;
 
     let mut next_to_send = 0usize;
@@ -235,14 +275,17 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
     let mut last_sent = Instant::now();
     let mut last_tel = first_tel;
     let mut acked_upto = 0usize;
-    let send_frame = |port: &mut serialport::TTYPort, buf: &mut [u8], seq: u8, first: usize, count: usize| -> Result<(), String> {
-        let mut sp = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
-        for (i, p) in points[first..first + count].iter().enumerate() {
-            sp[i] = p.0;
-        }
-        let n = Command::Setpoints { first: first as u32, count: count as u8, points: sp }.encode(seq, buf).unwrap_or(0);
-        send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))
-    };
+    let send_frame =
+        |port: &mut serialport::TTYPort, buf: &mut [u8], seq: u8, first: usize, count: usize| -> Result<(), String> {
+            let mut sp = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+            for (i, p) in points[first..first + count].iter().enumerate() {
+                sp[i] = p.0;
+            }
+            let n = Command::Setpoints { first: first as u32, count: count as u8, points: sp }
+                .encode(seq, buf)
+                .unwrap_or(0);
+            send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))
+        };
     // Ask for the credit first: a heartbeat's acknowledgement carries it.
     let n = Command::Heartbeat.encode(seq, &mut buf).unwrap_or(0);
     send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
@@ -282,7 +325,8 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
         if report.fault.is_none() && last_sent.elapsed() > Duration::from_millis(HEARTBEAT_MS) {
             let n = Command::Heartbeat.encode(seq, &mut buf).unwrap_or(0);
             if let Err(e) = send(port, &buf[..n]) {
-                report.fault = Some(fault("link_lost", format!("cannot write to {path}: {e} {}", where_text(&last_tel))));
+                report.fault =
+                    Some(fault("link_lost", format!("cannot write to {path}: {e} {}", where_text(&last_tel))));
             }
             seq = seq.wrapping_add(1);
             last_sent = Instant::now();
@@ -313,7 +357,10 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
                     report.retransmitted += 1;
                 }
                 Some(Reply::Nak { reason, .. }) => {
-                    report.fault = Some(fault("refused", format!("the robot refused a command ({reason:?}) {}", where_text(&last_tel))));
+                    report.fault = Some(fault(
+                        "refused",
+                        format!("the robot refused a command ({reason:?}) {}", where_text(&last_tel)),
+                    ));
                 }
                 Some(Reply::Telemetry(t)) => {
                     last_tel = t;
@@ -322,11 +369,18 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
                     if i > 0 && i <= points.len() {
                         let cmd = points[i - 1].1;
                         for k in 0..3 {
-                            report.max_tracking_error_deg[k] = report.max_tracking_error_deg[k].max((cmd[k] - meas[k]).abs());
+                            report.max_tracking_error_deg[k] =
+                                report.max_tracking_error_deg[k].max((cmd[k] - meas[k]).abs());
                         }
                     }
                     let commanded_deg = if i == 0 { at_start } else { points[(i - 1).min(points.len() - 1)].1 };
-                    events(Event::Telemetry { t: at(), commanded_deg, measured_deg: meas, millivolts: t.millivolts, magnet: t.magnet });
+                    events(Event::Telemetry {
+                        t: at(),
+                        commanded_deg,
+                        measured_deg: meas,
+                        millivolts: t.millivolts,
+                        magnet: t.magnet,
+                    });
                     while next_print < prints.len() && prints[next_print].0 <= i {
                         events(Event::Print(prints[next_print].1));
                         next_print += 1;
@@ -339,7 +393,8 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
                             format!("the robot's firmware faulted ({:?}) {}", Reason::from_u8(t.fault), where_text(&t)),
                         ));
                     }
-                    let finished = next_to_send >= points.len() && in_flight.is_empty() && t.queued == 0 && i >= points.len();
+                    let finished =
+                        next_to_send >= points.len() && in_flight.is_empty() && t.queued == 0 && i >= points.len();
                     if finished && t.state != State::Running as u8 {
                         report.final_joints_deg = t.joints_mdeg.map(|v| v as f64 / 1000.0);
                         report.duration_s = at();
@@ -356,7 +411,10 @@ fn stream(path: &str, port: &mut serialport::TTYPort, plan: &Plan, stop: &Atomic
             break;
         }
         if last_heard.elapsed() > Duration::from_millis(SILENCE_MS) {
-            report.fault = Some(fault("link_lost", format!("the robot at {path} has been silent for {SILENCE_MS} ms {}", where_text(&last_tel))));
+            report.fault = Some(fault(
+                "link_lost",
+                format!("the robot at {path} has been silent for {SILENCE_MS} ms {}", where_text(&last_tel)),
+            ));
             break;
         }
     }

@@ -32,6 +32,9 @@ mod tests {
     fn the_board_build_enforces_exactly_the_default_description() {
         let robot = Robot::default_robot();
         assert_eq!(firmware_config(&robot, robot.home.joints_deg), Config::eezybot_mk2());
-        assert_eq!(firmware_config(&robot, robot.home.joints_deg).limits_digest(), Config::eezybot_mk2().limits_digest());
+        assert_eq!(
+            firmware_config(&robot, robot.home.joints_deg).limits_digest(),
+            Config::eezybot_mk2().limits_digest()
+        );
     }
 }

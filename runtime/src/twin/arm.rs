@@ -86,7 +86,11 @@ impl Arm {
             let builder = if fixed { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
             let mut b = builder.translation(pivot).can_sleep(false);
             if extra_inertia > 0.0 {
-                b = b.additional_mass_properties(MassProperties::new(Vector::ZERO, 0.0, Vector::splat(extra_inertia as f32)));
+                b = b.additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    0.0,
+                    Vector::splat(extra_inertia as f32),
+                ));
             }
             world.insert_body(b)
         };
@@ -105,7 +109,8 @@ impl Arm {
             (&t.tool, tool, pivots[3], "twin.tool"),
         ] {
             for name in names {
-                let s = model.solid(name).ok_or_else(|| format!("{field}: the model {} has no solid '{name}'", t.model))?;
+                let s =
+                    model.solid(name).ok_or_else(|| format!("{field}: the model {} has no solid '{name}'", t.model))?;
                 let collider = collider_of(s, turn, pivot);
                 world.insert_collider(collider, Some(handle));
             }
@@ -115,7 +120,10 @@ impl Arm {
         let minus_y = Vector::new(0.0, -1.0, 0.0);
         let rad = |deg: f64| deg.to_radians() as f32;
         let l = &robot.limits;
-        let j1 = RevoluteJointBuilder::new(Vector::Z).local_anchor1(Vector::ZERO).local_anchor2(Vector::ZERO).limits([rad(l.j1_deg[0] - 2.0), rad(l.j1_deg[1] + 2.0)]);
+        let j1 = RevoluteJointBuilder::new(Vector::Z)
+            .local_anchor1(Vector::ZERO)
+            .local_anchor2(Vector::ZERO)
+            .limits([rad(l.j1_deg[0] - 2.0), rad(l.j1_deg[1] + 2.0)]);
         let j2 = RevoluteJointBuilder::new(minus_y)
             .local_anchor1(v(0.0, 0.0, d1))
             .local_anchor2(Vector::ZERO)
@@ -197,7 +205,12 @@ impl Arm {
         // Keep the tool level: its angle to the forearm is −(φ − φ_home), φ_home = 0.
         if let Some((mb, link)) = self.world.multibody_joints.get_mut(self.tool_joint) {
             if let Some(l) = mb.link_mut(link) {
-                l.joint.data.set_motor_position(JointAxis::AngX, -(c.position[2] as f32), self.stiffness as f32, self.damping as f32);
+                l.joint.data.set_motor_position(
+                    JointAxis::AngX,
+                    -(c.position[2] as f32),
+                    self.stiffness as f32,
+                    self.damping as f32,
+                );
             }
         }
         out
@@ -211,14 +224,20 @@ impl Arm {
 /// A collider for a solid of the model, in the frame of the link whose pivot is `pivot`.
 fn collider_of(s: &super::model::Solid, turn: Rotation, pivot: Vector) -> Collider {
     let r = |d: f64| (d.to_radians()) as f32;
-    let solid_rot = Rotation::from_rotation_z(r(s.rot_deg[2])) * Rotation::from_rotation_y(r(s.rot_deg[1])) * Rotation::from_rotation_x(r(s.rot_deg[0]));
+    let solid_rot = Rotation::from_rotation_z(r(s.rot_deg[2]))
+        * Rotation::from_rotation_y(r(s.rot_deg[1]))
+        * Rotation::from_rotation_x(r(s.rot_deg[0]));
     let world_pos = turn * v(s.pos[0], s.pos[1], s.pos[2]);
     let (builder, extra) = match s.shape {
-        Shape::Cuboid { size } => (ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32), Rotation::IDENTITY),
+        Shape::Cuboid { size } => (
+            ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32),
+            Rotation::IDENTITY,
+        ),
         // rapier's cylinders stand along y, SimTwo's along z.
-        Shape::Cylinder { radius, height } => {
-            (ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32), Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2))
-        }
+        Shape::Cylinder { radius, height } => (
+            ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32),
+            Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        ),
     };
     builder
         .position(Pose::from_parts(world_pos - pivot, turn * solid_rot * extra))

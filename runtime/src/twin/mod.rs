@@ -4,6 +4,6 @@
 
 pub mod arm;
 pub mod model;
-pub mod scene;
 pub mod plot;
+pub mod scene;
 pub mod sim;

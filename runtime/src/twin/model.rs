@@ -5,9 +5,14 @@
 /// The shape of a solid, in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
-    Cuboid { size: [f64; 3] },
+    Cuboid {
+        size: [f64; 3],
+    },
     /// Along the solid's z axis.
-    Cylinder { radius: f64, height: f64 },
+    Cylinder {
+        radius: f64,
+        height: f64,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -51,9 +56,12 @@ pub fn parse(text: &str) -> Result<Model, String> {
             let child = |name: &str| node.children().find(|c| c.has_tag_name(name));
             let num = |name: &str, attr: &str, default: Option<f64>| -> Result<f64, String> {
                 match child(name).and_then(|c| c.attribute(attr)) {
-                    Some(v) => v.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                        format!("line {}: <{name} {attr}='{v}'> is not a number", line(node))
-                    }),
+                    Some(v) => v
+                        .trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| format!("line {}: <{name} {attr}='{v}'> is not a number", line(node))),
                     None => default.ok_or_else(|| format!("line {}: <{kind}> has no <{name} {attr}=…>", line(node))),
                 }
             };
@@ -71,7 +79,8 @@ pub fn parse(text: &str) -> Result<Model, String> {
                 Shape::Cylinder { radius: num("size", "radius", None)?, height: num("size", "z", None)? }
             };
             let pos = [num("pos", "x", Some(0.0))?, num("pos", "y", Some(0.0))?, num("pos", "z", Some(0.0))?];
-            let rot_deg = [num("rot_deg", "x", Some(0.0))?, num("rot_deg", "y", Some(0.0))?, num("rot_deg", "z", Some(0.0))?];
+            let rot_deg =
+                [num("rot_deg", "x", Some(0.0))?, num("rot_deg", "y", Some(0.0))?, num("rot_deg", "z", Some(0.0))?];
             solids.push(Solid { id, shape, mass, pos, rot_deg });
         }
     }

@@ -22,10 +22,19 @@ pub fn write_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String
             .y_label_area_size(56)
             .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
             .map_err(|x| e(&x))?;
-        chart.configure_mesh().x_desc("time (s)").y_desc("degrees").light_line_style(RGBColor(235, 235, 235)).draw().map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("degrees")
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|x| e(&x))?;
         let c = colors[k];
         chart
-            .draw_series(LineSeries::new(rows.iter().map(|r| (r.t, r.cmd_deg[k])), RGBColor(150, 150, 150).stroke_width(3)))
+            .draw_series(LineSeries::new(
+                rows.iter().map(|r| (r.t, r.cmd_deg[k])),
+                RGBColor(150, 150, 150).stroke_width(3),
+            ))
             .map_err(|x| e(&x))?
             .label("commanded")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(150, 150, 150).stroke_width(3)));
@@ -34,7 +43,12 @@ pub fn write_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String
             .map_err(|x| e(&x))?
             .label("measured")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(1)));
-        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(|x| e(&x))?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| e(&x))?;
     }
     let mut chart = ChartBuilder::on(&panels[3])
         .caption("Motor voltages", ("sans-serif", 18))
@@ -43,7 +57,13 @@ pub fn write_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String
         .y_label_area_size(56)
         .build_cartesian_2d(0.0..t_end, -5.5..5.5)
         .map_err(|x| e(&x))?;
-    chart.configure_mesh().x_desc("time (s)").y_desc("volts").light_line_style(RGBColor(235, 235, 235)).draw().map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("volts")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|x| e(&x))?;
     for (k, c) in colors.into_iter().enumerate() {
         chart
             .draw_series(LineSeries::new(rows.iter().map(|r| (r.t, r.volts[k])), c.stroke_width(1)))

@@ -117,22 +117,36 @@ pub fn run(
     let robot = &plan.robot;
     let mut arm = Arm::build(robot)?;
     for f in &scene.fixtures {
-        let c = ColliderBuilder::cuboid((f.size_mm[0] / 2000.0) as f32, (f.size_mm[1] / 2000.0) as f32, (f.size_mm[2] / 2000.0) as f32)
-            .translation(metres(f.center_mm))
-            .friction(0.8)
-            .collision_groups(InteractionGroups::new(FIXTURES, PARTS, InteractionTestMode::And));
+        let c = ColliderBuilder::cuboid(
+            (f.size_mm[0] / 2000.0) as f32,
+            (f.size_mm[1] / 2000.0) as f32,
+            (f.size_mm[2] / 2000.0) as f32,
+        )
+        .translation(metres(f.center_mm))
+        .friction(0.8)
+        .collision_groups(InteractionGroups::new(FIXTURES, PARTS, InteractionTestMode::And));
         arm.world.insert_collider(c, None);
     }
     let mut parts: Vec<SimPart> = Vec::new();
     for p in &scene.parts {
         // A part may sleep while it rests: the magnet's joint wakes it.
         let body = arm.world.insert_body(RigidBodyBuilder::dynamic().translation(metres(p.center_mm)));
-        let c = ColliderBuilder::cuboid((p.size_mm[0] / 2000.0) as f32, (p.size_mm[1] / 2000.0) as f32, (p.size_mm[2] / 2000.0) as f32)
-            .mass((p.mass_g / 1000.0) as f32)
-            .friction(0.8)
-            .collision_groups(InteractionGroups::new(PARTS, PARTS | FIXTURES, InteractionTestMode::And));
+        let c = ColliderBuilder::cuboid(
+            (p.size_mm[0] / 2000.0) as f32,
+            (p.size_mm[1] / 2000.0) as f32,
+            (p.size_mm[2] / 2000.0) as f32,
+        )
+        .mass((p.mass_g / 1000.0) as f32)
+        .friction(0.8)
+        .collision_groups(InteractionGroups::new(PARTS, PARTS | FIXTURES, InteractionTestMode::And));
         arm.world.insert_collider(c, Some(body));
-        parts.push(SimPart { name: p.name.clone(), body, half_mm: p.size_mm.map(|s| s / 2.0), start_mm: p.center_mm, hold: None });
+        parts.push(SimPart {
+            name: p.name.clone(),
+            body,
+            half_mm: p.size_mm.map(|s| s / 2.0),
+            start_mm: p.center_mm,
+            hold: None,
+        });
     }
 
     let design = pi_design(robot);
