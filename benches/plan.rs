@@ -32,7 +32,7 @@ fn planned(cells: usize) -> Plan {
     let src = program(cells);
     let file = SourceFile::new("bench.arm", src.as_str());
     let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
-    plan(c.motion_program().expect("the benchmark program checks"), &file)
+    plan(c.motion_program().expect("the benchmark program checks"))
 }
 
 /// 100,000 samples of a plan that mixes MOVJ, MOVL and blends (a MOVL sample solves IK).
@@ -50,5 +50,5 @@ fn plan_100k_moves(b: divan::Bencher) {
     let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
     let mp = c.motion_program().expect("the benchmark program checks").clone();
     assert_eq!(mp.motions.len(), 100_000);
-    b.bench(|| plan(&mp, &file).segments.len());
+    b.bench(|| plan(&mp).segments.len());
 }

@@ -23,8 +23,10 @@ fn pick_and_place_on_its_scene(b: divan::Bencher) {
     let scene = Scene::from_toml(&scene_text, "scene").unwrap();
     let file = SourceFile::new("pick_and_place.arm", src.as_str());
     let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
-    let p = plan(c.motion_program().unwrap(), &file);
+    let p = plan(c.motion_program().unwrap());
     let simulated = p.duration + armc_runtime::twin::sim::SETTLE_S;
     eprintln!("simulated time per run: {simulated:.3} s at {} Hz physics", p.robot.twin.physics_hz);
-    b.bench(|| run(&p, &scene, Options::default(), &mut |_| {}, &mut |_, _| {}).unwrap().physics_steps);
+    b.bench(|| {
+        run(&p, &scene, Options::default(), &mut |_| {}, &mut |_, _| {}).unwrap().sim().map(|s| s.physics_steps)
+    });
 }

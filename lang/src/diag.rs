@@ -1,9 +1,7 @@
 //! Diagnostics as plain values: a code, a message, a span, extra labels and a help line.
-//! Passes return them; the command line renders them with miette or as JSON.
+//! Passes return them; the command line shows them (a terminal rendering, or JSON).
 
-use crate::source::SourceFile;
 use crate::span::Span;
-use serde_json::{json, Map, Value};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {
@@ -162,72 +160,6 @@ impl Diagnostic {
 
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
-    }
-
-    /// The JSON object of language reference §10.
-    pub fn to_json(&self, src: &SourceFile) -> Value {
-        let mut o = Map::new();
-        o.insert("severity".into(), json!(self.severity.as_str()));
-        o.insert("code".into(), json!(self.code.as_str()));
-        o.insert("message".into(), json!(self.message));
-        if let Some(span) = self.span {
-            let a = src.line_col(span.start);
-            let b = src.line_col(span.end);
-            o.insert("line".into(), json!(a.line));
-            o.insert("column".into(), json!(a.column));
-            o.insert("end_line".into(), json!(b.line));
-            o.insert("end_column".into(), json!(b.column));
-        }
-        if !self.labels.is_empty() {
-            let labels: Vec<Value> = self
-                .labels
-                .iter()
-                .map(|l| {
-                    let p = src.line_col(l.span.start);
-                    json!({"line": p.line, "column": p.column, "message": l.message})
-                })
-                .collect();
-            o.insert("labels".into(), Value::Array(labels));
-        }
-        if let Some(h) = &self.help {
-            o.insert("help".into(), json!(h));
-        }
-        Value::Object(o)
-    }
-
-    /// Renders with miette's graphical handler: source snippet, labels, help.
-    pub fn render(&self, src: &SourceFile, color: bool) -> String {
-        use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic};
-        let mut d = MietteDiagnostic::new(self.message.clone()).with_code(self.code.as_str()).with_severity(match self
-            .severity
-        {
-            Severity::Error => miette::Severity::Error,
-            Severity::Warning => miette::Severity::Warning,
-            Severity::Note => miette::Severity::Advice,
-        });
-        let mut labels = Vec::new();
-        // A bare underline of the whole span would hide labels inside it: leave it out then.
-        let covers_labels =
-            |span: Span| self.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
-        if let Some(span) = self.span.filter(|s| self.primary_label.is_some() || !covers_labels(*s)) {
-            labels.push(LabeledSpan::new_primary_with_span(self.primary_label.clone(), (span.start, span.len())));
-        }
-        for l in &self.labels {
-            labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start, l.span.len())));
-        }
-        d = d.with_labels(labels);
-        if let Some(h) = &self.help {
-            d = d.with_help(h.clone());
-        }
-        let theme = if color { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
-        let handler = GraphicalReportHandler::new_themed(theme).with_width(100);
-        let named = miette::NamedSource::new(src.name.clone(), src.text.clone());
-        let report = miette::Report::new(d).with_source_code(named);
-        let mut out = String::new();
-        match handler.render_report(&mut out, report.as_ref()) {
-            Ok(()) => out,
-            Err(_) => format!("{}[{}]: {}\n", self.severity.as_str(), self.code, self.message),
-        }
     }
 }
 

@@ -266,7 +266,7 @@ impl<'p> Evaluator<'p> {
     }
 
     fn emit(&mut self, kind: MotionKind, span: Span) {
-        self.out.motions.push(Motion { kind, span, context: self.context });
+        self.out.motions.push(Motion { kind, span, line: self.source.line_of(span.start), context: self.context });
     }
 
     // ---- statements ---------------------------------------------------------------------

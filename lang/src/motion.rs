@@ -53,6 +53,8 @@ pub struct Motion {
     pub kind: MotionKind,
     /// The statement that produced it.
     pub span: Span,
+    /// That statement's 1-based source line.
+    pub line: usize,
     /// Its place in [`MotionProgram::contexts`]: the calls and loop iterations it came from.
     pub context: u32,
 }

@@ -4,6 +4,5 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod jet;
-pub mod output;
 pub mod plan;
 pub mod scurve;

@@ -176,7 +176,6 @@ fn tcp_jets(path: &Path, s: Jet) -> [Jet; 3] {
 struct Planner<'a> {
     robot: &'a Robot,
     program: &'a MotionProgram,
-    source: &'a armc_lang::SourceFile,
     segments: Vec<Segment>,
     diagnostics: Vec<Diagnostic>,
     warned: std::collections::HashSet<(usize, Code)>,
@@ -184,12 +183,11 @@ struct Planner<'a> {
 }
 
 /// Plans a motion program (one that evaluated without errors).
-pub fn plan(program: &MotionProgram, source: &armc_lang::SourceFile) -> Plan {
+pub fn plan(program: &MotionProgram) -> Plan {
     let robot = &program.robot;
     let mut p = Planner {
         robot,
         program,
-        source,
         segments: Vec::with_capacity(program.motions.len()),
         diagnostics: Vec::new(),
         warned: Default::default(),
@@ -216,7 +214,7 @@ impl Planner<'_> {
         let mut t = 0.0;
         let mut blends_in = false;
         for (i, m) in motions.iter().enumerate() {
-            let line = self.source.line_of(m.span.start);
+            let line = m.line;
             let rest = |kind, duration: f64, q: Joints, magnet, print| Segment {
                 kind,
                 span: m.span,

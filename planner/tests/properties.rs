@@ -17,7 +17,7 @@ fn plan_src(src: &str) -> Option<Plan> {
     let file = SourceFile::new("p.arm", src);
     let c = compile(src, None, &file, &RobotChoice::default(), &eval::Options::default());
     let mp = c.motion_program()?;
-    let p = plan(mp, &file);
+    let p = plan(mp);
     (!p.diagnostics.iter().any(|d| d.is_error())).then_some(p)
 }
 

@@ -3,17 +3,18 @@
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_planner::plan::{plan, Plan};
+use armc_runtime::report::{RunReport, TraceRow};
 use armc_runtime::twin::scene::Scene;
-use armc_runtime::twin::sim::{run, Options, Report, TraceRow};
+use armc_runtime::twin::sim::{run, Options};
 
 fn planned(src: &str) -> Plan {
     let file = SourceFile::new("t.arm", src);
     let c = compile(src, None, &file, &RobotChoice::default(), &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    plan(c.motion_program().unwrap(), &file)
+    plan(c.motion_program().unwrap())
 }
 
-fn simulate(src: &str, scene: &Scene) -> (Report, Vec<TraceRow>) {
+fn simulate(src: &str, scene: &Scene) -> (RunReport, Vec<TraceRow>) {
     let p = planned(src);
     let mut rows = Vec::new();
     let r = run(&p, scene, Options::default(), &mut |row| rows.push(*row), &mut |_, _| {}).unwrap();
@@ -61,7 +62,7 @@ fn a_part_heavier_than_the_motors_can_lift_ends_in_a_following_error() {
     scene.parts[0].mass_g = 3000.0; // 3 kg of steel on a hobby servo arm
     let (r, rows) = simulate(&example("pick_and_place.arm"), &scene);
     let f = r.fault.as_ref().expect("a following-error fault");
-    assert_eq!(f.kind, "following_error");
+    assert_eq!(f.kind.as_str(), "following_error");
     assert!(f.message.contains("lags its setpoint"), "{}", f.message);
     // It happens while lifting the first cube, not at the end of the program.
     assert!(f.at_s < 8.0, "{}", f.at_s);

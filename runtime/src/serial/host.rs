@@ -4,6 +4,7 @@
 //! clean stop on any fault, refusal, silence or Ctrl-C.
 
 use super::link::{send, FrameReader};
+use crate::report::{motion_count, Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
 use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{
     Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
@@ -25,32 +26,6 @@ const WINDOW: usize = 8;
 /// Heartbeats keep the firmware's watchdog fed while there is nothing else to send.
 const HEARTBEAT_MS: u64 = 50;
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct Fault {
-    pub kind: String,
-    pub message: String,
-    pub at_s: f64,
-}
-
-#[derive(Clone, Debug)]
-pub struct Report {
-    pub duration_s: f64,
-    pub setpoints: usize,
-    pub max_tracking_error_deg: [f64; 3],
-    pub final_joints_deg: [f64; 3],
-    pub brought_home: bool,
-    pub fault: Option<Fault>,
-    /// Frames the host dropped as corrupted, and frames it sent again.
-    pub dropped: u32,
-    pub retransmitted: u32,
-}
-
-impl Report {
-    pub fn ok(&self) -> bool {
-        self.fault.is_none()
-    }
-}
-
 /// Events for the person watching.
 pub enum Event<'a> {
     Note(&'a str),
@@ -60,15 +35,9 @@ pub enum Event<'a> {
         total: usize,
         tracking_deg: f64,
     },
-    /// A telemetry report: time since the run started, the setpoint commanded at its index,
-    /// and what the robot reports.
-    Telemetry {
-        t: f64,
-        commanded_deg: [f64; 3],
-        measured_deg: [f64; 3],
-        millivolts: [i16; 3],
-        magnet: bool,
-    },
+    /// A telemetry report as a trace row: time since the run started, the setpoint commanded
+    /// at its index, what the robot reports, and the TCP of its measured joints.
+    Telemetry(TraceRow),
 }
 
 /// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
@@ -98,10 +67,10 @@ pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
     };
     let mp = MotionProgram {
         robot: robot.clone(),
-        motions: vec![Motion { kind: MotionKind::Move(Box::new(cmd)), span: Default::default(), context: 0 }],
+        motions: vec![Motion { kind: MotionKind::Move(Box::new(cmd)), span: Default::default(), line: 1, context: 0 }],
         contexts: vec![ContextNode { parent: 0, frame: Frame::Root }],
     };
-    Ok(make_plan(&mp, &armc_lang::SourceFile::new("HOME", "")))
+    Ok(make_plan(&mp))
 }
 
 struct InFlight {
@@ -135,7 +104,7 @@ pub fn run(
     plan: &Plan,
     stop: &AtomicBool,
     events: &mut dyn FnMut(Event),
-) -> Result<Report, StartError> {
+) -> Result<RunReport, StartError> {
     let mut port = serialport::new(path, baud)
         .timeout(Duration::from_millis(2))
         .open_native()
@@ -149,7 +118,7 @@ fn stream(
     plan: &Plan,
     stop: &AtomicBool,
     events: &mut dyn FnMut(Event),
-) -> Result<Report, String> {
+) -> Result<RunReport, String> {
     let robot = &plan.robot;
     // Boards like the ESP32 reset when DTR/RTS toggle: hold both released (a pseudo-terminal
     // has no such lines, so errors are ignored).
@@ -160,7 +129,7 @@ fn stream(
     let mut reader = FrameReader::default();
     let mut buf = [0u8; 300];
     let mut seq: u8 = 0;
-    let fault = |kind: &str, message: String| Fault { kind: kind.into(), message, at_s: t0.elapsed().as_secs_f64() };
+    let fault = |kind: FaultKind, message: String| Fault { kind, message, at_s: t0.elapsed().as_secs_f64() };
 
     // Handshake: three tries.
     let mut hello = None;
@@ -193,19 +162,19 @@ fn stream(
     };
     let name = String::from_utf8_lossy(&name[..name_len as usize]).into_owned();
     let expected = super::firmware_config(robot, robot.home.joints_deg).limits_digest();
-    let mut report = Report {
+    let mut report = RunReport {
+        backend: Backend::Serial(SerialRun::default()),
         duration_s: 0.0,
-        setpoints: 0,
+        motions: motion_count(plan),
         max_tracking_error_deg: [0.0; 3],
+        max_tcp_error_mm: None,
         final_joints_deg: robot.home.joints_deg,
-        brought_home: false,
         fault: None,
-        dropped: 0,
-        retransmitted: 0,
+        parts: Vec::new(),
     };
     if name != robot.name || limits_digest != expected {
         report.fault = Some(fault(
-            "refused",
+            FaultKind::Refused,
             format!(
                 "the robot at {path} is '{name}' (firmware {}.{}.{}) and enforces other limits than the description '{}': refusing to run (digest {limits_digest:08x}, expected {expected:08x})",
                 firmware[0], firmware[1], firmware[2], robot.name
@@ -228,17 +197,20 @@ fn stream(
         }
     }
     let Some(first_tel) = telemetry else {
-        report.fault =
-            Some(fault("link_lost", format!("the robot at {path} answered the handshake but sends no telemetry")));
+        report.fault = Some(fault(
+            FaultKind::LinkLost,
+            format!("the robot at {path} answered the handshake but sends no telemetry"),
+        ));
         return Ok(report);
     };
     if first_tel.state == State::Fault as u8 {
         report.fault = Some(fault(
-            "firmware_fault",
+            FaultKind::FirmwareFault,
             format!("the robot reports a latched fault ({:?}); clear it first", Reason::from_u8(first_tel.fault)),
         ));
         return Ok(report);
     }
+    let mut link = SerialRun::default();
     let at_start = first_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
     let home = robot.home.joints_deg;
     let mut streams: Vec<&Plan> = Vec::new();
@@ -249,7 +221,7 @@ fn stream(
             "the robot stands at JOINTS({:.1}°, {:.1}°, {:.1}°): moving it to HOME first (MOVJ, VJ=25%)",
             at_start[0], at_start[1], at_start[2]
         )));
-        report.brought_home = true;
+        link.brought_home = true;
         streams.push(&homing);
     }
     streams.push(plan);
@@ -263,7 +235,7 @@ fn stream(
             points.push((Setpoint { joints_mdeg: s.joints.map(to_mdeg), magnet: s.magnet }, s.joints));
         }
     }
-    report.setpoints = points.len();
+    link.setpoints = points.len();
     let prints: Vec<(usize, &str)> =
         plan.prints().map(|(t, text)| (program_start + (t / 0.01).round() as usize, text)).collect();
     let mut next_print = 0;
@@ -294,7 +266,7 @@ fn stream(
         if stop.load(Ordering::SeqCst) {
             let n = Command::Stop.encode(seq, &mut buf).unwrap_or(0);
             let _ = send(port, &buf[..n]);
-            report.fault = Some(fault("stop_requested", stop_message(&last_tel)));
+            report.fault = Some(fault(FaultKind::StopRequested, stop_message(&last_tel)));
             break;
         }
         // Send what the credit allows.
@@ -305,7 +277,7 @@ fn stream(
                 break;
             }
             if let Err(e) = send_frame(port, &mut buf, seq, next_to_send, count) {
-                report.fault = Some(fault("link_lost", format!("{e} {}", where_text(&last_tel))));
+                report.fault = Some(fault(FaultKind::LinkLost, format!("{e} {}", where_text(&last_tel))));
                 break;
             }
             in_flight.push(InFlight { seq, first: next_to_send as u32, count: count as u8, sent: Instant::now() });
@@ -318,7 +290,7 @@ fn stream(
             if oldest.sent.elapsed() > Duration::from_millis(RETRANSMIT_MS) {
                 next_to_send = oldest.first as usize;
                 in_flight.clear();
-                report.retransmitted += 1;
+                link.retransmitted += 1;
                 continue;
             }
         }
@@ -326,7 +298,7 @@ fn stream(
             let n = Command::Heartbeat.encode(seq, &mut buf).unwrap_or(0);
             if let Err(e) = send(port, &buf[..n]) {
                 report.fault =
-                    Some(fault("link_lost", format!("cannot write to {path}: {e} {}", where_text(&last_tel))));
+                    Some(fault(FaultKind::LinkLost, format!("cannot write to {path}: {e} {}", where_text(&last_tel))));
             }
             seq = seq.wrapping_add(1);
             last_sent = Instant::now();
@@ -354,11 +326,11 @@ fn stream(
                         next_to_send = acked_upto.min(oldest.first as usize);
                     }
                     in_flight.clear();
-                    report.retransmitted += 1;
+                    link.retransmitted += 1;
                 }
                 Some(Reply::Nak { reason, .. }) => {
                     report.fault = Some(fault(
-                        "refused",
+                        FaultKind::Refused,
                         format!("the robot refused a command ({reason:?}) {}", where_text(&last_tel)),
                     ));
                 }
@@ -374,13 +346,15 @@ fn stream(
                         }
                     }
                     let commanded_deg = if i == 0 { at_start } else { points[(i - 1).min(points.len() - 1)].1 };
-                    events(Event::Telemetry {
+                    events(Event::Telemetry(TraceRow {
                         t: at(),
-                        commanded_deg,
-                        measured_deg: meas,
-                        millivolts: t.millivolts,
+                        cmd_deg: commanded_deg,
+                        meas_deg: meas,
+                        volts: t.millivolts.map(|v| v as f64 / 1000.0),
+                        amps: None,
+                        tcp_mm: robot.fk(meas),
                         magnet: t.magnet,
-                    });
+                    }));
                     while next_print < prints.len() && prints[next_print].0 <= i {
                         events(Event::Print(prints[next_print].1));
                         next_print += 1;
@@ -389,7 +363,7 @@ fn stream(
                     events(Event::Progress { done: i.min(points.len()), total: points.len(), tracking_deg: tracking });
                     if t.state == State::Fault as u8 {
                         report.fault = Some(fault(
-                            "firmware_fault",
+                            FaultKind::FirmwareFault,
                             format!("the robot's firmware faulted ({:?}) {}", Reason::from_u8(t.fault), where_text(&t)),
                         ));
                     }
@@ -398,7 +372,8 @@ fn stream(
                     if finished && t.state != State::Running as u8 {
                         report.final_joints_deg = t.joints_mdeg.map(|v| v as f64 / 1000.0);
                         report.duration_s = at();
-                        report.dropped = reader.dropped();
+                        link.dropped = reader.dropped();
+                        report.backend = Backend::Serial(link);
                         return Ok(report);
                     }
                 }
@@ -412,7 +387,7 @@ fn stream(
         }
         if last_heard.elapsed() > Duration::from_millis(SILENCE_MS) {
             report.fault = Some(fault(
-                "link_lost",
+                FaultKind::LinkLost,
                 format!("the robot at {path} has been silent for {SILENCE_MS} ms {}", where_text(&last_tel)),
             ));
             break;
@@ -420,7 +395,8 @@ fn stream(
     }
     report.final_joints_deg = last_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
     report.duration_s = at();
-    report.dropped = reader.dropped();
+    link.dropped = reader.dropped();
+    report.backend = Backend::Serial(link);
     Ok(report)
 }
 

@@ -4,6 +4,5 @@
 
 pub mod arm;
 pub mod model;
-pub mod plot;
 pub mod scene;
 pub mod sim;

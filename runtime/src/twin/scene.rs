@@ -67,9 +67,4 @@ impl Scene {
         }
         Ok(scene)
     }
-
-    pub fn load(path: &std::path::Path) -> Result<Scene, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read scene {}: {e}", path.display()))?;
-        Scene::from_toml(&text, &path.display().to_string())
-    }
 }

@@ -5,6 +5,7 @@
 
 use super::arm::{Arm, FIXTURES, PARTS};
 use super::scene::Scene;
+use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::pi_design;
 use armc_fw_core::controller::{JointController, Setpoint};
 use armc_planner::plan::{actuated, Plan};
@@ -12,76 +13,6 @@ use rapier3d::prelude::*;
 
 /// The twin keeps running this long after the plan ends, for the arm to settle (s).
 pub const SETTLE_S: f64 = 0.3;
-
-/// One row of the trace: per controller period.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct TraceRow {
-    pub t: f64,
-    /// Commanded and measured j1, j2, j3 in degrees.
-    pub cmd_deg: [f64; 3],
-    pub meas_deg: [f64; 3],
-    /// Voltage and current of motors 1–3 (the ones turning j1, j2 and φ).
-    pub volts: [f64; 3],
-    pub amps: [f64; 3],
-    pub tcp_mm: [f64; 3],
-    pub magnet: bool,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct PartReport {
-    pub name: String,
-    pub start_mm: [f64; 3],
-    pub end_mm: [f64; 3],
-    /// Still held by the magnet at the end.
-    pub held: bool,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Fault {
-    pub kind: String,
-    pub message: String,
-    pub at_s: f64,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Report {
-    pub duration_s: f64,
-    pub motions: usize,
-    pub max_tracking_error_deg: [f64; 3],
-    pub max_tcp_error_mm: f64,
-    pub final_joints_deg: [f64; 3],
-    pub fault: Option<Fault>,
-    pub parts: Vec<PartReport>,
-    pub physics_steps: u64,
-}
-
-impl Report {
-    pub fn ok(&self) -> bool {
-        self.fault.is_none()
-    }
-
-    /// The summary JSON of cli.md.
-    pub fn to_json(&self) -> serde_json::Value {
-        serde_json::json!({
-            "ok": self.ok(),
-            "backend": "sim",
-            "duration_s": self.duration_s,
-            "motions": self.motions,
-            "max_tracking_error_deg": self.max_tracking_error_deg,
-            "max_tcp_error_mm": self.max_tcp_error_mm,
-            "final_joints_deg": self.final_joints_deg,
-            "fault": self.fault.as_ref().map(|f| serde_json::json!({"kind": f.kind, "message": f.message, "at_s": f.at_s})),
-            "parts": self.parts.iter().map(|p| serde_json::json!({
-                "name": p.name, "start_mm": p.start_mm, "end_mm": p.end_mm, "held": p.held,
-            })).collect::<Vec<_>>(),
-        })
-    }
-
-    /// Parts that ended at least 5 mm from where they started.
-    pub fn parts_moved(&self) -> usize {
-        self.parts.iter().filter(|p| armc_lang::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
-    }
-}
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Options {
@@ -113,7 +44,7 @@ pub fn run(
     options: Options,
     on_row: &mut dyn FnMut(&TraceRow),
     progress: &mut dyn FnMut(f64, f64),
-) -> Result<Report, String> {
+) -> Result<RunReport, String> {
     let robot = &plan.robot;
     let mut arm = Arm::build(robot)?;
     for f in &scene.fixtures {
@@ -162,16 +93,18 @@ pub fn run(
 
     let mut volts = [0.0; 3];
     let mut magnet = false;
-    let mut report = Report {
+    let mut report = RunReport {
+        backend: Backend::Sim(SimRun { physics_steps: 0 }),
         duration_s: 0.0,
-        motions: plan.segments.iter().filter(|s| !matches!(s.kind, armc_planner::plan::SegmentKind::Print)).count(),
+        motions: motion_count(plan),
         max_tracking_error_deg: [0.0; 3],
-        max_tcp_error_mm: 0.0,
+        max_tcp_error_mm: None,
         final_joints_deg: robot.home.joints_deg,
         fault: None,
         parts: Vec::new(),
-        physics_steps: 0,
     };
+    let mut max_tcp_error_mm: f64 = 0.0;
+    let mut physics_steps = 0;
     let started = std::time::Instant::now();
     let mut last_amps = [0.0; 3];
     for n in 0..steps {
@@ -193,7 +126,7 @@ pub fn run(
                 if e > tolerance && report.fault.is_none() {
                     let names = ["j1", "j2", "φ"];
                     report.fault = Some(Fault {
-                        kind: "following_error".into(),
+                        kind: FaultKind::FollowingError,
                         message: format!(
                             "{} lags its setpoint by {:.1}° (tolerance {}°) at t = {:.2} s: the arm cannot follow — too heavy a load, or too fast a move; the arm was at JOINTS({:.1}°, {:.1}°, {:.1}°)",
                             names[k], e, tolerance, t, meas[0], meas[1], meas[2]
@@ -203,12 +136,20 @@ pub fn run(
                 }
             }
             let tcp = arm.tcp_mm();
-            report.max_tcp_error_mm = report.max_tcp_error_mm.max(armc_lang::geometry::dist(tcp, robot.fk(s.joints)));
+            max_tcp_error_mm = max_tcp_error_mm.max(armc_lang::geometry::dist(tcp, robot.fk(s.joints)));
             if s.magnet != magnet {
                 magnet = s.magnet;
                 switch_magnet(&mut arm, &mut parts, magnet, tcp, reach);
             }
-            on_row(&TraceRow { t, cmd_deg: s.joints, meas_deg: meas, volts, amps: last_amps, tcp_mm: tcp, magnet });
+            on_row(&TraceRow {
+                t,
+                cmd_deg: s.joints,
+                meas_deg: meas,
+                volts,
+                amps: Some(last_amps),
+                tcp_mm: tcp,
+                magnet,
+            });
             progress(t, end);
             if report.fault.is_some() {
                 report.duration_s = t;
@@ -224,9 +165,11 @@ pub fn run(
         let out = arm.drive(volts);
         last_amps = out.map(|o| o.i);
         arm.step();
-        report.physics_steps += 1;
+        physics_steps += 1;
         report.duration_s = t + dt;
     }
+    report.backend = Backend::Sim(SimRun { physics_steps });
+    report.max_tcp_error_mm = Some(max_tcp_error_mm);
     report.final_joints_deg = arm.coordinates().joints_deg();
     report.parts = parts
         .iter()

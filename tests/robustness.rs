@@ -1,6 +1,7 @@
 //! No input panics the front end: arbitrary bytes, mutated example programs, and every
 //! diagnostic they produce renders (terminal and JSON) without panicking either.
 
+use armc::output::diag::{render, to_json};
 use armc_lang::{front_end, SourceFile};
 use proptest::prelude::*;
 
@@ -8,8 +9,8 @@ fn run(bytes: &[u8]) {
     let (file, bad) = SourceFile::from_bytes("fuzz.arm", bytes);
     let fe = front_end(&file.text, bad);
     for d in &fe.diagnostics {
-        let _ = d.render(&file, false);
-        let j = d.to_json(&file);
+        let _ = render(d, &file, false);
+        let j = to_json(d, &file);
         assert!(j["code"].is_string());
         if let Some(span) = d.span {
             assert!(span.start <= span.end && span.end <= file.text.len() + 1, "{d:?}");
@@ -18,7 +19,7 @@ fn run(bytes: &[u8]) {
 }
 
 fn examples() -> Vec<String> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
     let mut out = Vec::new();
     for sub in ["", "errors"] {
         for e in std::fs::read_dir(format!("{dir}/{sub}")).unwrap() {

@@ -1,56 +1,14 @@
-//! What `armc plan` writes: CSV samples, JSON segments and an SVG plot.
+//! SVG plots: a plan over time (`plan --plot`) and a run's trace (`run --plot`).
 
-use crate::plan::{Plan, SegmentKind};
+use armc_planner::plan::{Plan, SegmentKind};
+use armc_runtime::report::TraceRow;
 use plotters::prelude::*;
-use std::io::{self, Write};
-
-/// The plan sampled every `dt`: `t_s,j1_deg,j2_deg,j3_deg,x_mm,y_mm,z_mm,magnet`, streamed.
-pub fn write_csv(plan: &Plan, dt: f64, out: &mut dyn Write) -> io::Result<()> {
-    writeln!(out, "t_s,j1_deg,j2_deg,j3_deg,x_mm,y_mm,z_mm,magnet")?;
-    for s in plan.samples(dt) {
-        writeln!(
-            out,
-            "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
-            s.t,
-            s.joints[0],
-            s.joints[1],
-            s.joints[2],
-            s.tcp[0],
-            s.tcp[1],
-            s.tcp[2],
-            u8::from(s.magnet)
-        )?;
-    }
-    Ok(())
-}
-
-/// The segments as JSON (cli.md): one per executed motion, WAIT or MAGNET statement.
-pub fn to_json(plan: &Plan) -> serde_json::Value {
-    let segments: Vec<serde_json::Value> = plan
-        .segments
-        .iter()
-        .filter(|s| s.kind != SegmentKind::Print)
-        .map(|s| {
-            serde_json::json!({
-                "kind": s.kind.name(),
-                "line": s.line,
-                "t_start_s": s.t_start,
-                "t_end_s": s.t_end,
-                "v_mm_s": s.v_mm_s,
-                "zone_mm": s.zone_mm,
-                "end_joints_deg": s.q_end,
-                "magnet": s.magnet,
-            })
-        })
-        .collect();
-    serde_json::json!({ "robot": plan.robot.name, "duration_s": plan.duration, "segments": segments })
-}
 
 /// A named, coloured curve of (time, value) points.
 type Series = (String, RGBColor, Vec<(f64, f64)>);
 
 /// Joint angles, joint speeds and TCP speed against time, with the program's lines marked.
-pub fn write_svg(plan: &Plan, path: &std::path::Path) -> Result<(), String> {
+pub fn write_plan_svg(plan: &Plan, path: &std::path::Path) -> Result<(), String> {
     let n = 1500usize;
     let dt = (plan.duration / n as f64).max(1e-3);
     let samples: Vec<_> = plan.samples(dt).collect();
@@ -137,5 +95,79 @@ pub fn write_svg(plan: &Plan, path: &std::path::Path) -> Result<(), String> {
     draw(&panels[1], "Joint speeds", "degrees / s", speeds)?;
     draw(&panels[2], "TCP speed", "mm / s", vec![("TCP".into(), RGBColor(148, 103, 189), tcp_speed)])?;
     root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// A run's trace: commanded against measured joint angles, and the motor voltages.
+pub fn write_run_svg(rows: &[TraceRow], path: &std::path::Path) -> Result<(), String> {
+    let t_end = rows.last().map(|r| r.t).unwrap_or(1.0).max(1e-3);
+    let root = SVGBackend::new(path, (1200, 1100)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let panels = root.split_evenly((4, 1));
+    let colors = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    for k in 0..3 {
+        let name = ["j1", "j2", "j3"][k];
+        let vals = rows.iter().flat_map(|r| [r.cmd_deg[k], r.meas_deg[k]]);
+        let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let pad = ((hi - lo) * 0.1).max(1.0);
+        let mut chart = ChartBuilder::on(&panels[k])
+            .caption(format!("{name}: commanded and measured"), ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(28)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("degrees")
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|x| e(&x))?;
+        let c = colors[k];
+        chart
+            .draw_series(LineSeries::new(
+                rows.iter().map(|r| (r.t, r.cmd_deg[k])),
+                RGBColor(150, 150, 150).stroke_width(3),
+            ))
+            .map_err(|x| e(&x))?
+            .label("commanded")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(150, 150, 150).stroke_width(3)));
+        chart
+            .draw_series(LineSeries::new(rows.iter().map(|r| (r.t, r.meas_deg[k])), c.stroke_width(1)))
+            .map_err(|x| e(&x))?
+            .label("measured")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(1)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| e(&x))?;
+    }
+    let mut chart = ChartBuilder::on(&panels[3])
+        .caption("Motor voltages", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(28)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..t_end, -5.5..5.5)
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("volts")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for (k, c) in colors.into_iter().enumerate() {
+        chart
+            .draw_series(LineSeries::new(rows.iter().map(|r| (r.t, r.volts[k])), c.stroke_width(1)))
+            .map_err(|x| e(&x))?
+            .label(format!("motor {}", k + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(1)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
     Ok(())
 }

@@ -1,0 +1,153 @@
+//! What a run reports, whichever backend ran it: the twin or the robot over serial. Plain data:
+//! the command line writes it as the summary JSON and the trace CSV. (cli.md's `incidents` and
+//! `goals` join [`RunReport`] when the twin reports them.)
+
+/// Why a run stopped early.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaultKind {
+    /// The twin: a coordinate lagged its setpoint by more than the description's tolerance.
+    FollowingError,
+    /// The link went silent, could not be written, or the robot sends no telemetry.
+    LinkLost,
+    /// The robot refused the run or a command (another description, a Nak).
+    Refused,
+    /// The robot's firmware reports a latched fault.
+    FirmwareFault,
+    /// Ctrl-C: the robot was told to stop.
+    StopRequested,
+}
+
+impl FaultKind {
+    /// The `kind` of the summary JSON: `following_error`, `link_lost`, ….
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FaultKind::FollowingError => "following_error",
+            FaultKind::LinkLost => "link_lost",
+            FaultKind::Refused => "refused",
+            FaultKind::FirmwareFault => "firmware_fault",
+            FaultKind::StopRequested => "stop_requested",
+        }
+    }
+
+    /// The kind in words: `following error`, `link lost`, ….
+    pub fn describe(self) -> String {
+        self.as_str().replace('_', " ")
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fault {
+    pub kind: FaultKind,
+    pub message: String,
+    /// Time since the run started (s).
+    pub at_s: f64,
+}
+
+/// One row of the trace: per controller period on the twin, per telemetry report on the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct TraceRow {
+    pub t: f64,
+    /// Commanded and measured j1, j2, j3 in degrees.
+    pub cmd_deg: [f64; 3],
+    pub meas_deg: [f64; 3],
+    /// Voltage of motors 1–3 (the ones turning j1, j2 and φ).
+    pub volts: [f64; 3],
+    /// Their currents, where the backend measures them (the robot does not).
+    pub amps: Option<[f64; 3]>,
+    pub tcp_mm: [f64; 3],
+    pub magnet: bool,
+}
+
+/// Where a part of the scene started and ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartReport {
+    pub name: String,
+    pub start_mm: [f64; 3],
+    pub end_mm: [f64; 3],
+    /// Still held by the magnet at the end.
+    pub held: bool,
+}
+
+/// What only the twin reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimRun {
+    pub physics_steps: u64,
+}
+
+/// What only the serial link reports.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SerialRun {
+    /// Setpoints streamed, the move to HOME included.
+    pub setpoints: usize,
+    /// The robot stood elsewhere and was moved to HOME first.
+    pub brought_home: bool,
+    /// Frames the host dropped as corrupted, and frames it sent again.
+    pub dropped: u32,
+    pub retransmitted: u32,
+}
+
+/// The backend that ran, with what only it reports.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Backend {
+    Sim(SimRun),
+    Serial(SerialRun),
+}
+
+impl Backend {
+    /// The `backend` of the summary JSON: `sim` or `serial`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Sim(_) => "sim",
+            Backend::Serial(_) => "serial",
+        }
+    }
+}
+
+/// One run, on either backend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunReport {
+    pub backend: Backend,
+    /// How long it ran (s): simulated time on the twin, wall time on the robot.
+    pub duration_s: f64,
+    /// The program's motions: its plan's segments other than PRINTs.
+    pub motions: usize,
+    pub max_tracking_error_deg: [f64; 3],
+    /// The twin's TCP against the plan's; the robot reports no TCP.
+    pub max_tcp_error_mm: Option<f64>,
+    pub final_joints_deg: [f64; 3],
+    pub fault: Option<Fault>,
+    /// The scene's parts (the twin only).
+    pub parts: Vec<PartReport>,
+}
+
+impl RunReport {
+    pub fn ok(&self) -> bool {
+        self.fault.is_none()
+    }
+
+    /// Parts that ended at least 5 mm from where they started.
+    pub fn parts_moved(&self) -> usize {
+        self.parts.iter().filter(|p| armc_lang::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
+    }
+
+    /// The twin's extras, if the twin ran.
+    pub fn sim(&self) -> Option<&SimRun> {
+        match &self.backend {
+            Backend::Sim(s) => Some(s),
+            Backend::Serial(_) => None,
+        }
+    }
+
+    /// The serial link's extras, if the robot ran.
+    pub fn serial(&self) -> Option<&SerialRun> {
+        match &self.backend {
+            Backend::Serial(s) => Some(s),
+            Backend::Sim(_) => None,
+        }
+    }
+}
+
+/// The motions a plan runs: its segments other than PRINTs.
+pub fn motion_count(plan: &armc_planner::plan::Plan) -> usize {
+    plan.segments.iter().filter(|s| s.kind != armc_planner::plan::SegmentKind::Print).count()
+}

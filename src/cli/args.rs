@@ -1,0 +1,189 @@
+//! The command line's arguments (cli.md), as clap parses them.
+
+use armc_lang::eval;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "armc", version, about = "Check, plan and run .arm programs for the EEZYbotARM MK2")]
+#[command(after_help = inputs_help())]
+#[command(propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// What armc reads and refuses, for `armc --help`.
+fn inputs_help() -> String {
+    format!(
+        "Inputs (programs, scenes, robot descriptions) must be regular files of at most {} MiB;\nno output may be written over one of them.",
+        armc::files::MAX_BYTES >> 20
+    )
+}
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Diagnostics with source snippets, for people.
+    Human,
+    /// One JSON object on stdout, for tools.
+    Json,
+}
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum PlanFormat {
+    Csv,
+    Json,
+}
+
+/// A time with its unit, as the language writes it: `10ms`, `0.05s`.
+fn parse_time(text: &str) -> Result<f64, String> {
+    let lexed = armc_lang::lexer::lex(text.trim());
+    match lexed.tokens.as_slice() {
+        [(armc_lang::lexer::Tok::Number(v, u), _), (armc_lang::lexer::Tok::Newline, _)]
+            if u.dim() == Some(armc_lang::units::Dim::TIME) && *v > 0.0 =>
+        {
+            Ok(*v)
+        }
+        _ => Err(format!("`{text}` is not a positive time with its unit, such as 10ms or 0.05s")),
+    }
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Check programs: syntax, names, types and units, then evaluate and plan them to prove every
+    /// target reachable and every limit kept. Prints every problem found.
+    #[command(after_help = "Exit status: 0 no errors (warnings allowed), 1 errors, 2 usage or I/O error.")]
+    Check {
+        /// The .arm files to check.
+        #[arg(required = true, value_name = "FILE")]
+        files: Vec<PathBuf>,
+        /// How to print the diagnostics.
+        #[arg(long, value_enum, default_value_t = Format::Human)]
+        format: Format,
+        #[command(flatten)]
+        program: ProgramOpts,
+    },
+    /// Compile a program to its motion plan and write it: CSV samples, JSON segments, an SVG plot.
+    #[command(
+        after_help = "PRINT output goes to stderr as the program is evaluated; stdout carries only the plan.\nExit status: 0 planned, 1 the program has errors, 2 usage or I/O error."
+    )]
+    Plan {
+        /// The .arm file to plan.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// csv: samples every --dt; json: the segments.
+        #[arg(long, value_enum, default_value_t = PlanFormat::Csv)]
+        format: PlanFormat,
+        /// Sampling interval of the CSV, a time with its unit (10ms, 0.05s).
+        #[arg(long, default_value = "10ms", value_parser = parse_time)]
+        dt: f64,
+        /// Write the plan to this file instead of stdout.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        /// Also draw joint angles, joint speeds and TCP speed over time into this SVG file.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        program: ProgramOpts,
+    },
+    /// Run a program: on the digital twin (--sim), or on the robot over serial (--port).
+    #[command(
+        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: a following error on the twin (the arm could not follow the plan); on the\nrobot, a refusal, a firmware fault, a lost link or Ctrl-C."
+    )]
+    Run {
+        /// The .arm file to run.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// Run on the digital twin: rapier3d physics, the identified motors, the firmware's controller.
+        #[arg(long)]
+        sim: bool,
+        /// Run on the robot at this serial port (or on `armc emulate`'s pseudo-terminal).
+        #[arg(long, value_name = "PATH", conflicts_with = "sim")]
+        port: Option<String>,
+        /// The serial port's speed (with --port).
+        #[arg(long, default_value_t = 115_200)]
+        baud: u32,
+        /// The twin's scene: fixtures and parts (TOML; with --sim).
+        #[arg(long, value_name = "FILE")]
+        scene: Option<PathBuf>,
+        /// Write commanded and measured joints, motor voltages and currents, TCP and magnet (CSV).
+        #[arg(long, value_name = "FILE.csv")]
+        trace: Option<PathBuf>,
+        /// Write the run's summary as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        summary: Option<PathBuf>,
+        /// Draw commanded against measured joint angles and the motor voltages (SVG; with --sim).
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+        /// Pace the simulation to the wall clock (default: as fast as it computes; with --sim).
+        #[arg(long)]
+        realtime: bool,
+        #[command(flatten)]
+        program: ProgramOpts,
+    },
+    /// Run the firmware's own logic on this computer behind a pseudo-terminal, as a stand-in for
+    /// the ESP32: prints `port: /dev/pts/N` first, then serves until killed.
+    #[command(allow_negative_numbers = true)]
+    Emulate {
+        /// Robot description: a built-in name or a .toml file.
+        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+        robot: String,
+        /// Record every frame, both ways, to this file.
+        #[arg(long, value_name = "FILE")]
+        log: Option<PathBuf>,
+        /// Start away from HOME, at these joint angles (degrees).
+        #[arg(long, value_names = ["J1", "J2", "J3"], num_args = 3)]
+        start_joints: Option<Vec<f64>>,
+        /// Drive the digital twin instead of ideal servos: hardware-in-the-loop without hardware.
+        #[arg(long)]
+        twin: bool,
+        /// Flip bytes on the link with this probability, to test recovery (0..1).
+        #[arg(long, value_name = "P", default_value_t = 0.0)]
+        flip_bytes: f64,
+        /// Drop bytes on the link with this probability (0..1).
+        #[arg(long, value_name = "P", default_value_t = 0.0)]
+        drop_bytes: f64,
+    },
+    /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
+    #[command(allow_negative_numbers = true)]
+    Fk {
+        /// Base yaw j1, upper-arm elevation j2 and elbow angle j3, in degrees.
+        #[arg(value_name = "J", num_args = 3, required = true)]
+        joints: Vec<f64>,
+        #[command(flatten)]
+        opts: RobotArg,
+    },
+    /// Inverse kinematics: the joint angles (degrees) that put the TCP at a point (mm).
+    #[command(allow_negative_numbers = true)]
+    #[command(
+        after_help = "Exit status: 0 reachable, 1 unreachable (E300) or outside a limit (E301), 2 usage or I/O error."
+    )]
+    Ik {
+        /// The TCP position x, y, z in millimetres.
+        #[arg(value_name = "COORD", num_args = 3, required = true)]
+        point: Vec<f64>,
+        #[command(flatten)]
+        opts: RobotArg,
+    },
+}
+
+/// How a program is compiled: options that check, plan and run share.
+#[derive(clap::Args, Clone)]
+pub struct ProgramOpts {
+    /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
+    #[arg(long, value_name = "NAME-OR-FILE")]
+    pub robot: Option<String>,
+    /// Evaluation step budget: more steps than this is E401.
+    #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
+    pub max_steps: u64,
+}
+
+#[derive(clap::Args)]
+pub struct RobotArg {
+    /// Robot description: a built-in name or a .toml file.
+    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+    pub robot: String,
+    /// Print plain numbers, or a JSON object.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+}

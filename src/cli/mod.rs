@@ -1,0 +1,53 @@
+//! The command line (see docs/cli.md): one file per command, with the arguments, the terminal
+//! output and the exit status apart. The writers of files are in [`armc::output`], the reading
+//! of inputs in [`armc::files`].
+
+mod args;
+mod check;
+mod emulate;
+mod exit;
+mod kin;
+mod plan;
+mod port;
+mod program;
+mod render;
+mod run;
+mod sim;
+
+use args::{Cli, Command};
+use clap::Parser;
+pub use exit::ExitCode;
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::UsageOrIo } else { ExitCode::Success };
+        }
+    };
+    match cli.command {
+        Command::Check { files, format, program } => check::check(files, format, &program),
+        Command::Plan { file, format, dt, output, plot, program } => {
+            plan::plan(&file, format, dt, output.as_deref(), plot.as_deref(), &program)
+        }
+        Command::Run { file, sim, port, baud, scene, trace, summary, plot, realtime, program } => {
+            let outputs = run::RunOutputs { trace, summary, plot };
+            match (sim, port) {
+                (true, _) => sim::run_sim(&file, scene.as_deref(), &outputs, realtime, &program),
+                (false, Some(port)) => port::run_port(&file, &port, baud, &outputs, &program),
+                (false, None) => {
+                    eprintln!(
+                        "armc run: choose where to run: --sim for the digital twin, or --port PATH for the robot"
+                    );
+                    ExitCode::UsageOrIo
+                }
+            }
+        }
+        Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes } => {
+            emulate::emulate(&robot, log, start_joints, twin, flip_bytes, drop_bytes)
+        }
+        Command::Fk { joints, opts } => kin::fk(&joints, &opts),
+        Command::Ik { point, opts } => kin::ik(&point, &opts),
+    }
+}

@@ -1,0 +1,62 @@
+//! `armc plan`: the motion plan as CSV samples or JSON segments, and its SVG plot.
+
+use super::args::{PlanFormat, ProgramOpts};
+use super::exit::ExitCode;
+use super::program::{check_outputs, load_plan, robot_file};
+use super::render::print_io;
+use armc::output::{plan as out, plot};
+use std::io::Write;
+use std::path::Path;
+
+pub fn plan(
+    path: &Path,
+    format: PlanFormat,
+    dt: f64,
+    output: Option<&Path>,
+    plot_path: Option<&Path>,
+    program: &ProgramOpts,
+) -> ExitCode {
+    let mut inputs = vec![("the program", path)];
+    inputs.extend(robot_file(program.robot.as_deref()).map(|p| ("the robot description", p)));
+    let outputs: Vec<_> =
+        [("-o", output), ("--plot", plot_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
+    if let Err(status) = check_outputs("plan", &inputs, &outputs) {
+        return status;
+    }
+    let plan = match load_plan(path, program) {
+        Ok(p) => p,
+        Err(status) => return status,
+    };
+    for (_, text) in plan.prints() {
+        eprintln!("{text}");
+    }
+    let mut sink: Box<dyn Write> = match output {
+        Some(p) => match std::fs::File::create(p) {
+            Ok(f) => Box::new(std::io::BufWriter::new(f)),
+            Err(e) => {
+                print_io(format!("cannot write {}: {e}", p.display()));
+                return ExitCode::UsageOrIo;
+            }
+        },
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    let written = match format {
+        PlanFormat::Csv => out::write_csv(&plan, dt, &mut sink),
+        PlanFormat::Json => writeln!(sink, "{}", out::to_json(&plan)),
+    }
+    .and_then(|_| sink.flush());
+    if let Err(e) = written {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
+            print_io(format!("cannot write {target}: {e}"));
+            return ExitCode::UsageOrIo;
+        }
+    }
+    if let Some(svg) = plot_path {
+        if let Err(e) = plot::write_plan_svg(&plan, svg) {
+            print_io(format!("cannot write {}: {e}", svg.display()));
+            return ExitCode::UsageOrIo;
+        }
+    }
+    ExitCode::Success
+}

@@ -1,0 +1,86 @@
+//! `armc run --port`: the program streamed to the robot (or the emulator) over serial.
+
+use super::args::ProgramOpts;
+use super::exit::ExitCode;
+use super::program::load_plan;
+use super::render::{progress_bar, say};
+use super::run::RunOutputs;
+use armc_runtime::serial::host::{self, Event};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub fn run_port(path: &Path, port: &str, baud: u32, outputs: &RunOutputs, program: &ProgramOpts) -> ExitCode {
+    if outputs.plot.is_some() {
+        eprintln!("armc run: --plot belongs to --sim for now; --trace and --summary work with --port");
+        return ExitCode::UsageOrIo;
+    }
+    if let Err(status) = outputs.check(path, None, program) {
+        return status;
+    }
+    let plan = match load_plan(path, program) {
+        Ok(p) => p,
+        Err(status) => return status,
+    };
+    let (mut trace, summary) = match outputs.open() {
+        Ok(o) => o,
+        Err(status) => return status,
+    };
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let bar = progress_bar("robot", 1);
+    let result = host::run(port, baud, &plan, &STOP, &mut |e| match e {
+        Event::Note(t) => say(&bar, &format!("armc run: {t}")),
+        Event::Print(t) => say(&bar, t),
+        Event::Progress { done, total, tracking_deg } => {
+            if let Some(b) = &bar {
+                b.set_length(total as u64);
+                b.set_position(done as u64);
+                b.set_message(format!("{done}/{total} setpoints, tracking error {tracking_deg:.2}°"));
+            }
+        }
+        Event::Telemetry(row) => {
+            if let Some(t) = trace.as_mut() {
+                t.row(&row);
+            }
+        }
+    });
+    if let Some(Err(status)) = trace.map(|t| t.finish()) {
+        return status;
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("armc run: {e}");
+            return match e {
+                host::StartError::Open(_) => ExitCode::UsageOrIo,
+                host::StartError::Link(_) => ExitCode::ExecutionFault,
+            };
+        }
+    };
+    if let Some(Err(status)) = summary.map(|s| s.write(&report)) {
+        return status;
+    }
+    let j = report.final_joints_deg;
+    let e = report.max_tracking_error_deg;
+    let link = report.serial().cloned().unwrap_or_default();
+    println!("{} on the robot at {port}: {:.2} s, {} setpoints", path.display(), report.duration_s, link.setpoints);
+    println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}°", e[0], e[1], e[2]);
+    println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
+    if link.retransmitted > 0 || link.dropped > 0 {
+        println!("  link               {} corrupted frames dropped, {} resends", link.dropped, link.retransmitted);
+    }
+    match &report.fault {
+        None => {
+            println!("  ok");
+            ExitCode::Success
+        }
+        Some(f) => {
+            println!("  FAULT");
+            eprintln!("armc run: {} at t = {:.2} s: {}", f.kind.describe(), f.at_s, f.message);
+            ExitCode::ExecutionFault
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! What the commands show on the terminal: diagnostics, notes, a progress bar.
+
+use armc::output::diag::render;
+use armc_lang::{Diagnostic, SourceFile};
+use std::io::IsTerminal;
+
+/// Colour on a terminal, unless `NO_COLOR` is set.
+pub fn use_color() -> bool {
+    std::env::var_os("NO_COLOR").is_none() && std::io::stderr().is_terminal()
+}
+
+/// Prints a program's diagnostics on stderr.
+pub fn print_diagnostics(diagnostics: &[Diagnostic], source: &SourceFile) {
+    let color = use_color();
+    for d in diagnostics {
+        eprint!("{}", render(d, source, color));
+    }
+}
+
+/// Prints a diagnostic that belongs to no source text.
+pub fn print_plain(d: &Diagnostic) {
+    eprint!("{}", render(d, &SourceFile::new("", ""), use_color()));
+}
+
+/// Prints an E001 (a file that cannot be read or written).
+pub fn print_io(message: impl Into<String>) {
+    print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, message));
+}
+
+/// A progress bar on a terminal, nothing elsewhere.
+pub fn progress_bar(what: &str, len: u64) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(len);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(&format!("{{spinner}} {what} {{bar:40}} {{msg}}"))
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    })
+}
+
+/// A line for the person watching: above the progress bar if there is one.
+pub fn say(bar: &Option<indicatif::ProgressBar>, text: &str) {
+    match bar {
+        Some(b) => b.println(text),
+        None => eprintln!("{text}"),
+    }
+}

@@ -1,0 +1,142 @@
+//! `armc run --sim`: the program on the digital twin, with its progress and summary.
+
+use super::args::ProgramOpts;
+use super::exit::ExitCode;
+use super::program::load_plan;
+use super::render::{print_io, print_plain, progress_bar, say};
+use super::run::RunOutputs;
+use armc::files;
+use armc::output::plot;
+use armc_lang::{Code, Diagnostic};
+use armc_runtime::report::RunReport;
+use armc_runtime::twin::{scene::Scene, sim};
+use std::path::Path;
+
+/// The scene of `--scene`, or the empty one; prints why not (exit status 2).
+fn load_scene(path: Option<&Path>) -> Result<Scene, ExitCode> {
+    let Some(p) = path else { return Ok(Scene::default()) };
+    let scene = match files::read_text(p, "scene", files::MAX_BYTES) {
+        Ok(text) => Scene::from_toml(&text, &p.display().to_string()).map_err(|e| (Code::E500, e)),
+        Err(e) => Err((Code::E001, e.to_string())),
+    };
+    scene.map_err(|(code, message)| {
+        print_plain(&Diagnostic::whole_file(code, message));
+        ExitCode::UsageOrIo
+    })
+}
+
+pub fn run_sim(
+    path: &Path,
+    scene_path: Option<&Path>,
+    outputs: &RunOutputs,
+    realtime: bool,
+    program: &ProgramOpts,
+) -> ExitCode {
+    if let Err(status) = outputs.check(path, scene_path, program) {
+        return status;
+    }
+    let plan = match load_plan(path, program) {
+        Ok(p) => p,
+        Err(status) => return status,
+    };
+    let scene = match load_scene(scene_path) {
+        Ok(s) => s,
+        Err(status) => return status,
+    };
+    let (mut trace, summary) = match outputs.open() {
+        Ok(o) => o,
+        Err(status) => return status,
+    };
+    let bar = progress_bar("twin", 1000);
+    let prints: Vec<(f64, String)> = plan.prints().map(|(t, p)| (t, p.to_string())).collect();
+    let mut next_print = 0;
+    let mut rows = Vec::new();
+    let keep_rows = outputs.plot.is_some();
+    let started = std::time::Instant::now();
+    let result = sim::run(
+        &plan,
+        &scene,
+        sim::Options { realtime },
+        &mut |row| {
+            while next_print < prints.len() && prints[next_print].0 <= row.t {
+                say(&bar, &prints[next_print].1);
+                next_print += 1;
+            }
+            if let Some(t) = trace.as_mut() {
+                t.row(row);
+            }
+            if keep_rows {
+                rows.push(*row);
+            }
+        },
+        &mut |t, end| {
+            if let Some(b) = &bar {
+                b.set_position((t / end * 1000.0) as u64);
+                b.set_message(format!("{t:.1} / {end:.1} s"));
+            }
+        },
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => {
+            print_plain(&Diagnostic::whole_file(Code::E500, format!("cannot build the twin: {e}")));
+            return ExitCode::UsageOrIo;
+        }
+    };
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(Err(status)) = trace.map(|t| t.finish()) {
+        return status;
+    }
+    if let Some(Err(status)) = summary.map(|s| s.write(&report)) {
+        return status;
+    }
+    if let Some(p) = &outputs.plot {
+        if let Err(e) = plot::write_run_svg(&rows, p) {
+            print_io(format!("cannot write {}: {e}", p.display()));
+            return ExitCode::UsageOrIo;
+        }
+    }
+    print_summary(path, &report, wall, plan.robot.motion.following_error_deg);
+    match &report.fault {
+        None => ExitCode::Success,
+        Some(f) => {
+            eprintln!("armc run: fault at t = {:.2} s: {}", f.at_s, f.message);
+            ExitCode::ExecutionFault
+        }
+    }
+}
+
+fn print_summary(path: &Path, r: &RunReport, wall: f64, tolerance: f64) {
+    let e = r.max_tracking_error_deg;
+    let j = r.final_joints_deg;
+    println!(
+        "{} on the twin: {:.2} s simulated in {:.2} s ({:.0}x real time)",
+        path.display(),
+        r.duration_s,
+        wall,
+        r.duration_s / wall.max(1e-9)
+    );
+    println!("  motions            {}", r.motions);
+    println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}° (fault beyond {tolerance}°)", e[0], e[1], e[2]);
+    if let Some(tcp) = r.max_tcp_error_mm {
+        println!("  max TCP error      {tcp:.1} mm");
+    }
+    println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
+    if !r.parts.is_empty() {
+        println!("  parts moved        {} of {}", r.parts_moved(), r.parts.len());
+        for p in &r.parts {
+            let f = |v: [f64; 3]| format!("({:.0}, {:.0}, {:.0})", v[0], v[1], v[2]);
+            println!(
+                "    {:<12} {} → {} mm{}",
+                p.name,
+                f(p.start_mm),
+                f(p.end_mm),
+                if p.held { " (still held)" } else { "" }
+            );
+        }
+    }
+    println!("  {}", if r.ok() { "ok" } else { "FAULT" });
+}

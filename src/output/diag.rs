@@ -1,0 +1,68 @@
+//! Diagnostics for people (miette's graphical rendering) and for tools (language.md §10's JSON).
+
+use armc_lang::{Diagnostic, Severity, SourceFile, Span};
+use serde_json::{json, Map, Value};
+
+/// The JSON object of language reference §10.
+pub fn to_json(d: &Diagnostic, src: &SourceFile) -> Value {
+    let mut o = Map::new();
+    o.insert("severity".into(), json!(d.severity.as_str()));
+    o.insert("code".into(), json!(d.code.as_str()));
+    o.insert("message".into(), json!(d.message));
+    if let Some(span) = d.span {
+        let a = src.line_col(span.start);
+        let b = src.line_col(span.end);
+        o.insert("line".into(), json!(a.line));
+        o.insert("column".into(), json!(a.column));
+        o.insert("end_line".into(), json!(b.line));
+        o.insert("end_column".into(), json!(b.column));
+    }
+    if !d.labels.is_empty() {
+        let labels: Vec<Value> = d
+            .labels
+            .iter()
+            .map(|l| {
+                let p = src.line_col(l.span.start);
+                json!({"line": p.line, "column": p.column, "message": l.message})
+            })
+            .collect();
+        o.insert("labels".into(), Value::Array(labels));
+    }
+    if let Some(h) = &d.help {
+        o.insert("help".into(), json!(h));
+    }
+    Value::Object(o)
+}
+
+/// Renders with miette's graphical handler: source snippet, labels, help.
+pub fn render(d: &Diagnostic, src: &SourceFile, color: bool) -> String {
+    use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic};
+    let severity = match d.severity {
+        Severity::Error => miette::Severity::Error,
+        Severity::Warning => miette::Severity::Warning,
+        Severity::Note => miette::Severity::Advice,
+    };
+    let mut m = MietteDiagnostic::new(d.message.clone()).with_code(d.code.as_str()).with_severity(severity);
+    let mut labels = Vec::new();
+    // A bare underline of the whole span would hide labels inside it: leave it out then.
+    let covers_labels = |span: Span| d.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
+    if let Some(span) = d.span.filter(|s| d.primary_label.is_some() || !covers_labels(*s)) {
+        labels.push(LabeledSpan::new_primary_with_span(d.primary_label.clone(), (span.start, span.len())));
+    }
+    for l in &d.labels {
+        labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start, l.span.len())));
+    }
+    m = m.with_labels(labels);
+    if let Some(h) = &d.help {
+        m = m.with_help(h.clone());
+    }
+    let theme = if color { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
+    let handler = GraphicalReportHandler::new_themed(theme).with_width(100);
+    let named = miette::NamedSource::new(src.name.clone(), src.text.clone());
+    let report = miette::Report::new(m).with_source_code(named);
+    let mut out = String::new();
+    match handler.render_report(&mut out, report.as_ref()) {
+        Ok(()) => out,
+        Err(_) => format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message),
+    }
+}
