@@ -29,6 +29,23 @@ fn pick_and_place_on_the_twin_moves_the_parts() {
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(s["ok"], true);
     assert_eq!(s["backend"], "sim");
+    let keys: Vec<&str> = s.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    assert_eq!(
+        keys,
+        [
+            "backend",
+            "duration_s",
+            "fault",
+            "final_joints_deg",
+            "max_tcp_error_mm",
+            "max_tracking_error_deg",
+            "motions",
+            "ok",
+            "parts"
+        ],
+        "the summary's keys (cli.md)"
+    );
+    assert!(s["max_tcp_error_mm"].is_f64() && s["motions"].as_u64().unwrap() > 0);
     assert!(s["fault"].is_null());
     assert_eq!(s["parts"].as_array().unwrap().len(), 4);
     assert_eq!(s["max_tracking_error_deg"].as_array().unwrap().len(), 3);

@@ -89,6 +89,24 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
         assert_eq!(o.status.code(), Some(0), "{f}: {}{}", stdout(&o), stderr(&o));
         let s = summary_of(&summary);
         assert_eq!(s["backend"], "serial");
+        let keys: Vec<&str> = s.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        assert_eq!(
+            keys,
+            [
+                "backend",
+                "brought_home",
+                "duration_s",
+                "fault",
+                "final_joints_deg",
+                "max_tcp_error_mm",
+                "max_tracking_error_deg",
+                "motions",
+                "ok",
+                "parts"
+            ],
+            "{f}: the summary's keys (cli.md)"
+        );
+        assert!(s["max_tcp_error_mm"].is_null() && s["parts"].as_array().unwrap().is_empty());
         let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
         for (a, b) in end.iter().zip(plan_end(&f)) {
             assert!((a - b).abs() <= 0.001, "{f}: ended at {end:?}");
