@@ -25,6 +25,7 @@ pub fn stderr(o: &Output) -> String {
 }
 
 /// The `.arm` files of a folder under the workspace root, as relative paths, sorted.
+#[allow(dead_code)]
 pub fn arm_files(dir: &str) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(root().join(dir))
         .expect("folder exists")
