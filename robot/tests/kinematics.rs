@@ -1,8 +1,9 @@
 //! Kinematics against the reference values and as properties: IK inverts FK across the limits,
-//! and no point the arm can reach is ever refused (a dense scan of joint space).
+//! no point the arm can reach is ever refused (a dense scan of joint space), and the closed-form
+//! FK is the product of the DH transforms.
 
-use armc_lang::kinematics::IkError;
-use armc_lang::robot::Robot;
+use armc_robot::kinematics::{IkError, ReachCheck};
+use armc_robot::{Joints, Robot};
 use proptest::prelude::*;
 
 fn robot() -> Robot {
@@ -23,7 +24,7 @@ fn reference_values() {
     ] {
         assert!(close(r.fk(q), p, 5e-4), "FK{q:?} = {:?}", r.fk(q));
     }
-    let q = r.ik([240.0, 85.0, 200.0]).unwrap();
+    let q = r.ik([240.0, 85.0, 200.0]).unwrap().to_array();
     assert!(close(q, [19.50, 80.29, -90.11], 0.005), "{q:?}");
 }
 
@@ -44,7 +45,7 @@ proptest! {
     #[test]
     fn ik_inverts_fk_across_the_limits(q in legal_joints()) {
         let r = robot();
-        let back = r.ik(r.fk(q)).unwrap();
+        let back = r.ik(r.fk(q)).unwrap().to_array();
         prop_assert!(close(back, q, 1e-9), "{q:?} -> {back:?}");
     }
 
@@ -123,19 +124,46 @@ proptest! {
     #[test]
     fn the_fast_reach_check_agrees_with_ik(x in 0.0..400.0f64, y in -300.0..300.0f64, z in -50.0..350.0f64) {
         let r = robot();
-        let fast = armc_lang::kinematics::ReachCheck::new(&r);
+        let fast = ReachCheck::new(&r.geometry, &r.limits);
         prop_assert_eq!(fast.reachable([x, y, z]), r.ik([x, y, z]).is_ok());
     }
 
     #[test]
     fn the_fast_reach_check_agrees_next_to_the_boundary(q in legal_joints(), dx in -0.01..0.01f64, dz in -0.01..0.01f64) {
         let r = robot();
-        let fast = armc_lang::kinematics::ReachCheck::new(&r);
+        let fast = ReachCheck::new(&r.geometry, &r.limits);
         // Points of the limit surfaces: push a coordinate onto its limit, then nudge.
         let mut q = q;
         q[0] = r.limits.j1_deg[1];
         let p = r.fk(q);
         let p = [p[0] + dx, p[1], p[2] + dz];
         prop_assert_eq!(fast.reachable(p), r.ik(p).is_ok());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 5000, ..ProptestConfig::default() })]
+
+    /// The closed form (the fast path) is the DH chain's product plus the tool offset, for any
+    /// angles, and the TCP's pose turns with j1.
+    #[test]
+    fn the_closed_form_fk_is_the_dh_product(j1 in -180.0..180.0f64, j2 in -180.0..180.0f64, j3 in -180.0..180.0f64) {
+        let g = robot().geometry;
+        let q = Joints::new(j1, j2, j3);
+        let closed = g.fk(q);
+        let dh = g.dh_tool(q);
+        for k in 0..3 {
+            prop_assert!((dh.translation.vector[k] - closed[k]).abs() < 1e-9, "{q:?}: {closed:?} vs {dh:?}");
+        }
+        let m = g.dh_matrix(q);
+        prop_assert!((m[(1, 3)] - closed[1]).abs() < 1e-9);
+        let pose = g.tool_pose(q);
+        prop_assert!((pose.rotation.angle_to(&dh.rotation)).abs() < 1e-9);
+        // The DH frames' z axes: the base's for joint 1, horizontal for joints 2 and 3.
+        let [l1, l2, _] = g.dh_table();
+        let frame1 = l1.transform(j1);
+        let frame2 = frame1 * l2.transform(j2);
+        prop_assert!(frame1.rotation.transform_vector(&armc_robot::nalgebra::Vector3::z()).z.abs() < 1e-12);
+        prop_assert!(frame2.rotation.transform_vector(&armc_robot::nalgebra::Vector3::z()).z.abs() < 1e-12);
     }
 }

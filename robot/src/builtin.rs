@@ -1,0 +1,37 @@
+//! The default arm's numbers for users without the description file (the firmware): the part of
+//! `robots/eezybot-mk2.toml` a board needs. A host test pins [`EEZYBOT_MK2`] to what parsing that
+//! file gives, so the two cannot drift.
+
+use crate::coords::{Actuated, Joints};
+use crate::kinematics::{Elbow, Geometry};
+use crate::limits::Limits;
+use crate::servo::{Coordinate, Servo};
+
+/// What a board built for one description knows of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuiltIn {
+    pub name: &'static str,
+    pub geometry: Geometry,
+    pub limits: Limits,
+    pub home: Joints,
+    /// Limits of the actuated coordinates, per second and per second squared.
+    pub max_speed_deg_s: Actuated,
+    pub max_accel_deg_s2: Actuated,
+    /// Servos 1–3: j1, j2, φ.
+    pub servos: [Servo; 3],
+}
+
+/// `robots/eezybot-mk2.toml`'s numbers.
+pub const EEZYBOT_MK2: BuiltIn = BuiltIn {
+    name: "eezybot-mk2",
+    geometry: Geometry { d1_mm: 92.0, d2_mm: 135.0, d3_mm: 147.0, tool_dx_mm: 87.0, tool_dz_mm: 0.0, elbow: Elbow::Up },
+    limits: Limits { j1_deg: [-45.0, 45.0], j2_deg: [42.5, 125.0], j3_deg: [-145.0, -60.0], phi_deg: [-65.0, 20.0] },
+    home: Joints::new(0.0, 90.0, -90.0),
+    max_speed_deg_s: Actuated::new(90.0, 150.0, 150.0),
+    max_accel_deg_s2: Actuated::new(360.0, 600.0, 600.0),
+    servos: [
+        Servo { coordinate: Coordinate::J1, offset_deg: 90.0, gain: 2.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
+        Servo { coordinate: Coordinate::J2, offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
+        Servo { coordinate: Coordinate::Phi, offset_deg: 90.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
+    ],
+};
