@@ -1,8 +1,8 @@
 //! IK speed, and evaluating + checking a program with 100,000 motion statements.
 //! Run with `cargo bench --bench kinematics`.
 
-use armc_lang::robot::Robot;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
+use armc_robot::Robot;
 
 // The same allocator as the armc binary.
 #[global_allocator]
@@ -33,7 +33,7 @@ fn ik_1000_points(b: divan::Bencher) {
 #[divan::bench(counter = divan::counter::ItemsCount::new(1000usize))]
 fn fk_1000_points(b: divan::Bencher) {
     let r = Robot::default_robot();
-    let qs: Vec<[f64; 3]> = points(&r).iter().map(|p| r.ik(*p).unwrap()).collect();
+    let qs: Vec<armc_robot::Joints> = points(&r).iter().map(|p| r.ik(*p).unwrap()).collect();
     b.bench(|| qs.iter().map(|q| r.fk(divan::black_box(*q))[0]).sum::<f64>());
 }
 

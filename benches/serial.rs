@@ -4,7 +4,7 @@
 
 use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
 use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
-use armc_lang::robot::Robot;
+use armc_robot::Robot;
 use armc_runtime::serial::emulator::{serve, Options};
 use std::io::{Read, Write};
 use std::time::Duration;

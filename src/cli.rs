@@ -117,7 +117,7 @@ enum Command {
     #[command(allow_negative_numbers = true)]
     Emulate {
         /// Robot description: a built-in name or a .toml file.
-        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]
         robot: String,
         /// Record every frame, both ways, to this file.
         #[arg(long, value_name = "FILE")]
@@ -172,7 +172,7 @@ struct ProgramOpts {
 #[derive(clap::Args)]
 struct RobotArg {
     /// Robot description: a built-in name or a .toml file.
-    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]
     robot: String,
     /// Print plain numbers, or a JSON object.
     #[arg(long, value_enum, default_value_t = Format::Human)]
@@ -214,10 +214,10 @@ pub fn main() -> i32 {
 }
 
 /// Loads the robot of `--robot`, or prints why not: the exit status on failure.
-fn robot_or_exit(spec: &str) -> Result<armc_lang::robot::Robot, i32> {
-    armc_lang::robot::Robot::load(spec, None).map_err(|e| {
+fn robot_or_exit(spec: &str) -> Result<armc_robot::Robot, i32> {
+    armc_robot::Robot::load(spec, None, &crate::files::read_text()).map_err(|e| {
         let (code, status) = match e {
-            armc_lang::robot::LoadError::Io { .. } => (armc_lang::Code::E001, 2),
+            armc_robot::LoadError::Io { .. } => (armc_lang::Code::E001, 2),
             _ => (armc_lang::Code::E500, 1),
         };
         print_plain(&Diagnostic::whole_file(code, e.to_string()));
@@ -318,8 +318,11 @@ fn compile_and_plan(
     path: &std::path::Path,
     program: &ProgramOpts,
 ) -> (Vec<Diagnostic>, bool, Option<armc_planner::plan::Plan>) {
-    let choice =
-        RobotChoice { command_line: program.robot.clone(), program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let choice = RobotChoice {
+        command_line: program.robot.clone(),
+        program_dir: path.parent().map(|p| p.to_path_buf()),
+        read: crate::files::read_text(),
+    };
     let c = compile(&source.text, bad_utf8, source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
     let plan = c.motion_program().map(|mp| armc_planner::plan::plan(mp, source));

@@ -6,13 +6,13 @@
 
 use crate::ast::*;
 use crate::diag::{Code, Diagnostic};
-use crate::geometry::{self, Arc, Degenerate};
-use crate::kinematics::{IkError, Joints, Point};
 use crate::motion::*;
-use crate::robot::Robot;
 use crate::source::SourceFile;
 use crate::span::Span;
 use crate::units::{Dim, Unit};
+use armc_robot::geometry::{self, Arc, Degenerate};
+use armc_robot::kinematics::{IkError, Point};
+use armc_robot::{Joints, Robot};
 use std::collections::HashMap;
 use std::sync::Arc as Rc;
 
@@ -727,7 +727,7 @@ impl<'p> Evaluator<'p> {
     /// Checks points along a path no more than [`PATH_CHECK_STEP_MM`] apart (E302).
     fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64) -> bool {
         let n = (length / PATH_CHECK_STEP_MM).ceil().max(1.0) as usize;
-        let reach = crate::kinematics::ReachCheck::new(self.robot);
+        let reach = self.robot.reach_check();
         for k in 1..n {
             let t = k as f64 / n as f64;
             let p = at(t);
@@ -928,7 +928,7 @@ impl<'p> Evaluator<'p> {
         };
         Ok(match name.name.as_str() {
             "pose" => finite_pose(self, [q(0), q(1), q(2)])?,
-            "joints" => Value::Joints([q(0), q(1), q(2)]),
+            "joints" => Value::Joints(Joints::new(q(0), q(1), q(2))),
             "offs" => {
                 let p = pose(0);
                 finite_pose(self, [p[0] + q(1), p[1] + q(2), p[2] + q(3)])?

@@ -1,4 +1,5 @@
-//! The `.arm` language: lexer, parser, checker and diagnostics.
+//! The `.arm` language: lexer, parser, checker, evaluator and diagnostics. The robot it runs
+//! against is an `armc_robot::Robot`, loaded through the caller's file reader.
 //!
 //! Each pass is a function from plain data to plain data, and every pass returns its
 //! problems as [`diag::Diagnostic`] values with spans:
@@ -9,17 +10,15 @@ pub mod builtins;
 pub mod check;
 pub mod diag;
 pub mod eval;
-pub mod geometry;
-pub mod kinematics;
 pub mod lexer;
 pub mod motion;
 pub mod parser;
-pub mod robot;
 pub mod source;
 pub mod span;
 pub mod types;
 pub mod units;
 
+use armc_robot::{LoadError, ReadText, Robot};
 pub use diag::{Code, Diagnostic, Severity};
 pub use source::SourceFile;
 pub use span::Span;
@@ -75,19 +74,37 @@ fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
     FrontEnd { program: parsed.program, checked, diagnostics }
 }
 
-/// Where the robot description comes from, in order of precedence.
-#[derive(Clone, Debug, Default)]
+/// Where the robot description comes from, in order of precedence, and how its files are read.
+#[derive(Clone)]
 pub struct RobotChoice {
     /// `--robot` on the command line: a built-in name or a `.toml` path.
     pub command_line: Option<String>,
     /// The folder of the program's file: `ROBOT "x.toml"` is relative to it.
     pub program_dir: Option<std::path::PathBuf>,
+    /// Reads a description's file and the files it names: the caller's access to files (lang
+    /// reads none itself). The default reads none: built-in descriptions only.
+    pub read: ReadText,
+}
+
+impl Default for RobotChoice {
+    fn default() -> RobotChoice {
+        RobotChoice { command_line: None, program_dir: None, read: armc_robot::description::no_files() }
+    }
+}
+
+impl std::fmt::Debug for RobotChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotChoice")
+            .field("command_line", &self.command_line)
+            .field("program_dir", &self.program_dir)
+            .finish_non_exhaustive()
+    }
 }
 
 /// A program taken as far through the pipeline as its errors allow.
 pub struct Compiled {
     pub front: FrontEnd,
-    pub robot: Option<robot::Robot>,
+    pub robot: Option<Robot>,
     /// Present when the front end found no errors and the robot description loaded.
     pub evaluation: Option<eval::Evaluation>,
     /// Every diagnostic of every pass, in source order.
@@ -110,25 +127,28 @@ impl Compiled {
     }
 }
 
-/// Loads the robot description a program asks for (E001 / E500 on failure).
-/// On failure: the diagnostic, and whether it is an I/O error (exit status 2).
-pub fn load_robot(program: &ast::Program, choice: &RobotChoice) -> Result<robot::Robot, Box<(Diagnostic, bool)>> {
-    let (spec, span, base) = match (&choice.command_line, &program.robot) {
-        (Some(s), _) => (s.clone(), None, None),
-        (None, Some((s, span))) => (s.clone(), Some(*span), choice.program_dir.as_deref()),
-        (None, None) => (robot::DEFAULT.to_string(), None, None),
+/// Loads the robot description a program asks for: `--robot`, else its `ROBOT` statement, else
+/// the default.
+pub fn load_robot(program: &ast::Program, choice: &RobotChoice) -> Result<Robot, LoadError> {
+    let (spec, base) = match (&choice.command_line, &program.robot) {
+        (Some(s), _) => (s.as_str(), None),
+        (None, Some((s, _))) => (s.as_str(), choice.program_dir.as_deref()),
+        (None, None) => (armc_robot::description::DEFAULT, None),
     };
-    robot::Robot::load(&spec, base).map_err(|e| {
-        let (code, io) = match e {
-            robot::LoadError::Io { .. } => (Code::E001, true),
-            _ => (Code::E500, false),
-        };
-        let d = match span {
-            Some(span) => Diagnostic::new(code, span, e.to_string()),
-            None => Diagnostic::whole_file(code, e.to_string()),
-        };
-        Box::new((d, io))
-    })
+    Robot::load(spec, base, &choice.read)
+}
+
+/// A description that did not load as a diagnostic: E001 when its file cannot be read, E500
+/// when it is unknown or invalid; at `span` (the `ROBOT` statement) if it came from there.
+pub fn robot_diagnostic(e: &LoadError, span: Option<Span>) -> Diagnostic {
+    let code = match e {
+        LoadError::Io { .. } => Code::E001,
+        LoadError::Invalid { .. } | LoadError::Unknown { .. } => Code::E500,
+    };
+    match span {
+        Some(span) => Diagnostic::new(code, span, e.to_string()),
+        None => Diagnostic::whole_file(code, e.to_string()),
+    }
 }
 
 /// Lexes, parses, checks and evaluates a program against its robot.
@@ -146,9 +166,10 @@ pub fn compile(
         let robot = match load_robot(&front.program, choice) {
             Ok(r) => Some(r),
             Err(e) => {
-                let (d, io) = *e;
-                io_error = io;
-                diagnostics.push(d);
+                io_error = matches!(e, LoadError::Io { .. });
+                // A ROBOT statement that chose the description is where its error belongs.
+                let span = front.program.robot.as_ref().filter(|_| choice.command_line.is_none()).map(|(_, s)| *s);
+                diagnostics.push(robot_diagnostic(&e, span));
                 None
             }
         };

@@ -3,10 +3,10 @@
 //! chain and loop iterations that produced it.
 
 use crate::ast::MoveKind;
-use crate::kinematics::{Joints, Point};
-use crate::robot::Robot;
 use crate::span::Span;
 use crate::units::Dim;
+use armc_robot::kinematics::Point;
+use armc_robot::{Joints, Robot};
 use std::sync::Arc as Rc;
 
 /// How fast a MOVJ may go.

@@ -225,7 +225,7 @@ fn constants_evaluate_in_dependency_order() {
 fn robot_descriptions_are_chosen_and_validated() {
     let dir = std::env::temp_dir().join(format!("armc-robot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let good = armc_lang::robot::BUILT_IN[0]
+    let good = armc_robot::description::BUILT_IN[0]
         .1
         .replace("j1_deg = [-45.0, 45.0]", "j1_deg = [-80.0, 80.0]")
         .replace("gain = 2.0", "gain = 1.0");
@@ -233,7 +233,9 @@ fn robot_descriptions_are_chosen_and_validated() {
     std::fs::write(dir.join("bad.toml"), good.replace("d2_mm = 135.0", "d2_mm = -135.0")).unwrap();
     let src = "ROBOT \"wide.toml\"\nPROC main()\n  MOVJ JOINTS(60deg, 90deg, -90deg)\nEND\n";
     let file = SourceFile::new("t.arm", src);
-    let choice = RobotChoice { command_line: None, program_dir: Some(dir.clone()) };
+    let read: armc_robot::ReadText =
+        std::sync::Arc::new(|p: &std::path::Path| std::fs::read_to_string(p).map_err(|e| e.to_string()));
+    let choice = RobotChoice { command_line: None, program_dir: Some(dir.clone()), read };
     let c = compile(src, None, &file, &choice, &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
     // The default robot refuses the same move; --robot takes precedence over ROBOT.

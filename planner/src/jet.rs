@@ -2,7 +2,7 @@
 //! path parameter. Running the inverse kinematics on jets gives the joints' exact derivatives
 //! along a line or an arc, which bound joint speed, acceleration and jerk for a TCP motion.
 
-use armc_lang::robot::{Elbow, Robot};
+use armc_robot::{Elbow, Robot};
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// f, f', f'', f''' at one point.
@@ -143,10 +143,7 @@ mod tests {
     fn jets_of_ik_match_finite_differences() {
         let r = Robot::default_robot();
         let (p0, d) = ([200.0, -30.0, 120.0], [0.6, 0.64, -0.48]);
-        let at = |s: f64| {
-            let q = r.ik([p0[0] + d[0] * s, p0[1] + d[1] * s, p0[2] + d[2] * s]).unwrap();
-            [q[0], q[1], q[1] + q[2]]
-        };
+        let at = |s: f64| r.ik([p0[0] + d[0] * s, p0[1] + d[1] * s, p0[2] + d[2] * s]).unwrap().actuated();
         let s0 = 40.0;
         let jets = actuated(&r, [0, 1, 2].map(|k| Jet([p0[k] + d[k] * s0, d[k], 0.0, 0.0])));
         let h = 1e-2;

@@ -56,7 +56,7 @@ pub fn write_svg(plan: &Plan, path: &std::path::Path) -> Result<(), String> {
     let samples: Vec<_> = plan.samples(dt).collect();
     let tcp_speed: Vec<(f64, f64)> = samples
         .windows(2)
-        .map(|w| (w[1].t, armc_lang::geometry::dist(w[1].tcp, w[0].tcp) / (w[1].t - w[0].t).max(1e-12)))
+        .map(|w| (w[1].t, armc_robot::geometry::dist(w[1].tcp, w[0].tcp) / (w[1].t - w[0].t).max(1e-12)))
         .collect();
     let t_end = plan.duration.max(1e-3);
     let root = SVGBackend::new(path, (1200, 900)).into_drawing_area();

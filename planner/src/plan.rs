@@ -16,11 +16,11 @@ use crate::jet::{self, Jet};
 use crate::scurve::{Limits, SCurve};
 use armc_lang::ast::MoveKind;
 use armc_lang::diag::{Code, Diagnostic};
-use armc_lang::geometry::{self, Arc};
-use armc_lang::kinematics::{Joints, Point};
 use armc_lang::motion::{JointSpeed, MotionKind, MotionProgram, MoveCmd};
-use armc_lang::robot::Robot;
 use armc_lang::span::Span;
+use armc_robot::geometry::{self, Arc};
+use armc_robot::kinematics::Point;
+use armc_robot::{Actuated, Joints, Robot};
 
 /// Joint-space derivatives along a TCP path are sampled at least this densely (mm); they vary
 /// smoothly, and the bounds carry a margin.
@@ -108,27 +108,18 @@ pub struct Sample {
     pub magnet: bool,
 }
 
-/// Actuated coordinates (j1, j2, φ) of joint angles.
-pub fn actuated(q: Joints) -> [f64; 3] {
-    [q[0], q[1], q[1] + q[2]]
-}
-
-fn joints_of_actuated(c: [f64; 3]) -> Joints {
-    [c[0], c[1], c[2] - c[1]]
-}
-
 impl Segment {
     fn is_move(&self) -> bool {
         matches!(self.kind, SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc)
     }
 
     /// Actuated coordinates and their first three time derivatives at local time `t`.
-    fn actuated_at(&self, robot: &Robot, t: f64) -> [[f64; 3]; 4] {
+    fn actuated_at(&self, robot: &Robot, t: f64) -> [Actuated; 4] {
         let st = self.profile.at(t);
         match &self.path {
             Path::Joint { q0, q1 } => {
-                let (c0, c1) = (actuated(*q0), actuated(*q1));
-                let mut out = [[0.0; 3]; 4];
+                let (c0, c1) = (q0.actuated(), q1.actuated());
+                let mut out = [Actuated::default(); 4];
                 for k in 0..3 {
                     let d = c1[k] - c0[k];
                     out[0][k] = if st.s >= 1.0 { c1[k] } else { c0[k] + st.s * d };
@@ -140,11 +131,11 @@ impl Segment {
             }
             Path::Line { .. } | Path::Arc(_) => {
                 if t >= self.profile.duration {
-                    return [actuated(self.q_end), [0.0; 3], [0.0; 3], [0.0; 3]];
+                    return at_rest(self.q_end);
                 }
                 // The path parameter's own time series makes the jets derivatives in time.
                 let jets = jet::actuated(robot, tcp_jets(&self.path, Jet([st.s, st.v, st.a, st.j])));
-                let mut out = [[0.0; 3]; 4];
+                let mut out = [Actuated::default(); 4];
                 for k in 0..3 {
                     for o in 0..4 {
                         out[o][k] = jets[k].0[o];
@@ -152,9 +143,14 @@ impl Segment {
                 }
                 out
             }
-            Path::Rest => [actuated(self.q_end), [0.0; 3], [0.0; 3], [0.0; 3]],
+            Path::Rest => at_rest(self.q_end),
         }
     }
+}
+
+/// At rest at `q`: its actuated coordinates, no motion.
+fn at_rest(q: Joints) -> [Actuated; 4] {
+    [q.actuated(), Actuated::default(), Actuated::default(), Actuated::default()]
 }
 
 /// The TCP position as jets of a path parameter jet `s` (arc length in mm).
@@ -294,7 +290,7 @@ impl Planner<'_> {
         let cmd = &MoveCmd { acc: if blended { cmd.acc * 0.5 } else { cmd.acc }, ..cmd.clone() };
         let (path, profile, v_mm_s, kind) = match cmd.kind {
             MoveKind::Joint => {
-                let (c0, c1) = (actuated(cmd.start_joints), actuated(cmd.target_joints));
+                let (c0, c1) = (cmd.start_joints.actuated(), cmd.target_joints.actuated());
                 let mut lim = Limits { v: f64::INFINITY, a: f64::INFINITY, j: f64::INFINITY };
                 for k in 0..3 {
                     let d = (c1[k] - c0[k]).abs();
@@ -460,7 +456,7 @@ impl Planner<'_> {
         let target = robot.fk(prev.q_end);
         // When does the TCP enter the sphere? The last time it is farther than z (bisection).
         let dur = prev.profile.duration;
-        let outside = |t: f64| geometry::dist(robot.fk(joints_of_actuated(prev.actuated_at(robot, t)[0])), target) > z;
+        let outside = |t: f64| geometry::dist(robot.fk(prev.actuated_at(robot, t)[0].joints()), target) > z;
         let (mut lo, mut hi) = (0.0, dur);
         if !outside(lo) {
             lo = 0.0;
@@ -515,7 +511,7 @@ impl Planner<'_> {
         let t0 = prev.profile.duration - overlap;
         let n = ((overlap / 0.002).ceil() as usize).max(8);
         let dt = overlap / n as f64;
-        let c_end = actuated(prev.q_end);
+        let c_end = prev.q_end.actuated();
         let v_tcp = match (prev.v_mm_s, seg.v_mm_s) {
             (Some(a), Some(b)) => Some(a.max(b)),
             _ => None,
@@ -525,7 +521,7 @@ impl Planner<'_> {
             let tau = i as f64 * dt;
             let a = prev.actuated_at(robot, t0 + tau);
             let b = seg.actuated_at(robot, tau);
-            let mut pos = [0.0; 3];
+            let mut pos = Actuated::default();
             for k in 0..3 {
                 pos[k] = a[0][k] - c_end[k] + b[0][k];
                 let lims = [m.max_speed_deg_s[k], m.max_accel_deg_s2[k], m.max_jerk_deg_s3[k]];
@@ -535,7 +531,7 @@ impl Planner<'_> {
                     }
                 }
             }
-            let q = joints_of_actuated(pos);
+            let q = pos.joints();
             if robot.check_limits(q).is_err() {
                 return false;
             }
@@ -565,8 +561,8 @@ impl Plan {
             return Sample {
                 t,
                 joints: home,
-                joint_speeds: [0.0; 3],
-                joint_accels: [0.0; 3],
+                joint_speeds: Joints::default(),
+                joint_accels: Joints::default(),
                 tcp: self.robot.fk(home),
                 magnet: false,
             };
@@ -578,7 +574,7 @@ impl Plan {
         if let Some(prev) = self.segments[..i].iter().rev().find(|s| s.is_move()) {
             if prev.t_end > t + 1e-12 && seg.is_move() {
                 let a = prev.actuated_at(&self.robot, t - prev.t_start);
-                let end = actuated(prev.q_end);
+                let end = prev.q_end.actuated();
                 for k in 0..3 {
                     c[0][k] += a[0][k] - end[k];
                     c[1][k] += a[1][k];
@@ -586,9 +582,7 @@ impl Plan {
                 }
             }
         }
-        let joints = joints_of_actuated(c[0]);
-        let speeds = [c[1][0], c[1][1], c[1][2] - c[1][1]];
-        let accels = [c[2][0], c[2][1], c[2][2] - c[2][1]];
+        let (joints, speeds, accels) = (c[0].joints(), c[1].joints(), c[2].joints());
         Sample { t, joints, joint_speeds: speeds, joint_accels: accels, tcp: self.robot.fk(joints), magnet: seg.magnet }
     }
 

@@ -3,13 +3,15 @@
 //! line and under its speed, and rest-to-rest MOVJ is time-optimal.
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{actuated, plan, Plan, SegmentKind};
+use armc_planner::plan::{plan, Plan, SegmentKind};
 use armc_planner::scurve::{Limits, SCurve};
+use armc_robot::{Joints, Robot};
+use nalgebra::Vector3;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
-fn robot() -> armc_lang::robot::Robot {
-    armc_lang::robot::Robot::default_robot()
+fn robot() -> Robot {
+    Robot::default_robot()
 }
 
 /// Plans a program; None when it does not check (a random path may leave the workspace).
@@ -99,9 +101,9 @@ fn violations(p: &Plan) -> Option<String> {
                 }
             }
         }
-        let (ca, cb) = (actuated(a.joints), actuated(b.joints));
-        let (va, vb) = (actuated(a.joint_speeds), actuated(b.joint_speeds));
-        let (aa, ab) = (actuated(a.joint_accels), actuated(b.joint_accels));
+        let (ca, cb) = (a.joints.actuated(), b.joints.actuated());
+        let (va, vb) = (a.joint_speeds.actuated(), b.joint_speeds.actuated());
+        let (aa, ab) = (a.joint_accels.actuated(), b.joint_accels.actuated());
         let h = b.t - a.t;
         for k in 0..3 {
             if vb[k].abs() > m.max_speed_deg_s[k] * (1.0 + 1e-6) {
@@ -145,8 +147,8 @@ proptest! {
         for seg in p.segments.iter().filter(|s| matches!(s.kind, SegmentKind::Movj | SegmentKind::Movl)) {
             let at_end = p.sample(seg.t_end);
             let target = r.fk(seg.q_end);
-            prop_assert!(armc_lang::geometry::dist(at_end.tcp, target) < 1e-9, "{:?} vs {:?}", at_end.tcp, target);
-            prop_assert!(at_end.joint_speeds.iter().all(|v| v.abs() < 1e-9));
+            prop_assert!(armc_robot::geometry::dist(at_end.tcp, target) < 1e-9, "{:?} vs {:?}", at_end.tcp, target);
+            prop_assert!(at_end.joint_speeds.to_array().iter().all(|v| v.abs() < 1e-9));
         }
     }
 
@@ -163,17 +165,17 @@ proptest! {
         prop_assert!(vmax <= written + 1e-9);
         let r = robot();
         let (p0, p1) = (r.fk(seg.q_start), r.fk(seg.q_end));
-        let dir = armc_lang::geometry::sub(p1, p0);
-        let len = armc_lang::geometry::norm(dir);
+        let dir = Vector3::from(p1) - Vector3::from(p0);
+        let len = dir.norm();
         let mut last: Option<[f64; 3]> = None;
         let n = ((seg.t_end - seg.t_start) / DT) as usize;
         for i in 0..=n {
             let s = p.sample(seg.t_start + i as f64 * DT);
-            let rel = armc_lang::geometry::sub(s.tcp, p0);
-            let off = armc_lang::geometry::norm(armc_lang::geometry::cross(rel, dir)) / len.max(1e-12);
+            let rel = Vector3::from(s.tcp) - Vector3::from(p0);
+            let off = rel.cross(&dir).norm() / len.max(1e-12);
             prop_assert!(off < 1e-3, "{off} mm off the line"); // 1 µm
             if let Some(l) = last {
-                prop_assert!(armc_lang::geometry::dist(s.tcp, l) / DT <= vmax * (1.0 + 1e-6) + 1e-9);
+                prop_assert!(armc_robot::geometry::dist(s.tcp, l) / DT <= vmax * (1.0 + 1e-6) + 1e-9);
             }
             last = Some(s.tcp);
         }
@@ -236,7 +238,7 @@ fn rest_to_rest_movj_is_time_optimal() {
             let seg = p.segments.iter().filter(|s| s.kind == SegmentKind::Movj).nth(1).unwrap();
             let duration = seg.t_end - seg.t_start;
             // The binding coordinate alone sets the time: the slowest of the three.
-            let (ca, cb) = (actuated(a), actuated(b));
+            let (ca, cb) = (Joints::from(a).actuated(), Joints::from(b).actuated());
             let optimal = (0..3)
                 .map(|k| {
                     let d = (cb[k] - ca[k]).abs();

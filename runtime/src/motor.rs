@@ -4,7 +4,7 @@
 //! the supply saturating `u` at ±u_max and a current limit. Coulomb friction `T_Q` opposes the
 //! motion, and holds the shaft still while the driving torque is smaller (as SimTwo does).
 
-use armc_lang::robot::Motor;
+use armc_robot::description::Motor;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorModel {
@@ -84,7 +84,7 @@ impl FreeShaft {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armc_lang::robot::Robot;
+    use armc_robot::Robot;
 
     fn motor() -> MotorModel {
         MotorModel::from_description(&Robot::default_robot().motor)

@@ -4,7 +4,7 @@
 
 use crate::motor::{FreeShaft, MotorModel, MotorOutput};
 use armc_fw_core::controller::{PiDesign, VelocityPi};
-use armc_lang::robot::Robot;
+use armc_robot::Robot;
 
 /// The controller design of a robot description.
 pub fn pi_design(robot: &Robot) -> PiDesign {

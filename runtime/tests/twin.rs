@@ -48,7 +48,7 @@ fn pick_and_place_moves_every_cube_to_its_pallet_slot() {
     // Slots: pallet (200, 100) + ((i MOD 2)·40, (i DIV 2)·40), cube centres 10 mm below the top.
     for (i, p) in r.parts.iter().enumerate() {
         let slot = [200.0 + (i % 2) as f64 * 40.0, 100.0 + (i / 2) as f64 * 40.0, 80.0];
-        let d = armc_lang::geometry::dist(p.end_mm, slot);
+        let d = armc_robot::geometry::dist(p.end_mm, slot);
         assert!(d < 4.0, "{} ended at {:?}, {d:.1} mm from its slot {slot:?}", p.name, p.end_mm);
         assert!(!p.held);
     }

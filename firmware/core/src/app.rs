@@ -6,7 +6,7 @@ use crate::controller::{JointController, PiDesign, Setpoint as ControlSetpoint};
 use crate::frame::{encode, Receiver, MAX_FRAME};
 use crate::machine::{Config, Machine};
 use crate::protocol::{Reply, SETPOINT_PERIOD_MS};
-use crate::servo::{servo_coordinates, Calibration};
+use armc_robot::{Actuated, Servo};
 
 /// What the firmware needs from a board.
 pub trait Board {
@@ -43,7 +43,7 @@ pub struct App {
     motors: Option<([JointController; 3], u32)>,
     next_control: u32,
     volts: [f64; 3],
-    servos: [Calibration; 3],
+    servos: [Servo; 3],
     receiver: Receiver,
     next_tick: u32,
     next_telemetry: u32,
@@ -62,13 +62,14 @@ fn send(board: &mut impl Board, reply: &Reply) {
 }
 
 impl App {
-    pub fn new(cfg: Config, servos: [Calibration; 3], now_ms: u32) -> App {
+    /// The firmware for `cfg`, its servos driven by `cfg.servos`, starting at `now_ms`.
+    pub fn new(cfg: Config, now_ms: u32) -> App {
         App {
             machine: Machine::new(cfg),
             motors: None,
             next_control: now_ms,
             volts: [0.0; 3],
-            servos,
+            servos: cfg.servos,
             receiver: Receiver::default(),
             next_tick: now_ms.wrapping_add(SETPOINT_PERIOD_MS),
             next_telemetry: now_ms.wrapping_add(TELEMETRY_MS),
@@ -108,8 +109,8 @@ impl App {
         while (now.wrapping_sub(self.next_tick) as i32) >= 0 {
             self.machine.tick(self.next_tick);
             self.next_tick = self.next_tick.wrapping_add(SETPOINT_PERIOD_MS);
-            let q = servo_coordinates(self.machine.joints_deg());
-            for (k, (servo, angle)) in self.servos.iter().zip(q).enumerate() {
+            let q = self.machine.joints_deg().actuated();
+            for (k, (servo, angle)) in self.servos.iter().zip(q.to_array()).enumerate() {
                 board.set_servo_pulse_us(k, servo.pulse_us(angle));
             }
             board.set_magnet(self.machine.magnet());
@@ -131,10 +132,7 @@ impl App {
         if self.host_seen && (now.wrapping_sub(self.next_telemetry) as i32) >= 0 {
             self.next_telemetry = now.wrapping_add(TELEMETRY_MS);
             let measured = match board.encoders() {
-                Some((pos, _)) => {
-                    let d = pos.map(f64::to_degrees);
-                    [d[0], d[1], d[2] - d[1]]
-                }
+                Some((pos, _)) => Actuated::from(pos.map(f64::to_degrees)).joints(),
                 None => self.machine.joints_deg(),
             };
             let mv = self.volts.map(|v| (v * 1000.0) as i16);
@@ -147,6 +145,7 @@ impl App {
 mod tests {
     use super::*;
     use crate::protocol::{Command, Setpoint, MAX_SETPOINTS_PER_FRAME};
+    use armc_robot::Coordinate;
 
     /// A board on the bench: bytes in a buffer, outputs recorded, a clock we turn.
     struct Bench {
@@ -194,10 +193,11 @@ mod tests {
 
     #[test]
     fn setpoints_become_servo_pulses_and_the_magnet() {
-        let cal = Calibration { offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 };
-        let base = Calibration { offset_deg: 90.0, gain: 2.0, ..cal };
-        let phi = Calibration { offset_deg: 90.0, ..cal };
-        let mut app = App::new(Config::eezybot_mk2(), [base, cal, phi], 0);
+        let cal =
+            Servo { coordinate: Coordinate::J2, offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 };
+        let base = Servo { coordinate: Coordinate::J1, offset_deg: 90.0, gain: 2.0, ..cal };
+        let phi = Servo { coordinate: Coordinate::Phi, offset_deg: 90.0, ..cal };
+        let mut app = App::new(Config { servos: [base, cal, phi], ..Config::eezybot_mk2() }, 0);
         let mut bench = Bench {
             now: 0,
             input: [0; 1024],

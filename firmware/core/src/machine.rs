@@ -10,6 +10,8 @@
 use crate::protocol::{
     Command, Reason, Reply, Setpoint, State, Telemetry, MAX_NAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
 };
+use armc_robot::builtin::EEZYBOT_MK2;
+use armc_robot::{Actuated, Joints, Limits, Servo};
 
 /// The firmware's version, reported in the handshake.
 pub const FIRMWARE_VERSION: [u8; 3] = [0, 1, 0];
@@ -18,33 +20,42 @@ pub const QUEUE: usize = 256;
 /// No valid frame for this long while moving is a fault.
 pub const WATCHDOG_MS: u32 = 200;
 
-/// What the firmware enforces: the robot's limits (degrees) and speeds, and its name.
+/// Millidegrees round: a setpoint may pass a limit by one of them.
+pub const LIMIT_TOLERANCE_DEG: f64 = 0.001;
+
+/// What the firmware enforces and drives: the robot's limits, speeds and accelerations, its
+/// servos' calibrations and its name.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
-    /// j1, j2, j3 and φ = j2 + j3: [min, max] in degrees.
-    pub limits_deg: [[f64; 2]; 4],
-    /// Actuated coordinates j1, j2, φ: degrees per second and per second squared.
-    pub max_speed_deg_s: [f64; 3],
-    pub max_accel_deg_s2: [f64; 3],
+    /// j1, j2, j3 and φ = j2 + j3.
+    pub limits: Limits,
+    /// Of the actuated coordinates: degrees per second and per second squared.
+    pub max_speed_deg_s: Actuated,
+    pub max_accel_deg_s2: Actuated,
+    /// Servos 1–3: j1, j2, φ.
+    pub servos: [Servo; 3],
     pub name: [u8; MAX_NAME],
     pub name_len: u8,
-    /// Where the arm is when the firmware starts (j1, j2, j3 in degrees).
-    pub start_deg: [f64; 3],
+    /// Where the arm is when the firmware starts.
+    pub start_deg: Joints,
 }
 
 impl Config {
-    /// What a board built for the default description (`robots/eezybot-mk2.toml`) enforces.
-    /// A test on the host checks that it matches the description, so the two cannot drift.
+    /// What a board built for the default description enforces: armc-robot's built-in
+    /// [`EEZYBOT_MK2`], which a host test pins to `robots/eezybot-mk2.toml`.
     pub fn eezybot_mk2() -> Config {
+        let b = EEZYBOT_MK2;
         let mut name = [0u8; MAX_NAME];
-        name[..11].copy_from_slice(b"eezybot-mk2");
+        let n = b.name.len().min(MAX_NAME);
+        name[..n].copy_from_slice(&b.name.as_bytes()[..n]);
         Config {
-            limits_deg: [[-45.0, 45.0], [42.5, 125.0], [-145.0, -60.0], [-65.0, 20.0]],
-            max_speed_deg_s: [90.0, 150.0, 150.0],
-            max_accel_deg_s2: [360.0, 600.0, 600.0],
+            limits: b.limits,
+            max_speed_deg_s: b.max_speed_deg_s,
+            max_accel_deg_s2: b.max_accel_deg_s2,
+            servos: b.servos,
             name,
-            name_len: 11,
-            start_deg: [0.0, 90.0, -90.0],
+            name_len: n as u8,
+            start_deg: b.home,
         }
     }
 
@@ -59,7 +70,8 @@ impl Config {
                 h = h.wrapping_mul(0x0100_0193);
             }
         };
-        for l in self.limits_deg {
+        for k in 0..4 {
+            let l = self.limits.limit(k);
             eat(&l[0].to_le_bytes());
             eat(&l[1].to_le_bytes());
         }
@@ -72,10 +84,6 @@ impl Config {
     }
 }
 
-fn actuated(q: [f64; 3]) -> [f64; 3] {
-    [q[0], q[1], q[1] + q[2]]
-}
-
 /// Degrees to the nearest millidegree (no_std has no `f64::round`).
 pub fn to_mdeg(v: f64) -> i32 {
     let x = v * 1000.0;
@@ -86,8 +94,8 @@ pub fn to_mdeg(v: f64) -> i32 {
     }
 }
 
-fn mdeg(q: [i32; 3]) -> [f64; 3] {
-    q.map(|v| v as f64 / 1000.0)
+fn mdeg(q: [i32; 3]) -> Joints {
+    Joints::from(q.map(|v| v as f64 / 1000.0))
 }
 
 pub struct Machine {
@@ -102,20 +110,20 @@ pub struct Machine {
     /// The index of the setpoint being played.
     playing: u32,
     /// The commanded position and speed of the actuated coordinates.
-    position: [f64; 3],
-    speed: [f64; 3],
+    position: Actuated,
+    speed: Actuated,
     magnet: bool,
     last_frame_ms: u32,
     /// The last queued setpoint, which the next one is checked against.
-    last_queued: [f64; 3],
+    last_queued: Actuated,
     /// The position at the previous tick, and when the latest tick was: for interpolation.
-    previous: [f64; 3],
+    previous: Actuated,
     tick_ms: u32,
 }
 
 impl Machine {
     pub fn new(cfg: Config) -> Machine {
-        let start = actuated(cfg.start_deg);
+        let start = cfg.start_deg.actuated();
         Machine {
             cfg,
             state: State::Idle,
@@ -126,7 +134,7 @@ impl Machine {
             next_index: 0,
             playing: 0,
             position: start,
-            speed: [0.0; 3],
+            speed: Actuated::default(),
             magnet: false,
             last_frame_ms: 0,
             last_queued: start,
@@ -147,20 +155,19 @@ impl Machine {
         (QUEUE - self.len) as u16
     }
 
-    /// The commanded joints j1, j2, j3 in degrees: what the servos are told.
     /// The commanded actuated coordinates (j1, j2, φ) at `now_ms`, interpolated between the last
     /// two ticks — for outputs that update faster than setpoints arrive (a DC motor's controller)
     /// — and their speed, in degrees and degrees per second.
-    pub fn actuated_at(&self, now_ms: u32) -> ([f64; 3], [f64; 3]) {
+    pub fn actuated_at(&self, now_ms: u32) -> (Actuated, Actuated) {
         let dt = SETPOINT_PERIOD_MS as f64;
         let f = (now_ms.wrapping_sub(self.tick_ms) as i32 as f64 / dt).clamp(0.0, 1.0);
-        let p = [0, 1, 2].map(|k| self.previous[k] + (self.position[k] - self.previous[k]) * f);
+        let p = Actuated::from([0, 1, 2].map(|k| self.previous[k] + (self.position[k] - self.previous[k]) * f));
         (p, self.speed)
     }
 
-    pub fn joints_deg(&self) -> [f64; 3] {
-        let c = self.position;
-        [c[0], c[1], c[2] - c[1]]
+    /// The commanded joints j1, j2, j3 in degrees.
+    pub fn joints_deg(&self) -> Joints {
+        self.position.joints()
     }
 
     pub fn magnet(&self) -> bool {
@@ -174,17 +181,10 @@ impl Machine {
     }
 
     /// Checks a setpoint against the limits and against the one before it (speed).
-    fn admissible(&self, prev: [f64; 3], sp: &Setpoint) -> Result<[f64; 3], Reason> {
+    fn admissible(&self, prev: Actuated, sp: &Setpoint) -> Result<Actuated, Reason> {
         let q = mdeg(sp.joints_mdeg);
-        let values = [q[0], q[1], q[2], q[1] + q[2]];
-        for (k, v) in values.iter().enumerate() {
-            let [lo, hi] = self.cfg.limits_deg[k];
-            // Millidegrees round: allow one of them.
-            if *v < lo - 0.001 || *v > hi + 0.001 {
-                return Err(Reason::Limit);
-            }
-        }
-        let c = actuated(q);
+        self.cfg.limits.check(q, LIMIT_TOLERANCE_DEG).map_err(|_| Reason::Limit)?;
+        let c = q.actuated();
         let dt = SETPOINT_PERIOD_MS as f64 / 1000.0;
         for k in 0..3 {
             if (c[k] - prev[k]).abs() > self.cfg.max_speed_deg_s[k] * dt * 1.05 + 0.002 {
@@ -293,7 +293,7 @@ impl Machine {
 
     /// Advances by one setpoint period (10 ms) at time `now_ms`.
     pub fn tick(&mut self, now_ms: u32) {
-        let moving = self.speed.iter().any(|v| v.abs() > 1e-9);
+        let moving = self.speed.to_array().iter().any(|v| v.abs() > 1e-9);
         let watched = matches!(self.state, State::Running) || (moving && self.state != State::Fault);
         // Signed difference: a frame stamped a little after this tick's nominal time is fresh,
         // and the millisecond clock may wrap.
@@ -312,9 +312,9 @@ impl Machine {
                 let sp = self.queue[self.head];
                 self.head = (self.head + 1) % QUEUE;
                 self.len -= 1;
-                let c = actuated(mdeg(sp.joints_mdeg));
-                for (k, ck) in c.iter().enumerate() {
-                    self.speed[k] = (ck - self.position[k]) / dt;
+                let c = mdeg(sp.joints_mdeg).actuated();
+                for k in 0..3 {
+                    self.speed[k] = (c[k] - self.position[k]) / dt;
                 }
                 self.position = c;
                 self.magnet = sp.magnet;
@@ -332,13 +332,13 @@ impl Machine {
         }
     }
 
-    pub fn telemetry(&self, measured_deg: [f64; 3], millivolts: [i16; 3]) -> Telemetry {
+    pub fn telemetry(&self, measured_deg: Joints, millivolts: [i16; 3]) -> Telemetry {
         Telemetry {
             state: self.state as u8,
             fault: self.fault as u8,
             queued: self.len as u16,
             index: self.playing,
-            joints_mdeg: measured_deg.map(to_mdeg),
+            joints_mdeg: measured_deg.to_array().map(to_mdeg),
             millivolts,
             magnet: self.magnet,
         }
@@ -516,7 +516,7 @@ mod tests {
                 assert_eq!(&name[..name_len as usize], b"eezybot-mk2");
                 assert_eq!(limits_digest, cfg().limits_digest());
                 let mut other = cfg();
-                other.limits_deg[0][1] = 50.0;
+                other.limits.j1_deg[1] = 50.0;
                 assert_ne!(limits_digest, other.limits_digest());
             }
             r => panic!("{r:?}"),

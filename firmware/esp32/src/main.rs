@@ -9,7 +9,7 @@
 
 use armc_fw_core::app::{App, Board};
 use armc_fw_core::machine::Config;
-use armc_fw_core::servo::Calibration;
+use armc_robot::servo::PERIOD_US;
 use esp_backtrace as _;
 use esp_hal::gpio::{Level, Output, OutputConfig};
 use esp_hal::ledc::channel::{self, ChannelIFace};
@@ -19,18 +19,13 @@ use esp_hal::main;
 use esp_hal::time::{Instant, Rate};
 use esp_hal::uart::{Config as UartConfig, Uart};
 
-/// What this build enforces: the default description's numbers (a host test checks that
-/// `Config::eezybot_mk2` matches robots/eezybot-mk2.toml). A host refuses a robot whose digest
-/// differs from its description's, so another build changes both together.
+/// What this build enforces and how it drives its servos: the default description's numbers,
+/// `armc_robot::builtin::EEZYBOT_MK2` (a host test pins it to robots/eezybot-mk2.toml). A host
+/// refuses a robot whose digest differs from its description's, so another build changes both
+/// together.
 fn config() -> Config {
     Config::eezybot_mk2()
 }
-
-const SERVOS: [Calibration; 3] = [
-    Calibration { offset_deg: 90.0, gain: 2.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
-    Calibration { offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
-    Calibration { offset_deg: 90.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
-];
 
 /// 14-bit duty resolution at 50 Hz: one count is 20 ms / 16384 ≈ 1.2 µs.
 const DUTY_BITS: u32 = 14;
@@ -57,7 +52,7 @@ impl Board for D1R32<'_> {
         let _ = self.uart.write(bytes);
     }
     fn set_servo_pulse_us(&mut self, k: usize, us: f64) {
-        let duty = (us / 20_000.0 * ((1u32 << DUTY_BITS) as f64)) as u32;
+        let duty = (us / PERIOD_US * ((1u32 << DUTY_BITS) as f64)) as u32;
         let _ = self.servos[k].set_duty_hw(duty);
     }
     fn set_magnet(&mut self, on: bool) {
@@ -92,7 +87,7 @@ fn main() -> ! {
     }
     let magnet = Output::new(p.GPIO14, Level::Low, OutputConfig::default());
     let mut board = D1R32 { uart, servos: [ch0, ch1, ch2], magnet, start: Instant::now() };
-    let mut app = App::new(config(), SERVOS, 0);
+    let mut app = App::new(config(), 0);
     loop {
         app.poll(&mut board);
     }

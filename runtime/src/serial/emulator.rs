@@ -2,8 +2,7 @@
 //! that opens like the robot's serial port. Ideal servos: the arm is where it is commanded.
 
 use armc_fw_core::app::{App, Board, MotorControl};
-use armc_fw_core::servo::Calibration;
-use armc_lang::robot::Robot;
+use armc_robot::{Joints, Robot};
 use serialport::{SerialPort, TTYPort};
 use std::io::{self, Read, Write};
 use std::time::{Duration, Instant};
@@ -213,16 +212,7 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
         Some(p) => Some(io::BufWriter::new(std::fs::File::create(p)?)),
         None => None,
     };
-    let start = options.start_deg.unwrap_or(robot.home.joints_deg);
-    let servos = [0, 1, 2].map(|k| {
-        let s = &robot.servos[k];
-        Calibration {
-            offset_deg: s.offset_deg,
-            gain: s.gain,
-            pulse_min_us: s.pulse_min_us,
-            pulse_max_us: s.pulse_max_us,
-        }
-    });
+    let start = options.start_deg.map(Joints::from).unwrap_or(robot.home.joints_deg);
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
     let twin = if options.twin { Some(TwinMotors::new(robot)?) } else { None };
     if twin.is_some() && start != robot.home.joints_deg {
@@ -238,7 +228,7 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
         error: None,
         twin,
     };
-    let mut app = App::new(super::firmware_config(robot, start), servos, 0);
+    let mut app = App::new(super::firmware_config(robot, start), 0);
     if options.twin {
         app = app.with_motor_control(MotorControl {
             design: crate::servo_loop::pi_design(robot),

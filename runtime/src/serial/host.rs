@@ -10,8 +10,8 @@ use armc_fw_core::protocol::{
 };
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
-use armc_lang::robot::Robot;
 use armc_planner::plan::{plan as make_plan, Plan};
+use armc_robot::Robot;
 use serialport::SerialPort;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -87,7 +87,7 @@ pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
     let cmd = MoveCmd {
         kind: MoveKind::Joint,
         start: robot.fk(from),
-        start_joints: from,
+        start_joints: from.into(),
         via: None,
         target: robot.fk(home),
         target_joints: home,
@@ -197,7 +197,7 @@ fn stream(
         duration_s: 0.0,
         setpoints: 0,
         max_tracking_error_deg: [0.0; 3],
-        final_joints_deg: robot.home.joints_deg,
+        final_joints_deg: robot.home.joints_deg.to_array(),
         brought_home: false,
         fault: None,
         dropped: 0,
@@ -240,7 +240,7 @@ fn stream(
         return Ok(report);
     }
     let at_start = first_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
-    let home = robot.home.joints_deg;
+    let home = robot.home.joints_deg.to_array();
     let mut streams: Vec<&Plan> = Vec::new();
     let homing;
     if at_start.iter().zip(home).any(|(a, h)| (a - h).abs() > 0.5) {
@@ -260,7 +260,10 @@ fn stream(
     for p in &streams {
         program_start = points.len(); // the program's own plan comes last
         for s in p.samples(0.01) {
-            points.push((Setpoint { joints_mdeg: s.joints.map(to_mdeg), magnet: s.magnet }, s.joints));
+            points.push((
+                Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet },
+                s.joints.to_array(),
+            ));
         }
     }
     report.setpoints = points.len();

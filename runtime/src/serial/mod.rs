@@ -7,17 +7,18 @@ pub mod link;
 
 use armc_fw_core::machine::Config;
 use armc_fw_core::protocol::MAX_NAME;
-use armc_lang::robot::Robot;
+use armc_robot::{Actuated, Joints, Robot};
 
-/// What the firmware enforces for a robot description (its limits, speeds and name).
-pub fn firmware_config(robot: &Robot, start_deg: [f64; 3]) -> Config {
+/// What the firmware enforces for a robot description (its limits, speeds, servos and name).
+pub fn firmware_config(robot: &Robot, start_deg: Joints) -> Config {
     let mut name = [0u8; MAX_NAME];
     let n = robot.name.len().min(MAX_NAME);
     name[..n].copy_from_slice(&robot.name.as_bytes()[..n]);
     Config {
-        limits_deg: [robot.limits.j1_deg, robot.limits.j2_deg, robot.limits.j3_deg, robot.limits.phi_deg],
-        max_speed_deg_s: robot.motion.max_speed_deg_s,
-        max_accel_deg_s2: robot.motion.max_accel_deg_s2,
+        limits: robot.limits,
+        max_speed_deg_s: Actuated::from(robot.motion.max_speed_deg_s),
+        max_accel_deg_s2: Actuated::from(robot.motion.max_accel_deg_s2),
+        servos: [0, 1, 2].map(|k| robot.servos[k]),
         name,
         name_len: n as u8,
         start_deg,

@@ -12,7 +12,7 @@
 
 use super::model::Shape;
 use crate::motor::{MotorModel, MotorOutput};
-use armc_lang::robot::Robot;
+use armc_robot::{Actuated, Joints, Robot};
 use rapier3d::prelude::*;
 
 /// Collision groups: the arm's own colliders give it mass and shape but touch nothing (the
@@ -50,9 +50,8 @@ pub struct Coordinates {
 
 impl Coordinates {
     /// Joint angles j1, j2, j3 in degrees.
-    pub fn joints_deg(&self) -> [f64; 3] {
-        let p = self.position.map(f64::to_degrees);
-        [p[0], p[1], p[2] - p[1]]
+    pub fn joints_deg(&self) -> Joints {
+        Actuated::from(self.position.map(f64::to_degrees)).joints()
     }
 }
 

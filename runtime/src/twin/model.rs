@@ -96,7 +96,7 @@ mod tests {
 
     #[test]
     fn the_annex_model_has_the_dissertations_masses() {
-        let text = armc_lang::robot::BUILT_IN_FILES[0].1;
+        let text = armc_robot::description::BUILT_IN_FILES[0].1;
         let m = parse(text).unwrap();
         let grams = |id: &str| (m.solid(id).unwrap().mass * 1000.0 * 100.0).round() / 100.0;
         // robot.md: base 87.4, hip 41.42, varm 5.67, link147 4.36, shoulder 27.45, elbow 24,

@@ -7,7 +7,7 @@ use super::arm::{Arm, FIXTURES, PARTS};
 use super::scene::Scene;
 use crate::servo_loop::pi_design;
 use armc_fw_core::controller::{JointController, Setpoint};
-use armc_planner::plan::{actuated, Plan};
+use armc_planner::plan::Plan;
 use rapier3d::prelude::*;
 
 /// The twin keeps running this long after the plan ends, for the arm to settle (s).
@@ -79,7 +79,7 @@ impl Report {
 
     /// Parts that ended at least 5 mm from where they started.
     pub fn parts_moved(&self) -> usize {
-        self.parts.iter().filter(|p| armc_lang::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
+        self.parts.iter().filter(|p| armc_robot::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
     }
 }
 
@@ -167,7 +167,7 @@ pub fn run(
         motions: plan.segments.iter().filter(|s| !matches!(s.kind, armc_planner::plan::SegmentKind::Print)).count(),
         max_tracking_error_deg: [0.0; 3],
         max_tcp_error_mm: 0.0,
-        final_joints_deg: robot.home.joints_deg,
+        final_joints_deg: robot.home.joints_deg.to_array(),
         fault: None,
         parts: Vec::new(),
         physics_steps: 0,
@@ -179,14 +179,14 @@ pub fn run(
         if n % per_tick == 0 {
             let s = plan.sample(t);
             let c = arm.coordinates();
-            let (pos, speed) = (actuated(s.joints), actuated(s.joint_speeds));
+            let (pos, speed) = (s.joints.actuated(), s.joint_speeds.actuated());
             for k in 0..3 {
                 let sp = Setpoint { position: pos[k].to_radians(), speed: speed[k].to_radians() };
                 volts[k] = ctl[k].step(sp, c.position[k], c.speed[k]);
             }
             // Following error, per actuated coordinate.
             let meas = c.joints_deg();
-            let meas_act = actuated(meas);
+            let meas_act = meas.actuated();
             for k in 0..3 {
                 let e = (pos[k] - meas_act[k]).abs();
                 report.max_tracking_error_deg[k] = report.max_tracking_error_deg[k].max((s.joints[k] - meas[k]).abs());
@@ -203,12 +203,20 @@ pub fn run(
                 }
             }
             let tcp = arm.tcp_mm();
-            report.max_tcp_error_mm = report.max_tcp_error_mm.max(armc_lang::geometry::dist(tcp, robot.fk(s.joints)));
+            report.max_tcp_error_mm = report.max_tcp_error_mm.max(armc_robot::geometry::dist(tcp, robot.fk(s.joints)));
             if s.magnet != magnet {
                 magnet = s.magnet;
                 switch_magnet(&mut arm, &mut parts, magnet, tcp, reach);
             }
-            on_row(&TraceRow { t, cmd_deg: s.joints, meas_deg: meas, volts, amps: last_amps, tcp_mm: tcp, magnet });
+            on_row(&TraceRow {
+                t,
+                cmd_deg: s.joints.to_array(),
+                meas_deg: meas.to_array(),
+                volts,
+                amps: last_amps,
+                tcp_mm: tcp,
+                magnet,
+            });
             progress(t, end);
             if report.fault.is_some() {
                 report.duration_s = t;
@@ -227,7 +235,7 @@ pub fn run(
         report.physics_steps += 1;
         report.duration_s = t + dt;
     }
-    report.final_joints_deg = arm.coordinates().joints_deg();
+    report.final_joints_deg = arm.coordinates().joints_deg().to_array();
     report.parts = parts
         .iter()
         .map(|p| PartReport {
