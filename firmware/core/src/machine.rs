@@ -507,6 +507,13 @@ mod tests {
     }
 
     #[test]
+    fn the_limits_digest_is_the_one_hosts_know() {
+        // FNV-1a over j1, j2, j3, φ limits, then speed and acceleration per coordinate, then the
+        // name: the value the protocol's handshake has always carried for the default board.
+        assert_eq!(cfg().limits_digest(), 0x19DF_95F2);
+    }
+
+    #[test]
     fn the_handshake_names_the_robot_and_its_limits() {
         let mut m = Machine::new(cfg());
         let mut buf = [0u8; 8];
