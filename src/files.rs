@@ -107,6 +107,11 @@ pub fn read_description(path: &Path) -> Result<String, String> {
     read_text(path, "robot description", MAX_BYTES).map_err(|e| e.reason.to_string())
 }
 
+/// [`read_description`] in the form robot loading takes it.
+pub fn description_reader() -> armc_robot::ReadText {
+    std::sync::Arc::new(read_description)
+}
+
 /// An input or output file of a command, with what it is for ("the program", "--trace").
 pub type Named<'a> = (&'a str, &'a Path);
 

@@ -2,6 +2,8 @@
 //! the command line writes it as the summary JSON and the trace CSV. (cli.md's `incidents` and
 //! `goals` join [`RunReport`] when the twin reports them.)
 
+use armc_robot::Joints;
+
 /// Why a run stopped early.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FaultKind {
@@ -48,8 +50,8 @@ pub struct Fault {
 pub struct TraceRow {
     pub t: f64,
     /// Commanded and measured j1, j2, j3 in degrees.
-    pub cmd_deg: [f64; 3],
-    pub meas_deg: [f64; 3],
+    pub cmd_deg: Joints,
+    pub meas_deg: Joints,
     /// Voltage of motors 1–3 (the ones turning j1, j2 and φ).
     pub volts: [f64; 3],
     /// Their currents, where the backend measures them (the robot does not).
@@ -114,7 +116,7 @@ pub struct RunReport {
     pub max_tracking_error_deg: [f64; 3],
     /// The twin's TCP against the plan's; the robot reports no TCP.
     pub max_tcp_error_mm: Option<f64>,
-    pub final_joints_deg: [f64; 3],
+    pub final_joints_deg: Joints,
     pub fault: Option<Fault>,
     /// The scene's parts (the twin only).
     pub parts: Vec<PartReport>,
@@ -127,7 +129,7 @@ impl RunReport {
 
     /// Parts that ended at least 5 mm from where they started.
     pub fn parts_moved(&self) -> usize {
-        self.parts.iter().filter(|p| armc_lang::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
+        self.parts.iter().filter(|p| armc_robot::geometry::dist(p.start_mm, p.end_mm) > 5.0).count()
     }
 
     /// The twin's extras, if the twin ran.

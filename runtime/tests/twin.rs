@@ -30,7 +30,7 @@ fn the_arm_follows_a_joint_move_and_holds_home_under_gravity() {
     eprintln!("{r:?}");
     assert!(r.ok(), "{:?}", r.fault);
     assert!(r.max_tracking_error_deg.iter().all(|e| *e < 5.0), "{:?}", r.max_tracking_error_deg);
-    for (a, b) in r.final_joints_deg.iter().zip([0.0, 90.0, -90.0]) {
+    for (a, b) in r.final_joints_deg.to_array().into_iter().zip([0.0, 90.0, -90.0]) {
         assert!((a - b).abs() < 1.0, "{:?}", r.final_joints_deg);
     }
     assert!(rows.len() > 30);
@@ -49,7 +49,7 @@ fn pick_and_place_moves_every_cube_to_its_pallet_slot() {
     // Slots: pallet (200, 100) + ((i MOD 2)·40, (i DIV 2)·40), cube centres 10 mm below the top.
     for (i, p) in r.parts.iter().enumerate() {
         let slot = [200.0 + (i % 2) as f64 * 40.0, 100.0 + (i / 2) as f64 * 40.0, 80.0];
-        let d = armc_lang::geometry::dist(p.end_mm, slot);
+        let d = armc_robot::geometry::dist(p.end_mm, slot);
         assert!(d < 4.0, "{} ended at {:?}, {d:.1} mm from its slot {slot:?}", p.name, p.end_mm);
         assert!(!p.held);
     }

@@ -126,7 +126,7 @@ pub enum Command {
     #[command(allow_negative_numbers = true)]
     Emulate {
         /// Robot description: a built-in name or a .toml file.
-        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+        #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]
         robot: String,
         /// Record every frame, both ways, to this file.
         #[arg(long, value_name = "FILE")]
@@ -181,7 +181,7 @@ pub struct ProgramOpts {
 #[derive(clap::Args)]
 pub struct RobotArg {
     /// Robot description: a built-in name or a .toml file.
-    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_lang::robot::DEFAULT)]
+    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]
     pub robot: String,
     /// Print plain numbers, or a JSON object.
     #[arg(long, value_enum, default_value_t = Format::Human)]

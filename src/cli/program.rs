@@ -23,8 +23,11 @@ pub fn compile_and_plan(
     path: &Path,
     program: &ProgramOpts,
 ) -> (Vec<Diagnostic>, bool, Option<Plan>) {
-    let choice =
-        RobotChoice { command_line: program.robot.clone(), program_dir: path.parent().map(|p| p.to_path_buf()) };
+    let choice = RobotChoice {
+        command_line: program.robot.clone(),
+        program_dir: path.parent().map(|p| p.to_path_buf()),
+        read: files::description_reader(),
+    };
     let c = compile(&source.text, bad_utf8, source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
     let plan = c.motion_program().map(armc_planner::plan::plan);
@@ -54,13 +57,13 @@ pub fn robot_file(spec: Option<&str>) -> Option<&Path> {
 }
 
 /// Loads the robot of `--robot`, or prints why not: the exit status on failure.
-pub fn robot_or_exit(spec: &str) -> Result<armc_lang::robot::Robot, ExitCode> {
-    armc_lang::robot::Robot::load(spec, None).map_err(|e| {
-        let (code, status) = match e {
-            armc_lang::robot::LoadError::Io { .. } => (armc_lang::Code::E001, ExitCode::UsageOrIo),
-            _ => (armc_lang::Code::E500, ExitCode::ProgramErrors),
+pub fn robot_or_exit(spec: &str) -> Result<armc_robot::Robot, ExitCode> {
+    armc_robot::Robot::load(spec, None, &files::description_reader()).map_err(|e| {
+        let status = match e {
+            armc_robot::LoadError::Io { .. } => ExitCode::UsageOrIo,
+            _ => ExitCode::ProgramErrors,
         };
-        print_plain(&Diagnostic::whole_file(code, e.to_string()));
+        print_plain(&armc_lang::robot_diagnostic(&e, None));
         status
     })
 }

@@ -11,8 +11,8 @@ use armc_fw_core::protocol::{
 };
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
-use armc_lang::robot::Robot;
 use armc_planner::plan::{plan as make_plan, Plan};
+use armc_robot::Robot;
 use serialport::SerialPort;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -56,7 +56,7 @@ pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
     let cmd = MoveCmd {
         kind: MoveKind::Joint,
         start: robot.fk(from),
-        start_joints: from,
+        start_joints: from.into(),
         via: None,
         target: robot.fk(home),
         target_joints: home,
@@ -212,7 +212,7 @@ fn stream(
     }
     let mut link = SerialRun::default();
     let at_start = first_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
-    let home = robot.home.joints_deg;
+    let home = robot.home.joints_deg.to_array();
     let mut streams: Vec<&Plan> = Vec::new();
     let homing;
     if at_start.iter().zip(home).any(|(a, h)| (a - h).abs() > 0.5) {
@@ -232,7 +232,10 @@ fn stream(
     for p in &streams {
         program_start = points.len(); // the program's own plan comes last
         for s in p.samples(0.01) {
-            points.push((Setpoint { joints_mdeg: s.joints.map(to_mdeg), magnet: s.magnet }, s.joints));
+            points.push((
+                Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet },
+                s.joints.to_array(),
+            ));
         }
     }
     link.setpoints = points.len();
@@ -348,8 +351,8 @@ fn stream(
                     let commanded_deg = if i == 0 { at_start } else { points[(i - 1).min(points.len() - 1)].1 };
                     events(Event::Telemetry(TraceRow {
                         t: at(),
-                        cmd_deg: commanded_deg,
-                        meas_deg: meas,
+                        cmd_deg: commanded_deg.into(),
+                        meas_deg: meas.into(),
                         volts: t.millivolts.map(|v| v as f64 / 1000.0),
                         amps: None,
                         tcp_mm: robot.fk(meas),
@@ -370,7 +373,7 @@ fn stream(
                     let finished =
                         next_to_send >= points.len() && in_flight.is_empty() && t.queued == 0 && i >= points.len();
                     if finished && t.state != State::Running as u8 {
-                        report.final_joints_deg = t.joints_mdeg.map(|v| v as f64 / 1000.0);
+                        report.final_joints_deg = t.joints_mdeg.map(|v| v as f64 / 1000.0).into();
                         report.duration_s = at();
                         link.dropped = reader.dropped();
                         report.backend = Backend::Serial(link);
@@ -393,7 +396,7 @@ fn stream(
             break;
         }
     }
-    report.final_joints_deg = last_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
+    report.final_joints_deg = last_tel.joints_mdeg.map(|v| v as f64 / 1000.0).into();
     report.duration_s = at();
     link.dropped = reader.dropped();
     report.backend = Backend::Serial(link);

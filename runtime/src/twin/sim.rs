@@ -8,7 +8,7 @@ use super::scene::Scene;
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::pi_design;
 use armc_fw_core::controller::{JointController, Setpoint};
-use armc_planner::plan::{actuated, Plan};
+use armc_planner::plan::Plan;
 use rapier3d::prelude::*;
 
 /// The twin keeps running this long after the plan ends, for the arm to settle (s).
@@ -112,14 +112,14 @@ pub fn run(
         if n % per_tick == 0 {
             let s = plan.sample(t);
             let c = arm.coordinates();
-            let (pos, speed) = (actuated(s.joints), actuated(s.joint_speeds));
+            let (pos, speed) = (s.joints.actuated(), s.joint_speeds.actuated());
             for k in 0..3 {
                 let sp = Setpoint { position: pos[k].to_radians(), speed: speed[k].to_radians() };
                 volts[k] = ctl[k].step(sp, c.position[k], c.speed[k]);
             }
             // Following error, per actuated coordinate.
             let meas = c.joints_deg();
-            let meas_act = actuated(meas);
+            let meas_act = meas.actuated();
             for k in 0..3 {
                 let e = (pos[k] - meas_act[k]).abs();
                 report.max_tracking_error_deg[k] = report.max_tracking_error_deg[k].max((s.joints[k] - meas[k]).abs());
@@ -136,7 +136,7 @@ pub fn run(
                 }
             }
             let tcp = arm.tcp_mm();
-            max_tcp_error_mm = max_tcp_error_mm.max(armc_lang::geometry::dist(tcp, robot.fk(s.joints)));
+            max_tcp_error_mm = max_tcp_error_mm.max(armc_robot::geometry::dist(tcp, robot.fk(s.joints)));
             if s.magnet != magnet {
                 magnet = s.magnet;
                 switch_magnet(&mut arm, &mut parts, magnet, tcp, reach);

@@ -1,42 +1,37 @@
-//! Small 3-D geometry for paths: vectors as `[f64; 3]`, lines and circular arcs.
+//! Path geometry: straight lines and circular arcs between TCP points (`[f64; 3]`), with
+//! nalgebra's vectors doing the algebra.
 
-pub type V3 = [f64; 3];
+use crate::kinematics::Point;
+use crate::math::{atan2, cos, sin};
+use nalgebra::Vector3;
 
-pub fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+fn v(p: Point) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
 }
-pub fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+
+fn p(v: Vector3<f64>) -> Point {
+    [v.x, v.y, v.z]
 }
-pub fn scale(a: V3, k: f64) -> V3 {
-    [a[0] * k, a[1] * k, a[2] * k]
+
+/// The distance between two points.
+pub fn dist(a: Point, b: Point) -> f64 {
+    (v(a) - v(b)).norm()
 }
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-pub fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-pub fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-pub fn dist(a: V3, b: V3) -> f64 {
-    norm(sub(a, b))
-}
+
 /// The point a fraction `t` of the way from `a` to `b`.
-pub fn lerp(a: V3, b: V3, t: f64) -> V3 {
-    add(a, scale(sub(b, a), t))
+pub fn lerp(a: Point, b: Point, t: f64) -> Point {
+    p(v(a) + (v(b) - v(a)) * t)
 }
 
 /// The circle through three points, from `start` through `via` to `end`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Arc {
-    pub center: V3,
+    pub center: Point,
     pub radius: f64,
     /// Unit vector from the center to `start`.
-    pub u: V3,
+    pub u: [f64; 3],
     /// Unit vector in the arc's plane, 90° ahead of `u` in the direction of travel.
-    pub v: V3,
+    pub v: [f64; 3],
     /// The angle swept from `start` to `end`, in radians (0, 2π).
     pub sweep: f64,
 }
@@ -54,39 +49,40 @@ pub enum Degenerate {
 }
 
 impl Arc {
-    pub fn through(start: V3, via: V3, end: V3) -> Result<Arc, Degenerate> {
+    pub fn through(start: Point, via: Point, end: Point) -> Result<Arc, Degenerate> {
         let pts = [start, via, end];
         for (i, j) in [(0, 1), (1, 2), (0, 2)] {
             if dist(pts[i], pts[j]) < DEGENERATE_MM {
                 return Err(Degenerate::Coincide(i, j));
             }
         }
-        let ab = sub(via, start);
-        let ac = sub(end, start);
-        let n = cross(ab, ac);
-        let off_line = norm(n) / norm(ac);
+        let s = v(start);
+        let ab = v(via) - s;
+        let ac = v(end) - s;
+        let n = ab.cross(&ac);
+        let off_line = n.norm() / ac.norm();
         if off_line < DEGENERATE_MM {
             return Err(Degenerate::Collinear { by_mm: off_line });
         }
-        // Circumcenter: start + (|ac|²(n×ab)... ) standard formula.
-        let n2 = dot(n, n);
-        let term1 = scale(cross(n, ab), dot(ac, ac));
-        let term2 = scale(cross(ac, n), dot(ab, ab));
-        let center = add(start, scale(add(term1, term2), 1.0 / (2.0 * n2)));
-        let radius = dist(center, start);
-        let u = scale(sub(start, center), 1.0 / radius);
-        let nn = scale(n, 1.0 / n2.sqrt());
-        let v = cross(nn, u);
-        let angle = |p: V3| {
-            let d = sub(p, center);
-            let a = dot(d, v).atan2(dot(d, u));
+        // The circumcenter: start + (|ac|² (n × ab) + |ab|² (ac × n)) / (2 |n|²).
+        let n2 = n.dot(&n);
+        let term1 = n.cross(&ab) * ac.dot(&ac);
+        let term2 = ac.cross(&n) * ab.dot(&ab);
+        let center = s + (term1 + term2) * (1.0 / (2.0 * n2));
+        let radius = (center - s).norm();
+        let u = (s - center) * (1.0 / radius);
+        let nn = n * (1.0 / crate::math::sqrt(n2));
+        let w = nn.cross(&u);
+        let angle = |q: Point| {
+            let d = v(q) - center;
+            let a = atan2(d.dot(&w), d.dot(&u));
             if a <= 0.0 {
-                a + std::f64::consts::TAU
+                a + core::f64::consts::TAU
             } else {
                 a
             }
         };
-        Ok(Arc { center, radius, u, v, sweep: angle(end) })
+        Ok(Arc { center: p(center), radius, u: p(u), v: p(w), sweep: angle(end) })
     }
 
     pub fn length(&self) -> f64 {
@@ -94,9 +90,9 @@ impl Arc {
     }
 
     /// The point a fraction `t` (0–1) of the way along the arc.
-    pub fn at(&self, t: f64) -> V3 {
+    pub fn at(&self, t: f64) -> Point {
         let a = self.sweep * t;
-        add(self.center, add(scale(self.u, self.radius * a.cos()), scale(self.v, self.radius * a.sin())))
+        p(v(self.center) + (v(self.u) * (self.radius * cos(a)) + v(self.v) * (self.radius * sin(a))))
     }
 }
 
@@ -110,12 +106,12 @@ mod tests {
         let arc = Arc::through(a, b, c).unwrap();
         assert!(dist(arc.center, [0.0, 0.0, 5.0]) < 1e-9);
         assert!((arc.radius - 30.0).abs() < 1e-9);
-        assert!((arc.sweep - std::f64::consts::PI).abs() < 1e-9);
+        assert!((arc.sweep - core::f64::consts::PI).abs() < 1e-9);
         assert!(dist(arc.at(0.5), b) < 1e-9);
         assert!(dist(arc.at(1.0), c) < 1e-9);
         // Three-quarter circle: the via point decides the way round.
         let arc = Arc::through(a, [0.0, -30.0, 5.0], [0.0, 30.0, 5.0]).unwrap();
-        assert!((arc.sweep - 1.5 * std::f64::consts::PI).abs() < 1e-9);
+        assert!((arc.sweep - 1.5 * core::f64::consts::PI).abs() < 1e-9);
     }
 
     #[test]

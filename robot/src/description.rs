@@ -1,9 +1,26 @@
-//! Robot descriptions: the arm's geometry, limits, servos, motor and controller, read from a
-//! TOML file (`robots/eezybot-mk2.toml` is built in). Numbers about the arm live there, never in
-//! code. A file that is malformed or inconsistent is refused with E500 naming the field.
+//! The robot description file: the arm's geometry, limits, servos, motor, controller and twin,
+//! parsed from TOML and validated (`robots/eezybot-mk2.toml` is built in). Numbers about the arm
+//! live there, never in code. Reading files is the caller's: it passes a [`ReadText`], used for
+//! the description and for the files it names (its twin model).
 
+use crate::coords::Joints;
+use crate::kinematics::{Geometry, IkError, Point, ReachCheck};
+use crate::limits::{LimitBreak, Limits, LIMIT_TOLERANCE_DEG};
+use crate::servo::{Coordinate, Servo};
 use serde::{Deserialize, Serialize};
+use std::format;
 use std::path::{Path, PathBuf};
+use std::string::{String, ToString};
+use std::sync::Arc;
+use std::vec::Vec;
+
+/// Reads a text file: the caller's way to the file system (its guards, its errors).
+pub type ReadText = Arc<dyn Fn(&Path) -> Result<String, String> + Send + Sync>;
+
+/// A reader for callers that allow only built-in descriptions: every file is refused.
+pub fn no_files() -> ReadText {
+    Arc::new(|_: &Path| Err("no files can be read here, only built-in descriptions".to_string()))
+}
 
 /// The built-in descriptions: name and TOML text.
 pub const BUILT_IN: [(&str, &str); 1] = [("eezybot-mk2", include_str!("../../robots/eezybot-mk2.toml"))];
@@ -12,6 +29,7 @@ pub const BUILT_IN: [(&str, &str); 1] = [("eezybot-mk2", include_str!("../../rob
 pub const BUILT_IN_FILES: [(&str, &str); 1] =
     [("eezybot-mk2.simtwo.xml", include_str!("../../robots/eezybot-mk2.simtwo.xml"))];
 
+/// The name of the description used when none is chosen.
 pub const DEFAULT: &str = "eezybot-mk2";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,9 +44,30 @@ pub struct Robot {
     pub motor: Motor,
     pub controller: Controller,
     pub twin: Twin,
-    /// The folder of the description's file, for the files it names; `None` when built in.
+    /// Where the description's file is and how it was read, for the files it names; `None`
+    /// when built in.
     #[serde(skip)]
-    pub origin: Option<PathBuf>,
+    pub origin: Option<Origin>,
+}
+
+/// The folder of a description's file and the reader that read it.
+#[derive(Clone)]
+pub struct Origin {
+    pub dir: PathBuf,
+    pub read: ReadText,
+}
+
+impl std::fmt::Debug for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Origin").field("dir", &self.dir).finish_non_exhaustive()
+    }
+}
+
+/// Two origins are the same folder (the readers are not compared).
+impl PartialEq for Origin {
+    fn eq(&self, other: &Origin) -> bool {
+        self.dir == other.dir
+    }
 }
 
 /// How the digital twin builds the arm.
@@ -51,37 +90,10 @@ pub struct Twin {
     pub magnet_reach_mm: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Elbow {
-    Up,
-    Down,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Geometry {
-    pub d1_mm: f64,
-    pub d2_mm: f64,
-    pub d3_mm: f64,
-    pub tool_dx_mm: f64,
-    pub tool_dz_mm: f64,
-    pub elbow: Elbow,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Limits {
-    pub j1_deg: [f64; 2],
-    pub j2_deg: [f64; 2],
-    pub j3_deg: [f64; 2],
-    pub phi_deg: [f64; 2],
-}
-
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Home {
-    pub joints_deg: [f64; 3],
+    pub joints_deg: Joints,
 }
 
 /// Limits of the actuated coordinates (j1, j2, φ) and of the TCP.
@@ -95,25 +107,6 @@ pub struct MotionLimits {
     pub max_tcp_accel_mm_s2: f64,
     pub max_tcp_jerk_mm_s3: f64,
     pub following_error_deg: f64,
-}
-
-/// Which coordinate a servo turns.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Coordinate {
-    J1,
-    J2,
-    Phi,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Servo {
-    pub coordinate: Coordinate,
-    pub offset_deg: f64,
-    pub gain: f64,
-    pub pulse_min_us: f64,
-    pub pulse_max_us: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -182,31 +175,47 @@ fn toml_message(text: &str) -> String {
     }
 }
 
+/// Where a description comes from: a built-in one, or a file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    BuiltIn { name: &'static str, text: &'static str },
+    File(PathBuf),
+}
+
+/// Resolves a spec: a value ending in `.toml` is a file path, relative to `base` if given;
+/// anything else names a built-in description.
+pub fn resolve(spec: &str, base: Option<&Path>) -> Result<Source, LoadError> {
+    if spec.ends_with(".toml") {
+        Ok(Source::File(match base {
+            Some(b) if Path::new(spec).is_relative() => b.join(spec),
+            _ => PathBuf::from(spec),
+        }))
+    } else {
+        BUILT_IN
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(spec))
+            .map(|(name, text)| Source::BuiltIn { name, text })
+            .ok_or_else(|| LoadError::Unknown { name: spec.to_string() })
+    }
+}
+
 impl Robot {
     /// The default description.
     pub fn default_robot() -> Robot {
         Robot::from_toml(BUILT_IN[0].1, DEFAULT).unwrap_or_else(|e| panic!("the built-in description is valid: {e}"))
     }
 
-    /// Loads a description: a value ending in `.toml` is a file path, relative to `base` if
-    /// given; anything else names a built-in one.
-    pub fn load(spec: &str, base: Option<&Path>) -> Result<Robot, LoadError> {
-        if spec.ends_with(".toml") {
-            let path = match base {
-                Some(b) if Path::new(spec).is_relative() => b.join(spec),
-                _ => PathBuf::from(spec),
-            };
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| LoadError::Io { path: path.clone(), message: e.to_string() })?;
-            let mut robot = Robot::from_toml(&text, &path.display().to_string())?;
-            robot.origin = Some(path.parent().map(|p| p.to_path_buf()).unwrap_or_default());
-            Ok(robot)
-        } else {
-            let (name, text) = BUILT_IN
-                .iter()
-                .find(|(n, _)| n.eq_ignore_ascii_case(spec))
-                .ok_or_else(|| LoadError::Unknown { name: spec.to_string() })?;
-            Robot::from_toml(text, name)
+    /// Loads a description (see [`resolve`]), reading a file with `read`.
+    pub fn load(spec: &str, base: Option<&Path>, read: &ReadText) -> Result<Robot, LoadError> {
+        match resolve(spec, base)? {
+            Source::BuiltIn { name, text } => Robot::from_toml(text, name),
+            Source::File(path) => {
+                let text = read(&path).map_err(|message| LoadError::Io { path: path.clone(), message })?;
+                let mut robot = Robot::from_toml(&text, &path.display().to_string())?;
+                let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+                robot.origin = Some(Origin { dir, read: read.clone() });
+                Ok(robot)
+            }
         }
     }
 
@@ -219,12 +228,12 @@ impl Robot {
     }
 
     /// The text of a file the description names (its twin model): next to the description's
-    /// file, or built in.
+    /// file, read by the reader that read it, or built in.
     pub fn read_file(&self, name: &str) -> Result<String, LoadError> {
         match &self.origin {
-            Some(dir) => {
-                let path = dir.join(name);
-                std::fs::read_to_string(&path).map_err(|e| LoadError::Io { path, message: e.to_string() })
+            Some(origin) => {
+                let path = origin.dir.join(name);
+                (origin.read)(&path).map_err(|message| LoadError::Io { path, message })
             }
             None => BUILT_IN_FILES
                 .iter()
@@ -234,14 +243,34 @@ impl Robot {
         }
     }
 
-    /// The joint limits of a joint (0: j1, 1: j2, 2: j3) and φ (3).
-    pub fn limit(&self, k: usize) -> [f64; 2] {
-        match k {
-            0 => self.limits.j1_deg,
-            1 => self.limits.j2_deg,
-            2 => self.limits.j3_deg,
-            _ => self.limits.phi_deg,
-        }
+    /// Forward kinematics: the TCP position of joint angles (any angles, limits or not).
+    pub fn fk(&self, q: impl Into<Joints>) -> Point {
+        self.geometry.fk(q.into())
+    }
+
+    /// Inverse kinematics: the joint angles that put the TCP at `p`, within every limit.
+    pub fn ik(&self, p: Point) -> Result<Joints, IkError> {
+        self.geometry.ik(&self.limits, p)
+    }
+
+    /// Inverse kinematics with the description's elbow branch, ignoring limits.
+    pub fn ik_unlimited(&self, p: Point) -> Result<Joints, IkError> {
+        self.geometry.ik_unlimited(p)
+    }
+
+    /// [`Limits::check`] with the host's tolerance ([`LIMIT_TOLERANCE_DEG`]).
+    pub fn check_limits(&self, q: impl Into<Joints>) -> Result<(), LimitBreak> {
+        self.limits.check(q.into(), LIMIT_TOLERANCE_DEG)
+    }
+
+    /// The fast reachability test for points along a path.
+    pub fn reach_check(&self) -> ReachCheck<'_> {
+        ReachCheck::new(&self.geometry, &self.limits)
+    }
+
+    /// FK of HOME.
+    pub fn home_point(&self) -> Point {
+        self.fk(self.home.joints_deg)
     }
 
     /// Checks that every number makes sense, naming the first field that does not.
@@ -272,7 +301,7 @@ impl Robot {
         }
         let names = ["limits.j1_deg", "limits.j2_deg", "limits.j3_deg", "limits.phi_deg"];
         for (k, name) in names.iter().enumerate() {
-            let [lo, hi] = self.limit(k);
+            let [lo, hi] = self.limits.limit(k);
             finite(name, lo)?;
             finite(name, hi)?;
             if lo > hi {
@@ -282,15 +311,10 @@ impl Robot {
                 return Err(format!("{name}: limits must lie within -360..360 degrees"));
             }
         }
-        let h = self.home.joints_deg;
-        let hphi = h[1] + h[2];
-        for (k, (name, v)) in
-            [("j1", h[0]), ("j2", h[1]), ("j3", h[2]), ("phi = j2 + j3", hphi)].into_iter().enumerate()
-        {
-            let [lo, hi] = self.limit(k);
-            if v < lo - 1e-9 || v > hi + 1e-9 {
-                return Err(format!("home.joints_deg: {name} = {v} is outside its limits {lo}..{hi}"));
-            }
+        if let Err(b) = self.limits.check(self.home.joints_deg, LIMIT_TOLERANCE_DEG) {
+            let name = ["j1", "j2", "j3", "phi = j2 + j3"][b.coordinate];
+            let [lo, hi] = b.limit;
+            return Err(format!("home.joints_deg: {name} = {} is outside its limits {lo}..{hi}", b.value));
         }
         let m = &self.motion;
         for k in 0..3 {
@@ -326,7 +350,7 @@ impl Robot {
                 return Err(format!("{field}.pulse_max_us must be above pulse_min_us"));
             }
             // Every coordinate inside its limits must map to a servo angle within 0..180.
-            let [lo, hi] = self.limit(if i == 2 { 3 } else { i });
+            let [lo, hi] = self.limits.limit(if i == 2 { 3 } else { i });
             for q in [lo, hi] {
                 let a = s.offset_deg + s.gain * q;
                 if !(-1e-9..=180.0 + 1e-9).contains(&a) {
@@ -391,15 +415,47 @@ impl Robot {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::builtin::EEZYBOT_MK2;
+
+    fn fs() -> ReadText {
+        Arc::new(|p: &Path| std::fs::read_to_string(p).map_err(|e| e.to_string()))
+    }
 
     #[test]
     fn the_built_in_description_loads() {
         let r = Robot::default_robot();
         assert_eq!(r.name, "eezybot-mk2");
         assert_eq!(r.home.joints_deg, [0.0, 90.0, -90.0]);
-        assert_eq!(Robot::load("EEZYBOT-MK2", None).unwrap(), r);
-        assert!(matches!(Robot::load("nope", None), Err(LoadError::Unknown { .. })));
-        assert!(matches!(Robot::load("missing.toml", None), Err(LoadError::Io { .. })));
+        assert_eq!(Robot::load("EEZYBOT-MK2", None, &no_files()).unwrap(), r);
+        assert!(matches!(Robot::load("nope", None, &fs()), Err(LoadError::Unknown { .. })));
+        assert!(matches!(Robot::load("missing.toml", None, &fs()), Err(LoadError::Io { .. })));
+        assert!(matches!(Robot::load("a.toml", None, &no_files()), Err(LoadError::Io { .. })));
+    }
+
+    #[test]
+    fn files_the_description_names_are_read_by_its_reader() {
+        let read: ReadText = Arc::new(|p: &Path| match p.to_str() {
+            Some("dir/arm.toml") => Ok(BUILT_IN[0].1.to_string()),
+            Some("dir/eezybot-mk2.simtwo.xml") => Ok("<model/>".to_string()),
+            _ => Err(format!("no {}", p.display())),
+        });
+        let r = Robot::load("arm.toml", Some(Path::new("dir")), &read).unwrap();
+        assert_eq!(r.read_file(&r.twin.model).unwrap(), "<model/>");
+        assert!(matches!(r.read_file("other.xml"), Err(LoadError::Io { .. })));
+        assert_eq!(Robot::default_robot().read_file(&r.twin.model).unwrap(), BUILT_IN_FILES[0].1);
+    }
+
+    #[test]
+    fn the_no_std_built_in_is_the_description_file() {
+        let r = Robot::default_robot();
+        let b = EEZYBOT_MK2;
+        assert_eq!(b.name, r.name);
+        assert_eq!(b.geometry, r.geometry);
+        assert_eq!(b.limits, r.limits);
+        assert_eq!(b.home, r.home.joints_deg);
+        assert_eq!(b.max_speed_deg_s, r.motion.max_speed_deg_s);
+        assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
+        assert_eq!(b.servos.as_slice(), r.servos.as_slice());
     }
 
     fn with(change: impl Fn(&mut Robot)) -> String {
@@ -412,7 +468,7 @@ mod tests {
     fn inconsistent_descriptions_name_the_field() {
         assert!(with(|r| r.geometry.d2_mm = -1.0).contains("geometry.d2_mm"));
         assert!(with(|r| r.limits.j2_deg = [130.0, 125.0]).contains("limits.j2_deg"));
-        assert!(with(|r| r.home.joints_deg = [60.0, 90.0, -90.0]).contains("home.joints_deg"));
+        assert!(with(|r| r.home.joints_deg = [60.0, 90.0, -90.0].into()).contains("home.joints_deg"));
         assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
         assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
         assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
