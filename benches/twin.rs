@@ -2,9 +2,9 @@
 //! scene, at the description's 1 kHz physics. Run with `cargo bench --bench twin`; the
 //! real-time factor is the plan's duration (printed once) over the median time.
 
+use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_planner::plan::plan;
-use armc_runtime::twin::scene::Scene;
 use armc_runtime::twin::sim::{run, Options};
 
 // The same allocator as the armc binary.

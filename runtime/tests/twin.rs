@@ -1,10 +1,10 @@
 //! The digital twin end to end: rapier physics, the motor models and the firmware's
 //! controller following plans, the magnet moving parts, faults and determinism.
 
+use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_planner::plan::{plan, Plan};
 use armc_runtime::report::{RunReport, TraceRow};
-use armc_runtime::twin::scene::Scene;
 use armc_runtime::twin::sim::{run, Options};
 
 fn planned(src: &str) -> Plan {

@@ -7,9 +7,10 @@ use super::render::{print_io, print_plain, progress_bar, say};
 use super::run::RunOutputs;
 use armc::files;
 use armc::output::plot;
+use armc_cell::scene::Scene;
 use armc_lang::{Code, Diagnostic};
 use armc_runtime::report::RunReport;
-use armc_runtime::twin::{scene::Scene, sim};
+use armc_runtime::twin::sim;
 use std::path::Path;
 
 /// The scene of `--scene`, or the empty one; prints why not (exit status 2).

@@ -10,8 +10,8 @@
 //!
 //! The motors' own inertia (reflected through their gears) is added to the links they turn.
 
-use super::model::Shape;
 use crate::motor::{MotorModel, MotorOutput};
+use armc_cell::simtwo::Shape;
 use armc_robot::{Actuated, Joints, Robot};
 use rapier3d::prelude::*;
 
@@ -63,7 +63,7 @@ impl Arm {
     /// Builds the arm at HOME from the description and its twin model.
     pub fn build(robot: &Robot) -> Result<Arm, String> {
         let text = robot.read_file(&robot.twin.model).map_err(|e| e.to_string())?;
-        let model = super::model::parse(&text).map_err(|e| format!("twin model {}: {e}", robot.twin.model))?;
+        let model = armc_cell::simtwo::parse(&text).map_err(|e| format!("twin model {}: {e}", robot.twin.model))?;
         let g = &robot.geometry;
         let (d1, d2, d3) = (g.d1_mm / 1000.0, g.d2_mm / 1000.0, g.d3_mm / 1000.0);
         let home = robot.home.joints_deg;
@@ -221,7 +221,7 @@ impl Arm {
 }
 
 /// A collider for a solid of the model, in the frame of the link whose pivot is `pivot`.
-fn collider_of(s: &super::model::Solid, turn: Rotation, pivot: Vector) -> Collider {
+fn collider_of(s: &armc_cell::simtwo::Solid, turn: Rotation, pivot: Vector) -> Collider {
     let r = |d: f64| (d.to_radians()) as f32;
     let solid_rot = Rotation::from_rotation_z(r(s.rot_deg[2]))
         * Rotation::from_rotation_y(r(s.rot_deg[1]))

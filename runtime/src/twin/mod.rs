@@ -3,6 +3,4 @@
 //! to a plan.
 
 pub mod arm;
-pub mod model;
-pub mod scene;
 pub mod sim;

@@ -4,9 +4,9 @@
 //! description's tolerance ends the run with a fault.
 
 use super::arm::{Arm, FIXTURES, PARTS};
-use super::scene::Scene;
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::pi_design;
+use armc_cell::scene::Scene;
 use armc_fw_core::controller::{JointController, Setpoint};
 use armc_planner::plan::Plan;
 use rapier3d::prelude::*;
