@@ -207,6 +207,11 @@ impl Machine {
                 if protocol != PROTOCOL_VERSION {
                     return Some(Reply::Nak { seq, reason: Reason::Unknown });
                 }
+                // A new host: what was only reported to the last one (an underrun) is forgotten;
+                // a latched fault stays until it is cleared.
+                if self.state != State::Fault {
+                    self.fault = Reason::None;
+                }
                 return Some(Reply::HelloAck {
                     protocol: PROTOCOL_VERSION,
                     firmware: FIRMWARE_VERSION,
@@ -306,8 +311,15 @@ impl Machine {
         self.tick_ms = now_ms;
         if self.state == State::Running {
             if self.len == 0 {
-                // The stream ended (or starved): come to rest where the last setpoint was.
+                // The stream ended: come to rest where the last setpoint was. A stream that ends
+                // at rest stops within this tick; one that starves while moving faster than one
+                // tick of braking can stop is an underrun: the arm brakes off the plan, and the
+                // host hears of it (reported, not latched: the next session starts normally).
                 self.state = State::Idle;
+                let starved = (0..3).any(|k| self.speed[k].abs() > self.cfg.max_accel_deg_s2[k] * dt);
+                if starved {
+                    self.fault = Reason::Underrun;
+                }
             } else {
                 let sp = self.queue[self.head];
                 self.head = (self.head + 1) % QUEUE;
@@ -453,6 +465,41 @@ mod tests {
         assert_eq!(m.fault(), Reason::Watchdog);
         // At rest within v²/2a = 80²/720 ≈ 9° of where the stream stopped.
         assert!(m.joints_deg()[0] < 12.8 + 9.5, "{}", m.joints_deg()[0]);
+    }
+
+    #[test]
+    fn a_stream_that_starves_while_moving_reports_an_underrun_and_a_new_host_starts_clean() {
+        let mut m = Machine::new(cfg());
+        let mut pts = [[0.0; 3]; MAX_SETPOINTS_PER_FRAME];
+        for (i, p) in pts.iter_mut().enumerate() {
+            *p = [0.8 * (i + 1) as f64, 90.0, -90.0]; // j1 at 80°/s
+        }
+        send(&mut m, 0, &pts, 0);
+        let mut t = 0;
+        for _ in 0..17 {
+            t += 10;
+            m.tick(t);
+        }
+        // Ran dry at 80°/s: braking, reported, not latched.
+        assert_eq!(m.state(), State::Idle);
+        assert_eq!(m.fault(), Reason::Underrun);
+        let mut buf = [0u8; 8];
+        let n = Command::Hello { protocol: PROTOCOL_VERSION }.encode(1, &mut buf).unwrap();
+        assert!(matches!(m.on_payload(&buf[..n], t), Some(Reply::HelloAck { .. })));
+        assert_eq!(m.fault(), Reason::None);
+    }
+
+    #[test]
+    fn a_stream_that_ends_at_rest_is_no_underrun() {
+        let mut m = Machine::new(cfg());
+        // Creeping to a stop: the last steps are far below one tick of braking.
+        let pts = [0.05, 0.09, 0.12, 0.14, 0.15, 0.151].map(|d| [d, 90.0, -90.0]);
+        send(&mut m, 0, &pts, 0);
+        for t in 1..10 {
+            m.tick(t * 10);
+        }
+        assert_eq!(m.state(), State::Idle);
+        assert_eq!(m.fault(), Reason::None);
     }
 
     #[test]

@@ -369,6 +369,15 @@ fn stream(
                             FaultKind::FirmwareFault,
                             format!("the robot's firmware faulted ({:?}) {}", Reason::from_u8(t.fault), where_text(&t)),
                         ));
+                    } else if Reason::from_u8(t.fault) == Reason::Underrun {
+                        report.fault = Some(fault(
+                            FaultKind::FirmwareFault,
+                            format!(
+                                "the robot's setpoint queue ran dry while it was moving (the host fell behind), \
+                                 so it braked off the plan {}",
+                                where_text(&t)
+                            ),
+                        ));
                     }
                     let finished =
                         next_to_send >= points.len() && in_flight.is_empty() && t.queued == 0 && i >= points.len();
