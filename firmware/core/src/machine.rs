@@ -292,7 +292,7 @@ impl Machine {
         };
         Some(match reply {
             Reply::Ack { seq, .. } => Reply::Ack { seq, free: self.free() },
-            r => r,
+            r @ (Reply::HelloAck { .. } | Reply::Nak { .. } | Reply::Telemetry(_)) => r,
         })
     }
 
