@@ -23,7 +23,7 @@ fn inputs_help() -> String {
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
 pub enum Format {
-    /// Diagnostics with source snippets, for people.
+    /// For people: plain numbers, or diagnostics with source snippets.
     Human,
     /// One JSON object on stdout, for tools.
     Json,
@@ -146,9 +146,11 @@ pub enum Command {
     },
     /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
     #[command(allow_negative_numbers = true)]
+    #[command(after_help = "Angles outside the limits still get their position, with a warning on stderr.\n\
+                            Exit status: 0 printed, 2 usage or I/O error.")]
     Fk {
         /// Base yaw j1, upper-arm elevation j2 and elbow angle j3, in degrees.
-        #[arg(value_name = "J", num_args = 3, required = true)]
+        #[arg(value_names = ["J1", "J2", "J3"], num_args = 3, required = true)]
         joints: Vec<f64>,
         #[command(flatten)]
         opts: RobotArg,
@@ -160,7 +162,7 @@ pub enum Command {
     )]
     Ik {
         /// The TCP position x, y, z in millimetres.
-        #[arg(value_name = "COORD", num_args = 3, required = true)]
+        #[arg(value_names = ["X", "Y", "Z"], num_args = 3, required = true)]
         point: Vec<f64>,
         #[command(flatten)]
         opts: RobotArg,
