@@ -789,7 +789,7 @@ impl<'p> Checker<'p> {
         if let ExprKind::Number(v, Unit::None) = lit.kind {
             if let Some(unit) = want.unit_hint() {
                 let text = if unit == "%" { v * 100.0 } else { v };
-                return Some(format!("write {}{}{unit}", if neg { "-" } else { "" }, fmt_num(text)));
+                return Some(format!("write {}{}{unit}", if neg { "-" } else { "" }, crate::fmt::number(text)));
             }
         }
         None
@@ -1083,15 +1083,6 @@ fn strip_parens(e: &Expr) -> &Expr {
     match &e.kind {
         ExprKind::Paren(x) => strip_parens(x),
         _ => e,
-    }
-}
-
-/// Formats a value for a help text: `0`, `2.5`, `90`.
-pub fn fmt_num(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e15 {
-        format!("{}", v as i64)
-    } else {
-        format!("{v}")
     }
 }
 

@@ -35,16 +35,8 @@ pub enum Value {
     Joints(Joints),
 }
 
-/// Formats a number for people: up to six decimals, no trailing zeros.
-pub fn fmt_number(v: f64) -> String {
-    let s = format!("{v:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".into()
-    } else {
-        s.to_string()
-    }
-}
+/// The crate's number formatter under its earlier name, for the planner and the command line.
+pub use crate::fmt::number as fmt_number;
 
 impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

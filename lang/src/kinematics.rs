@@ -41,7 +41,7 @@ impl LimitBreak {
 }
 
 fn fmt(v: f64) -> String {
-    crate::check::fmt_num(v)
+    crate::fmt::number(v)
 }
 
 /// Why a point has no joint solution.

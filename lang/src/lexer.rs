@@ -16,95 +16,104 @@ pub const MAX_NESTING: usize = 256;
 /// A statement (a logical line) holds at most this many tokens; longer ones are E100.
 pub const MAX_STATEMENT_TOKENS: usize = 10_000;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Kw {
-    Program,
-    Robot,
-    Const,
-    Var,
-    Proc,
-    Func,
-    End,
-    If,
-    Then,
-    Elseif,
-    Else,
-    While,
-    Do,
-    For,
-    To,
-    Step,
-    Loop,
-    Break,
-    Continue,
-    Return,
-    And,
-    Or,
-    Not,
-    Mod,
-    Div,
-    True,
-    False,
-    Movj,
-    Movl,
-    Movc,
-    Speed,
-    Accel,
-    Magnet,
-    Wait,
-    Print,
-    Assert,
+/// Declares [`Kw`] and [`KEYWORDS`] from one table: each keyword's variant and its spelling.
+macro_rules! keywords {
+    ($($kw:ident = $text:literal,)*) => {
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Kw {
+            $($kw,)*
+        }
+
+        /// Every keyword with its spelling (upper-case; keywords are case-insensitive).
+        pub const KEYWORDS: &[(&str, Kw)] = &[$(($text, Kw::$kw),)*];
+
+        impl Kw {
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $(Kw::$kw => $text,)*
+                }
+            }
+        }
+    };
 }
 
-const KEYWORDS: [(&str, Kw); 36] = [
-    ("PROGRAM", Kw::Program),
-    ("ROBOT", Kw::Robot),
-    ("CONST", Kw::Const),
-    ("VAR", Kw::Var),
-    ("PROC", Kw::Proc),
-    ("FUNC", Kw::Func),
-    ("END", Kw::End),
-    ("IF", Kw::If),
-    ("THEN", Kw::Then),
-    ("ELSEIF", Kw::Elseif),
-    ("ELSE", Kw::Else),
-    ("WHILE", Kw::While),
-    ("DO", Kw::Do),
-    ("FOR", Kw::For),
-    ("TO", Kw::To),
-    ("STEP", Kw::Step),
-    ("LOOP", Kw::Loop),
-    ("BREAK", Kw::Break),
-    ("CONTINUE", Kw::Continue),
-    ("RETURN", Kw::Return),
-    ("AND", Kw::And),
-    ("OR", Kw::Or),
-    ("NOT", Kw::Not),
-    ("MOD", Kw::Mod),
-    ("DIV", Kw::Div),
-    ("TRUE", Kw::True),
-    ("FALSE", Kw::False),
-    ("MOVJ", Kw::Movj),
-    ("MOVL", Kw::Movl),
-    ("MOVC", Kw::Movc),
-    ("SPEED", Kw::Speed),
-    ("ACCEL", Kw::Accel),
-    ("MAGNET", Kw::Magnet),
-    ("WAIT", Kw::Wait),
-    ("PRINT", Kw::Print),
-    ("ASSERT", Kw::Assert),
-];
+keywords! {
+    Program = "PROGRAM",
+    Robot = "ROBOT",
+    Const = "CONST",
+    Var = "VAR",
+    Proc = "PROC",
+    Func = "FUNC",
+    End = "END",
+    If = "IF",
+    Then = "THEN",
+    Elseif = "ELSEIF",
+    Else = "ELSE",
+    While = "WHILE",
+    Do = "DO",
+    For = "FOR",
+    To = "TO",
+    Step = "STEP",
+    Loop = "LOOP",
+    Break = "BREAK",
+    Continue = "CONTINUE",
+    Return = "RETURN",
+    And = "AND",
+    Or = "OR",
+    Not = "NOT",
+    Mod = "MOD",
+    Div = "DIV",
+    True = "TRUE",
+    False = "FALSE",
+    Movj = "MOVJ",
+    Movl = "MOVL",
+    Movc = "MOVC",
+    Speed = "SPEED",
+    Accel = "ACCEL",
+    Magnet = "MAGNET",
+    Wait = "WAIT",
+    Print = "PRINT",
+    Assert = "ASSERT",
+}
+
+/// For each letter A–Z, the entries of `table` (bits: their indices) whose word starts with it.
+const fn first_letter_index(table: &[(&str, Kw)]) -> [u64; 26] {
+    assert!(table.len() <= 64, "one bit per keyword");
+    let mut t = [0u64; 26];
+    let mut i = 0;
+    while i < table.len() {
+        let first = table[i].0.as_bytes()[0];
+        assert!(first.is_ascii_uppercase(), "keywords are spelled in upper case");
+        t[(first - b'A') as usize] |= 1 << i;
+        i += 1;
+    }
+    t
+}
+
+const BY_FIRST_LETTER: [u64; 26] = first_letter_index(KEYWORDS);
+
+/// The entry of `table` that `word` spells in any case, whatever its length: the candidates are
+/// the entries with its first letter, compared by length first.
+fn find_keyword(table: &[(&str, Kw)], index: &[u64; 26], word: &str) -> Option<Kw> {
+    let first = *word.as_bytes().first()?;
+    if !first.is_ascii_alphabetic() {
+        return None;
+    }
+    let mut bits = index[(first.to_ascii_uppercase() - b'A') as usize];
+    while bits != 0 {
+        let (text, kw) = table[bits.trailing_zeros() as usize];
+        if text.len() == word.len() && text.eq_ignore_ascii_case(word) {
+            return Some(kw);
+        }
+        bits &= bits - 1;
+    }
+    None
+}
 
 impl Kw {
-    pub fn as_str(self) -> &'static str {
-        KEYWORDS.iter().find(|(_, k)| *k == self).map(|(s, _)| *s).unwrap_or("?")
-    }
-
+    /// The keyword a word spells, in any case.
     fn lookup(word: &str) -> Option<Kw> {
-        if word.len() < 2 || word.len() > 8 {
-            return None;
-        }
-        KEYWORDS.iter().find(|(s, _)| s.eq_ignore_ascii_case(word)).map(|(_, k)| *k)
+        find_keyword(KEYWORDS, &BY_FIRST_LETTER, word)
     }
 
     /// Keywords that can stand inside an expression; any other keyword starts a statement.
@@ -546,6 +555,32 @@ mod tests {
             kinds("movj MovJ MOVJ"),
             vec![Tok::Kw(Kw::Movj); 3].into_iter().chain([Tok::Newline]).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn every_keyword_is_recognised_in_any_case() {
+        for &(text, kw) in KEYWORDS {
+            assert_eq!(kw.as_str(), text);
+            for word in [
+                text.to_string(),
+                text.to_ascii_lowercase(),
+                format!("{}{}", &text[..1], text[1..].to_ascii_lowercase()),
+            ] {
+                assert_eq!(kinds(&word), vec![Tok::Kw(kw), Tok::Newline], "{word}");
+            }
+        }
+        assert_eq!(kinds("movjx returned _end"), vec![Tok::Ident, Tok::Ident, Tok::Ident, Tok::Newline]);
+    }
+
+    #[test]
+    fn keyword_lookup_has_no_length_limit() {
+        const TABLE: &[(&str, Kw)] = &[("ENDPROGRAMME", Kw::End), ("E", Kw::Else), ("ENDPROGRAMMES", Kw::Program)];
+        let index = first_letter_index(TABLE);
+        assert_eq!(find_keyword(TABLE, &index, "endProgramme"), Some(Kw::End));
+        assert_eq!(find_keyword(TABLE, &index, "e"), Some(Kw::Else));
+        assert_eq!(find_keyword(TABLE, &index, "ENDPROGRAMMES"), Some(Kw::Program));
+        assert_eq!(find_keyword(TABLE, &index, "endprogramm"), None);
+        assert_eq!(find_keyword(TABLE, &index, "x"), None);
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod builtins;
 pub mod check;
 pub mod diag;
 pub mod eval;
+pub mod fmt;
 pub mod geometry;
 pub mod kinematics;
 pub mod lexer;

@@ -79,9 +79,9 @@ pub struct LoopValue {
 impl std::fmt::Display for LoopValue {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.dim {
-            Some(d) if d == Dim::NUMBER => write!(f, "{}", crate::eval::fmt_number(self.value)),
-            Some(d) => write!(f, "{}{}", crate::eval::fmt_number(self.value), d.unit_text()),
-            None => write!(f, "{}%", crate::eval::fmt_number(self.value * 100.0)),
+            Some(d) if d == Dim::NUMBER => write!(f, "{}", crate::fmt::number(self.value)),
+            Some(d) => write!(f, "{}{}", crate::fmt::number(self.value), d.unit_text()),
+            None => write!(f, "{}%", crate::fmt::number(self.value * 100.0)),
         }
     }
 }
