@@ -1,22 +1,36 @@
 //! The syntax tree. Every node carries the span of the text it came from. Names are stored
 //! lower-cased (the language is case-insensitive); their spans keep what the user wrote.
+//! Every expression and every name has an id, numbered in source order by [`Program::number`],
+//! which the checker's tables are indexed by (see [`crate::check::Checked`]).
 
 use crate::span::Span;
 use crate::units::Unit;
+
+/// An expression's number within its program.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ExprId(pub u32);
+
+/// A name's number within its program: each identifier written, declaration or use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NameId(pub u32);
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ident {
     /// Lower-cased.
     pub name: String,
     pub span: Span,
+    pub id: NameId,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Program {
     pub name: Option<Ident>,
     /// `ROBOT "..."`: the description named by the program.
     pub robot: Option<(String, Span)>,
     pub items: Vec<Item>,
+    /// How many expression ids and name ids [`Program::number`] handed out.
+    pub expr_count: u32,
+    pub name_count: u32,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -165,6 +179,21 @@ pub enum Zone {
 pub struct Expr {
     pub kind: ExprKind,
     pub span: Span,
+    pub id: ExprId,
+}
+
+impl Expr {
+    /// An expression not yet numbered (see [`Program::number`]).
+    pub fn new(kind: ExprKind, span: Span) -> Expr {
+        Expr { kind, span, id: ExprId::default() }
+    }
+}
+
+impl Ident {
+    /// A name not yet numbered (see [`Program::number`]).
+    pub fn new(name: String, span: Span) -> Ident {
+        Ident { name, span, id: NameId::default() }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -234,5 +263,138 @@ impl BinOp {
 
     pub fn is_comparison(self) -> bool {
         matches!(self, BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge)
+    }
+}
+
+/// Hands out ids in source order.
+struct Numbering {
+    exprs: u32,
+    names: u32,
+}
+
+impl Program {
+    /// Gives every expression and every name of the program its id, in source order. The
+    /// parser calls it; a tree built or changed by hand needs it again before checking.
+    pub fn number(&mut self) {
+        let mut n = Numbering { exprs: 0, names: 0 };
+        if let Some(name) = &mut self.name {
+            n.name(name);
+        }
+        for item in &mut self.items {
+            match item {
+                Item::Const(c) => n.const_decl(c),
+                Item::Routine(r) => {
+                    n.name(&mut r.name);
+                    for p in &mut r.params {
+                        n.name(&mut p.name);
+                    }
+                    n.block(&mut r.body);
+                }
+            }
+        }
+        self.expr_count = n.exprs;
+        self.name_count = n.names;
+    }
+}
+
+impl Numbering {
+    fn name(&mut self, i: &mut Ident) {
+        i.id = NameId(self.names);
+        self.names += 1;
+    }
+
+    fn const_decl(&mut self, c: &mut ConstDecl) {
+        self.name(&mut c.name);
+        self.expr(&mut c.value);
+    }
+
+    fn block(&mut self, body: &mut [Stmt]) {
+        for s in body {
+            self.stmt(s);
+        }
+    }
+
+    fn stmt(&mut self, s: &mut Stmt) {
+        match &mut s.kind {
+            StmtKind::Const(c) => self.const_decl(c),
+            StmtKind::Var { name, value, .. } => {
+                self.name(name);
+                self.expr(value);
+            }
+            StmtKind::Assign { target, value } => {
+                self.name(target);
+                self.expr(value);
+            }
+            StmtKind::Call { name, args } => {
+                self.name(name);
+                args.iter_mut().for_each(|a| self.expr(a));
+            }
+            StmtKind::If { branches, otherwise } => {
+                for (cond, body) in branches {
+                    self.expr(cond);
+                    self.block(body);
+                }
+                if let Some(body) = otherwise {
+                    self.block(body);
+                }
+            }
+            StmtKind::While { cond, body } => {
+                self.expr(cond);
+                self.block(body);
+            }
+            StmtKind::For { var, from, to, step, body } => {
+                self.name(var);
+                self.expr(from);
+                self.expr(to);
+                if let Some(st) = step {
+                    self.expr(st);
+                }
+                self.block(body);
+            }
+            StmtKind::Loop { body } => self.block(body),
+            StmtKind::Return(Some(e)) | StmtKind::Speed(e) | StmtKind::Accel(e) | StmtKind::Wait(e) => self.expr(e),
+            StmtKind::Print(values) => values.iter_mut().for_each(|v| self.expr(v)),
+            StmtKind::Assert { cond, message } => {
+                self.expr(cond);
+                if let Some(m) = message {
+                    self.expr(m);
+                }
+            }
+            StmtKind::Move(m) => {
+                if let Some(via) = &mut m.via {
+                    self.expr(via);
+                }
+                self.expr(&mut m.target);
+                for e in [&mut m.speed, &mut m.acc].into_iter().flatten() {
+                    self.expr(e);
+                }
+                if let Some(Zone::Radius(z)) = &mut m.zone {
+                    self.expr(z);
+                }
+            }
+            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Magnet(_) | StmtKind::Broken => {}
+        }
+    }
+
+    fn expr(&mut self, e: &mut Expr) {
+        e.id = ExprId(self.exprs);
+        self.exprs += 1;
+        match &mut e.kind {
+            ExprKind::Name(n) => self.name(n),
+            ExprKind::Call { name, args } => {
+                self.name(name);
+                args.iter_mut().for_each(|a| self.expr(a));
+            }
+            ExprKind::Field { base, field } => {
+                self.expr(base);
+                self.name(field);
+            }
+            ExprKind::Neg(x) | ExprKind::Not(x) | ExprKind::Paren(x) => self.expr(x),
+            ExprKind::Binary { lhs, rhs, .. } => {
+                self.expr(lhs);
+                self.expr(rhs);
+            }
+            ExprKind::Number(..) | ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::Error => {}
+        }
     }
 }

@@ -1,60 +1,60 @@
-//! The built-in names of the language (reference §5 and §8) and their signatures.
+//! The built-in names of the language (reference §5 and §8): one table of names, and their
+//! signatures.
 
 use crate::span::Span;
 use crate::types::Type;
 use crate::units::Dim;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Builtin {
-    Home,
-    Pose,
-    Joints,
-    Offs,
-    Fk,
-    Ik,
-    Dist,
-    CurPos,
-    Abs,
-    Min,
-    Max,
-    Sqrt,
-    Sin,
-    Cos,
-    Tan,
-    Atan2,
-    Round,
-    Floor,
+/// Declares [`Builtin`], its names and [`Builtin::ALL`] from one table. Each built-in's
+/// signature is [`signature`] and its evaluation `eval::builtins`: both match on every variant.
+macro_rules! builtins {
+    ($($b:ident = $name:literal,)*) => {
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Builtin {
+            $($b,)*
+        }
+
+        impl Builtin {
+            /// Every built-in, in the table's order.
+            pub const ALL: &'static [Builtin] = &[$(Builtin::$b,)*];
+
+            /// The name, lower-cased as the AST stores names.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Builtin::$b => $name,)*
+                }
+            }
+        }
+
+        /// Every built-in name (lower-cased), in the table's order.
+        pub const NAMES: &[&str] = &[$($name,)*];
+    };
 }
 
-pub const NAMES: [&str; 18] = [
-    "home", "pose", "joints", "offs", "fk", "ik", "dist", "curpos", "abs", "min", "max", "sqrt", "sin", "cos", "tan",
-    "atan2", "round", "floor",
-];
-
-const ALL: [Builtin; 18] = [
-    Builtin::Home,
-    Builtin::Pose,
-    Builtin::Joints,
-    Builtin::Offs,
-    Builtin::Fk,
-    Builtin::Ik,
-    Builtin::Dist,
-    Builtin::CurPos,
-    Builtin::Abs,
-    Builtin::Min,
-    Builtin::Max,
-    Builtin::Sqrt,
-    Builtin::Sin,
-    Builtin::Cos,
-    Builtin::Tan,
-    Builtin::Atan2,
-    Builtin::Round,
-    Builtin::Floor,
-];
+builtins! {
+    Home = "home",
+    Pose = "pose",
+    Joints = "joints",
+    Offs = "offs",
+    Fk = "fk",
+    Ik = "ik",
+    Dist = "dist",
+    CurPos = "curpos",
+    Abs = "abs",
+    Min = "min",
+    Max = "max",
+    Sqrt = "sqrt",
+    Sin = "sin",
+    Cos = "cos",
+    Tan = "tan",
+    Atan2 = "atan2",
+    Round = "round",
+    Floor = "floor",
+}
 
 /// The built-in of this (lower-cased) name.
 pub fn lookup(name: &str) -> Option<Builtin> {
-    NAMES.iter().position(|n| *n == name).map(|i| ALL[i])
+    Builtin::ALL.iter().copied().find(|b| b.name() == name)
 }
 
 pub enum CallError {
@@ -164,5 +164,20 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
             }
             Ok(a)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_is_consistent() {
+        assert_eq!(NAMES.len(), Builtin::ALL.len());
+        for (b, name) in Builtin::ALL.iter().zip(NAMES) {
+            assert_eq!(b.name(), *name);
+            assert_eq!(lookup(name), Some(*b));
+        }
+        assert_eq!(lookup("nothing"), None);
     }
 }

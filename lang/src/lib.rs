@@ -51,21 +51,13 @@ fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
         // The bad byte shows as U+FFFD in the decoded text: cover that character.
         let d = Diagnostic::new(Code::E100, Span::new(at, at + '\u{FFFD}'.len_utf8()), "the file is not UTF-8 text")
             .with_help("save the program as UTF-8 text; binary files are not programs");
-        return FrontEnd {
-            program: ast::Program { name: None, robot: None, items: Vec::new() },
-            checked: check::Checked::default(),
-            diagnostics: vec![d],
-        };
+        return FrontEnd { program: ast::Program::default(), checked: check::Checked::default(), diagnostics: vec![d] };
     }
     if let Some(at) = text.find('\0') {
         let d =
             Diagnostic::new(Code::E100, Span::new(at, at + 1), "the file contains a NUL byte: it is not a text file")
                 .with_help("a program is plain UTF-8 text");
-        return FrontEnd {
-            program: ast::Program { name: None, robot: None, items: Vec::new() },
-            checked: check::Checked::default(),
-            diagnostics: vec![d],
-        };
+        return FrontEnd { program: ast::Program::default(), checked: check::Checked::default(), diagnostics: vec![d] };
     }
     let lexed = lexer::lex(text);
     let parsed = parser::parse(text, &lexed);

@@ -116,7 +116,7 @@ fn to_span(s: SimpleSpan) -> Span {
 }
 
 fn ident_of(src: &str, span: SimpleSpan) -> Ident {
-    Ident { name: src[span.start..span.end].to_ascii_lowercase(), span: span.into() }
+    Ident::new(src[span.start..span.end].to_ascii_lowercase(), span.into())
 }
 
 /// The parser of one line, generic over its error type: parsing runs first with errors that
@@ -153,17 +153,17 @@ where
         let paren =
             expr.clone().delimited_by(just(Tok::LParen), just(Tok::RParen)).map(|e: Expr| ExprKind::Paren(Box::new(e)));
         let atom = choice((literal, name_or_call, paren))
-            .map_with(|kind, e| Expr { kind, span: to_span(e.span()) })
+            .map_with(|kind, e| Expr::new(kind, to_span(e.span())))
             .labelled("an expression");
-        let field = atom.foldl(just(Tok::Dot).ignore_then(ident).repeated(), |base, field| Expr {
-            span: base.span.to(field.span),
-            kind: ExprKind::Field { base: Box::new(base), field },
+        let field = atom.foldl(just(Tok::Dot).ignore_then(ident).repeated(), |base, field| {
+            let span = base.span.to(field.span);
+            Expr::new(ExprKind::Field { base: Box::new(base), field }, span)
         });
         macro_rules! bin {
             () => {
-                |l: Expr, op: BinOp, r: Expr, _| Expr {
-                    span: l.span.to(r.span),
-                    kind: ExprKind::Binary { op, lhs: Box::new(l), rhs: Box::new(r) },
+                |l: Expr, op: BinOp, r: Expr, _| {
+                    let span = l.span.to(r.span);
+                    Expr::new(ExprKind::Binary { op, lhs: Box::new(l), rhs: Box::new(r) }, span)
                 }
             };
         }
@@ -181,16 +181,16 @@ where
         }
         .labelled("an operator");
         field.pratt((
-            prefix(7, just(Tok::Minus).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
-                span: op.to(rhs.span),
-                kind: ExprKind::Neg(Box::new(rhs)),
+            prefix(7, just(Tok::Minus).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| {
+                let span = op.to(rhs.span);
+                Expr::new(ExprKind::Neg(Box::new(rhs)), span)
             }),
             infix(left(6), mul_op, bin!()),
             infix(left(5), add_op, bin!()),
             infix(none(4), cmp_op, bin!()),
-            prefix(3, kw(Kw::Not).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| Expr {
-                span: op.to(rhs.span),
-                kind: ExprKind::Not(Box::new(rhs)),
+            prefix(3, kw(Kw::Not).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| {
+                let span = op.to(rhs.span);
+                Expr::new(ExprKind::Not(Box::new(rhs)), span)
             }),
             infix(left(2), kw(Kw::And).to(BinOp::And), bin!()),
             infix(left(1), kw(Kw::Or).to(BinOp::Or), bin!()),
@@ -421,7 +421,8 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             other => (other, span),
         })
         .collect();
-    let program = build(lines, &mut diags);
+    let mut program = build(lines, &mut diags);
+    program.number();
     crate::diag::sort(&mut diags);
     Parsed { program, diagnostics: diags }
 }
@@ -429,22 +430,20 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
 /// What a line that did not parse still tells about the block structure, from its first token.
 fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
     let first = line[0].0;
-    let err = || Expr { kind: ExprKind::Error, span: Span::default() };
+    let err = || Expr::new(ExprKind::Error, Span::default());
     match first {
         Tok::Kw(Kw::If) => Line::If(err()),
         Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
         Tok::Kw(Kw::Else) => Line::Else,
         Tok::Kw(Kw::While) => Line::While(err()),
-        Tok::Kw(Kw::For) => {
-            Line::For(Box::new((Ident { name: String::new(), span: Span::default() }, err(), err(), None)))
-        }
+        Tok::Kw(Kw::For) => Line::For(Box::new((Ident::new(String::new(), Span::default()), err(), err(), None))),
         Tok::Kw(Kw::Loop) => Line::Loop,
         Tok::Kw(Kw::End) => Line::End,
         Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
             kind: if first == Tok::Kw(Kw::Proc) { RoutineKind::Proc } else { RoutineKind::Func },
             name: match line.get(1) {
                 Some((Tok::Ident, span)) => ident_of(src, *span),
-                _ => Ident { name: String::new(), span: Span::default() },
+                _ => Ident::new(String::new(), Span::default()),
             },
             params: Vec::new(),
             ret: None,
@@ -583,7 +582,7 @@ impl Builder<'_> {
 
 fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
     let mut b = Builder {
-        program: Program { name: None, robot: None, items: Vec::new() },
+        program: Program::default(),
         stack: Vec::new(),
         diags,
         seen_declaration: false,
@@ -630,7 +629,7 @@ fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
             },
             Line::Else => match b.stack.last_mut() {
                 Some((Open::If { branches, otherwise, cond, .. }, body)) if otherwise.is_none() => {
-                    let c = std::mem::replace(cond, Expr { kind: ExprKind::Error, span: Span::default() });
+                    let c = std::mem::replace(cond, Expr::new(ExprKind::Error, Span::default()));
                     branches.push((c, std::mem::take(body)));
                     *otherwise = Some(Vec::new());
                 }

@@ -1,0 +1,108 @@
+//! Calls of routines and built-ins: argument counts and types (E201, E202).
+
+use super::{global_name, Checker, Global, Resolved};
+use crate::ast::*;
+use crate::builtins::{self, Builtin};
+use crate::diag::Code;
+use crate::span::Span;
+use crate::types::Type;
+
+impl Checker<'_> {
+    // ---- calls ----------------------------------------------------------------------------
+
+    pub(super) fn check_args(&mut self, index: usize, name: &Ident, args: &[Expr], span: Span) {
+        let params = self.sigs[index].params.clone();
+        let types: Vec<Type> = args.iter().map(|a| self.expr(a)).collect();
+        if matches!(&self.program.items[index], Item::Routine(r) if !r.header_ok) {
+            return; // its parameters are unknown
+        }
+        if args.len() != params.len() {
+            let decl = global_name(&self.program.items[index]).span;
+            let d = self.err(
+                Code::E202,
+                span,
+                format!(
+                    "`{}` takes {} argument{}, but {} {} given",
+                    name.name,
+                    params.len(),
+                    if params.len() == 1 { "" } else { "s" },
+                    args.len(),
+                    if args.len() == 1 { "was" } else { "were" }
+                ),
+            );
+            d.labels.push(crate::diag::Label { span: decl, message: "declared here".into() });
+            return;
+        }
+        for ((a, t), (want, pspan)) in args.iter().zip(types).zip(params) {
+            if !t.fits(want) {
+                let help = self.number_help(a, want);
+                let d = self.mismatch(a.span, &want.to_string(), t);
+                d.labels.push(crate::diag::Label { span: pspan, message: format!("parameter declared as {want}") });
+                d.help = help;
+            }
+        }
+    }
+
+    pub(super) fn call(&mut self, name: &Ident, args: &[Expr], span: Span) -> Type {
+        let found = self.lookup(&name.name);
+        if let Some(r) = found {
+            self.record_use(name, r);
+        }
+        match found {
+            None => {
+                self.unknown_name(name);
+                for a in args {
+                    self.expr(a);
+                }
+                Type::Error
+            }
+            Some(r @ Resolved::Global(Global::Routine(i))) => {
+                self.mark_used(r);
+                if self.sigs[i].kind == RoutineKind::Proc {
+                    for a in args {
+                        self.expr(a);
+                    }
+                    self.err(Code::E201, name.span, format!("`{}` is a PROC and has no value", name.name)).help =
+                        Some("call a PROC as a statement of its own".into());
+                    return Type::Error;
+                }
+                self.check_args(i, name, args, span);
+                self.sigs[i].ret
+            }
+            Some(Resolved::Builtin(b)) if b != Builtin::Home => {
+                let types: Vec<(Type, Span)> = args.iter().map(|a| (self.expr(a), a.span)).collect();
+                match builtins::signature(b, &types) {
+                    Ok(t) => t,
+                    Err(builtins::CallError::Arity(text)) => {
+                        self.err(Code::E202, span, format!("`{}` takes {text}, but {} given", name.name, args.len()));
+                        Type::Error
+                    }
+                    Err(builtins::CallError::Type { arg, expected, help }) => {
+                        let (found, aspan) = types[arg];
+                        let mut help = help;
+                        if help.is_none() {
+                            if let Some(t) = Type::from_name(&expected) {
+                                help = self.number_help(&args[arg], t);
+                            }
+                        }
+                        let d = self.mismatch(aspan, &expected, found);
+                        d.primary_label = Some(format!("argument {} of {}", arg + 1, name.name.to_ascii_uppercase()));
+                        d.help = help;
+                        Type::Error
+                    }
+                }
+            }
+            Some(r) => {
+                for a in args {
+                    self.expr(a);
+                }
+                let what = match r {
+                    Resolved::Local(i) => self.locals[i].kind.describe(),
+                    _ => "constant",
+                };
+                self.err(Code::E201, name.span, format!("`{}` is a {what}, not a function", name.name));
+                Type::Error
+            }
+        }
+    }
+}
