@@ -1,0 +1,239 @@
+//! Motion statements against the robot: speeds, accelerations and zones in range (E303),
+//! targets reachable (E300, E301), straight lines and arcs inside the workspace (E302, E304).
+
+use super::failures::reach_error;
+use super::{Evaluator, Value, PATH_CHECK_STEP_MM, R};
+use crate::ast::{Move, MoveKind, Zone};
+use crate::diag::{Code, Diagnostic};
+use crate::fmt::number;
+use crate::geometry::{self, Arc, Degenerate};
+use crate::kinematics::{Joints, Point};
+use crate::motion::{JointSpeed, MotionKind, MoveCmd};
+use crate::span::Span;
+use crate::units::Dim;
+
+impl<'p> Evaluator<'p> {
+    pub(super) fn check_fraction(&mut self, p: f64, span: Span, what: &str) -> bool {
+        if p > 0.0 && p <= 1.0 + 1e-12 {
+            return true;
+        }
+        self.fail(
+            Diagnostic::new(Code::E303, span, format!("{what} {}% is out of range", number(p * 100.0)))
+                .with_help("it must be above 0% and at most 100%"),
+        );
+        false
+    }
+
+    pub(super) fn check_tcp_speed(&mut self, v: f64, span: Span) -> bool {
+        let max = self.robot.motion.max_tcp_speed_mm_s;
+        if v > 0.0 && v <= max + 1e-9 {
+            return true;
+        }
+        let msg = if v <= 0.0 {
+            format!("a speed of {}mm/s does not move the robot", number(v))
+        } else {
+            format!("speed {}mm/s is over the robot's TCP limit of {}mm/s", number(v), number(max))
+        };
+        self.fail(
+            Diagnostic::new(Code::E303, span, msg)
+                .with_help(format!("TCP speeds must lie in (0, {}] mm/s", number(max))),
+        );
+        false
+    }
+
+    /// A joint speed (VJ= or SPEED): a percentage or a cap in deg/s; `None` when out of range
+    /// (reported).
+    pub(super) fn joint_speed(&mut self, v: &Value, span: Span) -> R<Option<JointSpeed>> {
+        Ok(match v {
+            Value::Pct(p) => self.check_fraction(*p, span, "VJ").then_some(JointSpeed::Fraction(*p)),
+            Value::Q(x, d) if *d == Dim::ANGSPEED => {
+                let max = self.robot.motion.max_speed_deg_s.iter().copied().fold(0.0, f64::max);
+                if *x > 0.0 && *x <= max + 1e-9 {
+                    Some(JointSpeed::Cap(*x))
+                } else {
+                    self.fail(
+                        Diagnostic::new(Code::E303, span, format!("joint speed {}deg/s is out of range", number(*x)))
+                            .with_help(format!("it must lie in (0, {}] deg/s, the fastest joint's limit", number(max))),
+                    );
+                    None
+                }
+            }
+            _ => return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s")),
+        })
+    }
+
+    /// The joints and position of a target, or the reason it cannot be reached (reported).
+    fn resolve_target(&mut self, v: &Value, span: Span, stmt: Span, what: &str) -> R<Option<(Point, Joints)>> {
+        Ok(match v {
+            Value::Pose(p) => match self.robot.ik(*p) {
+                Ok(q) => Some((*p, q)),
+                Err(e) => {
+                    self.fail(reach_error(e, stmt, span, what, *p));
+                    None
+                }
+            },
+            Value::Joints(q) => match self.robot.check_limits(*q) {
+                Ok(()) => Some((self.robot.fk(*q), *q)),
+                Err(b) => {
+                    self.fail(
+                        Diagnostic::new(Code::E301, stmt, format!("{what} breaks a limit: {}", b.describe()))
+                            .with_label(span, format!("{what} {v}")),
+                    );
+                    None
+                }
+            },
+            _ => return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS"))),
+        })
+    }
+
+    pub(super) fn motion(&mut self, m: &'p Move, span: Span) -> R<()> {
+        let via = match &m.via {
+            Some(e) => Some((self.expr(e)?, e.span)),
+            None => None,
+        };
+        let target = self.expr(&m.target)?;
+        let mut ok = true;
+        let mut tcp_speed = self.state.v;
+        let mut joint_speed = self.state.vj;
+        if let Some(e) = &m.speed {
+            if m.kind == MoveKind::Joint {
+                let v = self.expr(e)?;
+                match self.joint_speed(&v, e.span)? {
+                    Some(j) => joint_speed = j,
+                    None => ok = false,
+                }
+            } else {
+                let x = self.quantity(e)?;
+                ok &= self.check_tcp_speed(x, e.span);
+                tcp_speed = x;
+            }
+        }
+        let mut acc = self.state.acc;
+        if let Some(e) = &m.acc {
+            let p = self.percent(e)?;
+            ok &= self.check_fraction(p, e.span, "ACC");
+            acc = p;
+        }
+        let zone = match &m.zone {
+            Some(Zone::Radius(e)) => {
+                let z = self.quantity(e)?;
+                if z < 0.0 {
+                    self.fail(
+                        Diagnostic::new(Code::E303, e.span, format!("ZONE {}mm is negative", number(z)))
+                            .with_help("a zone is a radius: 0mm or more (or FINE)"),
+                    );
+                    ok = false;
+                    None
+                } else {
+                    Some(z)
+                }
+            }
+            Some(Zone::Fine(_)) | None => None,
+        };
+        let via_resolved = match &via {
+            Some((v, vspan)) => {
+                let r = self.resolve_target(v, *vspan, span, "the via point")?;
+                ok &= r.is_some();
+                r
+            }
+            None => None,
+        };
+        let resolved = self.resolve_target(&target, m.target.span, span, "the target")?;
+        let start = self.state.pos;
+        let start_joints = self.state.joints;
+        let start_ok = self.state.pos_ok;
+        let Some((point, joints)) = resolved else {
+            // CURPOS() is the programmed target even when it cannot be reached.
+            match target {
+                Value::Pose(p) => self.state.pos = p,
+                Value::Joints(q) => self.state.pos = self.robot.fk(q),
+                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {}
+            }
+            self.state.pos_ok = false;
+            return Ok(());
+        };
+        self.state.pos = point;
+        self.state.joints = joints;
+        self.state.pos_ok = true;
+        if m.kind == MoveKind::Circular {
+            if let Some((vp, _)) = via_resolved {
+                match Arc::through(start, vp, point) {
+                    Ok(arc) => {
+                        if start_ok && ok {
+                            ok &= self.check_path(span, |t| arc.at(t), arc.length());
+                        }
+                    }
+                    Err(d) => {
+                        let names = ["the start", "the via point", "the target"];
+                        let why = match d {
+                            Degenerate::Coincide(i, j) => format!("{} and {} coincide", names[i], names[j]),
+                            Degenerate::Collinear { by_mm } if by_mm < 0.001 => {
+                                "the via point lies on the line from the start to the target".to_string()
+                            }
+                            Degenerate::Collinear { by_mm } => {
+                                format!("the via point is only {by_mm:.3} mm off the line from the start to the target")
+                            }
+                        };
+                        self.fail(
+                            Diagnostic::new(Code::E304, span, format!("MOVC makes no arc: {why}"))
+                                .with_help("three points within 0.01 mm of one line, or two within 0.01 mm of each other, define no circle; use MOVL"),
+                        );
+                        ok = false;
+                    }
+                }
+            }
+        } else if m.kind == MoveKind::Linear && start_ok && ok {
+            let len = geometry::dist(start, point);
+            ok &= self.check_path(span, |t| geometry::lerp(start, point, t), len);
+        }
+        if !ok {
+            return Ok(());
+        }
+        let cmd = MoveCmd {
+            kind: m.kind,
+            start,
+            start_joints,
+            via: via_resolved.map(|(p, _)| p),
+            target: point,
+            target_joints: joints,
+            tcp_speed,
+            joint_speed,
+            acc,
+            zone,
+        };
+        self.emit(MotionKind::Move(Box::new(cmd)), span);
+        Ok(())
+    }
+
+    /// Checks points along a path no more than [`PATH_CHECK_STEP_MM`] apart (E302).
+    fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64) -> bool {
+        let n = (length / PATH_CHECK_STEP_MM).ceil().max(1.0) as usize;
+        let reach = crate::kinematics::ReachCheck::new(self.robot);
+        for k in 1..n {
+            let t = k as f64 / n as f64;
+            let p = at(t);
+            if reach.reachable(p) {
+                continue;
+            }
+            if let Err(e) = self.robot.ik(p) {
+                self.fail(
+                    Diagnostic::new(
+                        Code::E302,
+                        span,
+                        format!(
+                            "the path leaves the workspace at ({:.1}, {:.1}, {:.1}) mm, {:.3} of the way: {}",
+                            p[0],
+                            p[1],
+                            p[2],
+                            t,
+                            e.describe()
+                        ),
+                    )
+                    .with_help("add an intermediate point, or use MOVJ, which moves in joint space"),
+                );
+                return false;
+            }
+        }
+        true
+    }
+}

@@ -1,0 +1,32 @@
+//! The values a program computes, and how PRINT and messages show them.
+
+use crate::fmt::number;
+use crate::kinematics::{Joints, Point};
+use crate::units::Dim;
+use std::sync::Arc as Rc;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// A quantity: its value in internal units (mm, deg, s) and its dimension.
+    Q(f64, Dim),
+    /// A percentage, as a fraction.
+    Pct(f64),
+    Bool(bool),
+    Str(Rc<str>),
+    Pose(Point),
+    Joints(Joints),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Q(v, d) if *d == Dim::NUMBER => write!(f, "{}", number(*v)),
+            Value::Q(v, d) => write!(f, "{}{}", number(*v), d.unit_text()),
+            Value::Pct(v) => write!(f, "{}%", number(v * 100.0)),
+            Value::Bool(b) => f.write_str(if *b { "TRUE" } else { "FALSE" }),
+            Value::Str(s) => f.write_str(s),
+            Value::Pose(p) => write!(f, "POSE({}mm, {}mm, {}mm)", number(p[0]), number(p[1]), number(p[2])),
+            Value::Joints(j) => write!(f, "JOINTS({}deg, {}deg, {}deg)", number(j[0]), number(j[1]), number(j[2])),
+        }
+    }
+}
