@@ -275,3 +275,48 @@ fn motions_carry_their_provenance() {
         ["called from main at line 6, in FOR i = 1 at line 5", "called from main at line 6, in FOR i = 2 at line 5"]
     );
 }
+
+/// A call of each built-in with well-typed arguments, and what PRINT shows of its value. The
+/// match has no wildcard: a built-in added to the table needs an example here.
+fn example(b: armc_lang::builtins::Builtin, home: &str, fk_home: &str) -> (&'static str, String) {
+    use armc_lang::builtins::Builtin as B;
+    let (call, shown) = match b {
+        B::Home => ("HOME", home),
+        B::Pose => ("POSE(1mm, 2mm, 3.5mm)", "POSE(1mm, 2mm, 3.5mm)"),
+        B::Joints => ("JOINTS(10deg, 20deg, 30deg)", "JOINTS(10deg, 20deg, 30deg)"),
+        B::Offs => ("OFFS(POSE(1mm, 2mm, 3mm), 10mm, 20mm, 30mm)", "POSE(11mm, 22mm, 33mm)"),
+        B::Fk => ("FK(HOME)", fk_home),
+        B::Ik => ("ROUND((IK(FK(HOME)).j2 - HOME.j2) / 1deg)", "0"),
+        B::Dist => ("DIST(POSE(0mm, 0mm, 0mm), POSE(3mm, 4mm, 0mm))", "5mm"),
+        B::CurPos => ("CURPOS()", fk_home),
+        B::Abs => ("ABS(-2.5mm)", "2.5mm"),
+        B::Min => ("MIN(3s, 1s, 2s)", "1s"),
+        B::Max => ("MAX(30%, 70%)", "70%"),
+        B::Sqrt => ("SQRT(16mm * 1mm)", "4mm"),
+        B::Sin => ("SIN(30deg)", "0.5"),
+        B::Cos => ("COS(60deg)", "0.5"),
+        B::Tan => ("TAN(45deg)", "1"),
+        B::Atan2 => ("ATAN2(1mm, 1mm)", "45deg"),
+        B::Round => ("ROUND(2.5)", "3"),
+        B::Floor => ("FLOOR(2.7)", "2"),
+    };
+    (call, shown.to_string())
+}
+
+#[test]
+fn every_built_in_evaluates() {
+    use armc_lang::builtins::Builtin;
+    use armc_lang::fmt::number;
+    let robot = armc_lang::robot::Robot::load(armc_lang::robot::DEFAULT, None).unwrap();
+    let h = robot.home.joints_deg;
+    let p = robot.fk(h);
+    let home = format!("JOINTS({}deg, {}deg, {}deg)", number(h[0]), number(h[1]), number(h[2]));
+    let fk_home = format!("POSE({}mm, {}mm, {}mm)", number(p[0]), number(p[1]), number(p[2]));
+    let examples: Vec<(&str, String)> = Builtin::ALL.iter().map(|b| example(*b, &home, &fk_home)).collect();
+    for (b, (call, _)) in Builtin::ALL.iter().zip(&examples) {
+        assert!(call.to_ascii_lowercase().contains(b.name()), "{b:?}: {call}");
+    }
+    let body: Vec<String> = examples.iter().map(|(call, _)| format!("  PRINT {call}")).collect();
+    let shown: Vec<String> = examples.into_iter().map(|(_, s)| s).collect();
+    assert_eq!(prints(&in_main(&body.join("\n"))), shown);
+}
