@@ -143,7 +143,9 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
                         help: Some(format!("the square root of {} has no unit", Dim::unit_text(d))),
                     }),
                 },
-                _ => Err(CallError::Type { arg: 0, expected: "a number or a quantity".into(), help: None }),
+                T::Percent | T::Bool | T::Str | T::Pose | T::Joints => {
+                    Err(CallError::Type { arg: 0, expected: "a number or a quantity".into(), help: None })
+                }
             }
         }
         Builtin::Atan2 => {

@@ -123,7 +123,12 @@ impl<'p> Evaluator<'p> {
                         self.state.v = x;
                     }
                 }
-                other => {
+                other @ (Value::Q(..)
+                | Value::Pct(_)
+                | Value::Bool(_)
+                | Value::Str(_)
+                | Value::Pose(_)
+                | Value::Joints(_)) => {
                     if let Some(j) = self.joint_speed(&other, e.span)? {
                         self.state.vj = j;
                     }
@@ -307,26 +312,20 @@ impl<'p> Evaluator<'p> {
     // ---- expressions --------------------------------------------------------------------
 
     pub(super) fn truth(&mut self, e: &'p Expr) -> R<bool> {
-        match self.expr(e)? {
-            Value::Bool(b) => Ok(b),
-            _ => Err(self.internal(e.span, "a condition that is not BOOL")),
-        }
+        let Value::Bool(b) = self.expr(e)? else { return Err(self.internal(e.span, "a condition that is not BOOL")) };
+        Ok(b)
     }
 
     /// The number of a quantity-valued expression.
     pub(super) fn quantity(&mut self, e: &'p Expr) -> R<f64> {
-        match self.expr(e)? {
-            Value::Q(x, _) => Ok(x),
-            _ => Err(self.internal(e.span, "a quantity expected")),
-        }
+        let Value::Q(x, _) = self.expr(e)? else { return Err(self.internal(e.span, "a quantity expected")) };
+        Ok(x)
     }
 
     /// The fraction of a percentage-valued expression.
     pub(super) fn percent(&mut self, e: &'p Expr) -> R<f64> {
-        match self.expr(e)? {
-            Value::Pct(p) => Ok(p),
-            _ => Err(self.internal(e.span, "a percentage expected")),
-        }
+        let Value::Pct(p) = self.expr(e)? else { return Err(self.internal(e.span, "a percentage expected")) };
+        Ok(p)
     }
 
     /// The value of a name, from what the checker resolved it to.

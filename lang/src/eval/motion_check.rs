@@ -58,7 +58,9 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             }
-            _ => return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s")),
+            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) => {
+                return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s"))
+            }
         })
     }
 
@@ -82,7 +84,9 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             },
-            _ => return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS"))),
+            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {
+                return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS")))
+            }
         })
     }
 
