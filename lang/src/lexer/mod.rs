@@ -11,116 +11,17 @@ use crate::span::Span;
 use crate::units::Unit;
 use logos::Logos;
 
+mod keywords;
+mod literals;
+
+pub use keywords::{Kw, KEYWORDS};
+
+use literals::{lex_string, number_value, read_unit};
+
 /// Parentheses (and prefix operators) nest at most this deep.
 pub const MAX_NESTING: usize = 256;
 /// A statement (a logical line) holds at most this many tokens; longer ones are E100.
 pub const MAX_STATEMENT_TOKENS: usize = 10_000;
-
-/// Declares [`Kw`] and [`KEYWORDS`] from one table: each keyword's variant and its spelling.
-macro_rules! keywords {
-    ($($kw:ident = $text:literal,)*) => {
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-        pub enum Kw {
-            $($kw,)*
-        }
-
-        /// Every keyword with its spelling (upper-case; keywords are case-insensitive).
-        pub const KEYWORDS: &[(&str, Kw)] = &[$(($text, Kw::$kw),)*];
-
-        impl Kw {
-            pub fn as_str(self) -> &'static str {
-                match self {
-                    $(Kw::$kw => $text,)*
-                }
-            }
-        }
-    };
-}
-
-keywords! {
-    Program = "PROGRAM",
-    Robot = "ROBOT",
-    Const = "CONST",
-    Var = "VAR",
-    Proc = "PROC",
-    Func = "FUNC",
-    End = "END",
-    If = "IF",
-    Then = "THEN",
-    Elseif = "ELSEIF",
-    Else = "ELSE",
-    While = "WHILE",
-    Do = "DO",
-    For = "FOR",
-    To = "TO",
-    Step = "STEP",
-    Loop = "LOOP",
-    Break = "BREAK",
-    Continue = "CONTINUE",
-    Return = "RETURN",
-    And = "AND",
-    Or = "OR",
-    Not = "NOT",
-    Mod = "MOD",
-    Div = "DIV",
-    True = "TRUE",
-    False = "FALSE",
-    Movj = "MOVJ",
-    Movl = "MOVL",
-    Movc = "MOVC",
-    Speed = "SPEED",
-    Accel = "ACCEL",
-    Magnet = "MAGNET",
-    Wait = "WAIT",
-    Print = "PRINT",
-    Assert = "ASSERT",
-}
-
-/// For each letter A–Z, the entries of `table` (bits: their indices) whose word starts with it.
-const fn first_letter_index(table: &[(&str, Kw)]) -> [u64; 26] {
-    assert!(table.len() <= 64, "one bit per keyword");
-    let mut t = [0u64; 26];
-    let mut i = 0;
-    while i < table.len() {
-        let first = table[i].0.as_bytes()[0];
-        assert!(first.is_ascii_uppercase(), "keywords are spelled in upper case");
-        t[(first - b'A') as usize] |= 1 << i;
-        i += 1;
-    }
-    t
-}
-
-const BY_FIRST_LETTER: [u64; 26] = first_letter_index(KEYWORDS);
-
-/// The entry of `table` that `word` spells in any case, whatever its length: the candidates are
-/// the entries with its first letter, compared by length first.
-fn find_keyword(table: &[(&str, Kw)], index: &[u64; 26], word: &str) -> Option<Kw> {
-    let first = *word.as_bytes().first()?;
-    if !first.is_ascii_alphabetic() {
-        return None;
-    }
-    let mut bits = index[(first.to_ascii_uppercase() - b'A') as usize];
-    while bits != 0 {
-        let (text, kw) = table[bits.trailing_zeros() as usize];
-        if text.len() == word.len() && text.eq_ignore_ascii_case(word) {
-            return Some(kw);
-        }
-        bits &= bits - 1;
-    }
-    None
-}
-
-impl Kw {
-    /// The keyword a word spells, in any case.
-    fn lookup(word: &str) -> Option<Kw> {
-        find_keyword(KEYWORDS, &BY_FIRST_LETTER, word)
-    }
-
-    /// Keywords that can stand inside an expression; any other keyword starts a statement.
-    fn in_expression(self) -> bool {
-        matches!(self, Kw::And | Kw::Or | Kw::Not | Kw::Mod | Kw::Div | Kw::True | Kw::False)
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tok {
@@ -238,93 +139,6 @@ pub struct Lexed {
     pub tokens: Vec<(Tok, Span)>,
     pub strings: Vec<String>,
     pub diagnostics: Vec<Diagnostic>,
-}
-
-fn is_ident_char(c: u8) -> bool {
-    c.is_ascii_alphanumeric() || c == b'_'
-}
-
-fn word_len(s: &[u8]) -> usize {
-    if s.first().is_some_and(|c| c.is_ascii_alphabetic() || *c == b'_') {
-        s.iter().take_while(|c| is_ident_char(**c)).count()
-    } else {
-        0
-    }
-}
-
-const UNIT_HELP: &str = "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
-
-/// Reads the unit written right after a number. Returns the unit and its length in bytes, or an
-/// error message with the length of the bad suffix.
-fn read_unit(rest: &str) -> Result<(Option<Unit>, usize), (usize, String, String)> {
-    let b = rest.as_bytes();
-    if b.first() == Some(&b'%') {
-        return Ok((Some(Unit::Percent), 1));
-    }
-    let w = word_len(b);
-    if w == 0 {
-        return Ok((None, 0));
-    }
-    let word = &rest[..w];
-    if b.get(w) == Some(&b'/') {
-        let w2 = word_len(&b[w + 1..]);
-        if w2 > 0 {
-            let full = &rest[..w + 1 + w2];
-            if let Some(u) = Unit::from_suffix(full) {
-                return Ok((Some(u), full.len()));
-            }
-        }
-    }
-    if let Some(u) = Unit::from_suffix(word) {
-        return Ok((Some(u), w));
-    }
-    let help = match Unit::from_suffix(&word.to_ascii_lowercase()) {
-        Some(u) => format!("unit suffixes are case-sensitive: write `{}`", u.suffix()),
-        None => UNIT_HELP.to_string(),
-    };
-    Err((w, format!("unknown unit `{word}`"), help))
-}
-
-/// Converts a literal's digits to a value in the unit's internal scale, rounding once.
-fn number_value(digits: &str, unit: Option<Unit>) -> f64 {
-    let (mantissa, exp) = match digits.find(['e', 'E']) {
-        Some(i) => (&digits[..i], digits[i + 1..].parse::<i64>().unwrap_or(0)),
-        None => (digits, 0),
-    };
-    let (pow10, factor) = unit.map(|u| u.scale()).unwrap_or((0, 1.0));
-    let exp = exp.saturating_add(pow10 as i64).clamp(-100_000, 100_000);
-    let exact: f64 = format!("{mantissa}e{exp}").parse().unwrap_or(f64::INFINITY);
-    exact * factor
-}
-
-fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
-    // `rest` starts right after the opening quote; offsets returned are relative to it.
-    let mut out = String::new();
-    let mut chars = rest.char_indices();
-    while let Some((i, c)) = chars.next() {
-        match c {
-            '"' => return (i + 1, Ok(out)),
-            '\n' => return (i, Err((Span::new(0, i), "string is not closed on this line".into()))),
-            '\\' => match chars.next() {
-                Some((_, '"')) => out.push('"'),
-                Some((_, '\\')) => out.push('\\'),
-                Some((_, 'n')) => out.push('\n'),
-                Some((j, '\n')) => return (j, Err((Span::new(0, j), "string is not closed on this line".into()))),
-                Some((j, other)) => {
-                    // Skip to the closing quote so the rest of the line lexes normally.
-                    let end = rest[j..].find(['"', '\n']).map(|k| j + k).unwrap_or(rest.len());
-                    let end = if rest[end..].starts_with('"') { end + 1 } else { end };
-                    return (
-                        end,
-                        Err((Span::new(i, j + other.len_utf8()), format!("unknown escape `\\{other}` in a string"))),
-                    );
-                }
-                None => break,
-            },
-            _ => out.push(c),
-        }
-    }
-    (rest.len(), Err((Span::new(0, rest.len()), "string is not closed before the end of the file".into())))
 }
 
 pub fn lex(src: &str) -> Lexed {
@@ -570,17 +384,6 @@ mod tests {
             }
         }
         assert_eq!(kinds("movjx returned _end"), vec![Tok::Ident, Tok::Ident, Tok::Ident, Tok::Newline]);
-    }
-
-    #[test]
-    fn keyword_lookup_has_no_length_limit() {
-        const TABLE: &[(&str, Kw)] = &[("ENDPROGRAMME", Kw::End), ("E", Kw::Else), ("ENDPROGRAMMES", Kw::Program)];
-        let index = first_letter_index(TABLE);
-        assert_eq!(find_keyword(TABLE, &index, "endProgramme"), Some(Kw::End));
-        assert_eq!(find_keyword(TABLE, &index, "e"), Some(Kw::Else));
-        assert_eq!(find_keyword(TABLE, &index, "ENDPROGRAMMES"), Some(Kw::Program));
-        assert_eq!(find_keyword(TABLE, &index, "endprogramm"), None);
-        assert_eq!(find_keyword(TABLE, &index, "x"), None);
     }
 
     #[test]

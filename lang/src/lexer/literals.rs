@@ -1,0 +1,91 @@
+//! Literals: a number's unit suffix and value, and string literals with their escapes.
+
+use crate::span::Span;
+use crate::units::Unit;
+
+fn is_ident_char(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}
+
+fn word_len(s: &[u8]) -> usize {
+    if s.first().is_some_and(|c| c.is_ascii_alphabetic() || *c == b'_') {
+        s.iter().take_while(|c| is_ident_char(**c)).count()
+    } else {
+        0
+    }
+}
+
+const UNIT_HELP: &str = "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
+
+/// Reads the unit written right after a number. Returns the unit and its length in bytes, or an
+/// error message with the length of the bad suffix.
+pub(super) fn read_unit(rest: &str) -> Result<(Option<Unit>, usize), (usize, String, String)> {
+    let b = rest.as_bytes();
+    if b.first() == Some(&b'%') {
+        return Ok((Some(Unit::Percent), 1));
+    }
+    let w = word_len(b);
+    if w == 0 {
+        return Ok((None, 0));
+    }
+    let word = &rest[..w];
+    if b.get(w) == Some(&b'/') {
+        let w2 = word_len(&b[w + 1..]);
+        if w2 > 0 {
+            let full = &rest[..w + 1 + w2];
+            if let Some(u) = Unit::from_suffix(full) {
+                return Ok((Some(u), full.len()));
+            }
+        }
+    }
+    if let Some(u) = Unit::from_suffix(word) {
+        return Ok((Some(u), w));
+    }
+    let help = match Unit::from_suffix(&word.to_ascii_lowercase()) {
+        Some(u) => format!("unit suffixes are case-sensitive: write `{}`", u.suffix()),
+        None => UNIT_HELP.to_string(),
+    };
+    Err((w, format!("unknown unit `{word}`"), help))
+}
+
+/// Converts a literal's digits to a value in the unit's internal scale, rounding once.
+pub(super) fn number_value(digits: &str, unit: Option<Unit>) -> f64 {
+    let (mantissa, exp) = match digits.find(['e', 'E']) {
+        Some(i) => (&digits[..i], digits[i + 1..].parse::<i64>().unwrap_or(0)),
+        None => (digits, 0),
+    };
+    let (pow10, factor) = unit.map(|u| u.scale()).unwrap_or((0, 1.0));
+    let exp = exp.saturating_add(pow10 as i64).clamp(-100_000, 100_000);
+    let exact: f64 = format!("{mantissa}e{exp}").parse().unwrap_or(f64::INFINITY);
+    exact * factor
+}
+
+pub(super) fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
+    // `rest` starts right after the opening quote; offsets returned are relative to it.
+    let mut out = String::new();
+    let mut chars = rest.char_indices();
+    while let Some((i, c)) = chars.next() {
+        match c {
+            '"' => return (i + 1, Ok(out)),
+            '\n' => return (i, Err((Span::new(0, i), "string is not closed on this line".into()))),
+            '\\' => match chars.next() {
+                Some((_, '"')) => out.push('"'),
+                Some((_, '\\')) => out.push('\\'),
+                Some((_, 'n')) => out.push('\n'),
+                Some((j, '\n')) => return (j, Err((Span::new(0, j), "string is not closed on this line".into()))),
+                Some((j, other)) => {
+                    // Skip to the closing quote so the rest of the line lexes normally.
+                    let end = rest[j..].find(['"', '\n']).map(|k| j + k).unwrap_or(rest.len());
+                    let end = if rest[end..].starts_with('"') { end + 1 } else { end };
+                    return (
+                        end,
+                        Err((Span::new(i, j + other.len_utf8()), format!("unknown escape `\\{other}` in a string"))),
+                    );
+                }
+                None => break,
+            },
+            _ => out.push(c),
+        }
+    }
+    (rest.len(), Err((Span::new(0, rest.len()), "string is not closed before the end of the file".into())))
+}

@@ -1,0 +1,247 @@
+//! Step 2 of parsing: lines assembled into blocks with an explicit stack (E100, E101), and what
+//! a line that did not parse still tells about the block structure.
+
+use super::line::{ident_of, Line};
+use crate::ast::*;
+use crate::diag::{Code, Diagnostic};
+use crate::lexer::{Kw, Tok};
+use crate::span::Span;
+use chumsky::span::SimpleSpan;
+
+/// Blocks nest at most this deep (E100 beyond), like parentheses.
+pub const MAX_BLOCK_DEPTH: usize = 256;
+
+/// What a line that did not parse still tells about the block structure, from its first token.
+pub(super) fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
+    let first = line[0].0;
+    let err = || Expr::new(ExprKind::Error, Span::default());
+    match first {
+        Tok::Kw(Kw::If) => Line::If(err()),
+        Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
+        Tok::Kw(Kw::Else) => Line::Else,
+        Tok::Kw(Kw::While) => Line::While(err()),
+        Tok::Kw(Kw::For) => Line::For(Box::new((Ident::new(String::new(), Span::default()), err(), err(), None))),
+        Tok::Kw(Kw::Loop) => Line::Loop,
+        Tok::Kw(Kw::End) => Line::End,
+        Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
+            kind: if first == Tok::Kw(Kw::Proc) { RoutineKind::Proc } else { RoutineKind::Func },
+            name: match line.get(1) {
+                Some((Tok::Ident, span)) => ident_of(src, *span),
+                _ => Ident::new(String::new(), Span::default()),
+            },
+            params: Vec::new(),
+            ret: None,
+            ok: false,
+        },
+        // A declaration keeps its name, so that its uses are not reported as unknown too.
+        Tok::Kw(kw @ (Kw::Var | Kw::Const)) => match line.get(1) {
+            Some((Tok::Ident, span)) => {
+                let name = ident_of(src, *span);
+                let value = Box::new(err());
+                Line::Stmt(if kw == Kw::Var {
+                    StmtKind::Var { name, ty: None, value }
+                } else {
+                    StmtKind::Const(Box::new(ConstDecl { name, ty: None, value: *value, span: (*span).into() }))
+                })
+            }
+            _ => Line::Stmt(StmtKind::Broken),
+        },
+        _ => Line::Stmt(StmtKind::Broken),
+    }
+}
+
+/// A block being filled: what opened it and the statements so far.
+enum Open {
+    Routine { kind: RoutineKind, name: Ident, params: Vec<Param>, ret: Option<TypeName>, span: Span, ok: bool },
+    If { span: Span, branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>>, cond: Expr },
+    While { span: Span, cond: Expr },
+    For { span: Span, var: Ident, from: Expr, to: Expr, step: Option<Expr> },
+    Loop { span: Span },
+}
+
+impl Open {
+    fn span(&self) -> Span {
+        match self {
+            Open::Routine { span, .. }
+            | Open::If { span, .. }
+            | Open::While { span, .. }
+            | Open::For { span, .. }
+            | Open::Loop { span } => *span,
+        }
+    }
+    fn keyword(&self) -> &'static str {
+        match self {
+            Open::Routine { kind: RoutineKind::Proc, .. } => "PROC",
+            Open::Routine { kind: RoutineKind::Func, .. } => "FUNC",
+            Open::If { .. } => "IF",
+            Open::While { .. } => "WHILE",
+            Open::For { .. } => "FOR",
+            Open::Loop { .. } => "LOOP",
+        }
+    }
+}
+
+struct Builder<'d> {
+    program: Program,
+    /// Open blocks with the statements collected in each (index 0 is the innermost routine).
+    stack: Vec<(Open, Vec<Stmt>)>,
+    diags: &'d mut Vec<Diagnostic>,
+    seen_declaration: bool,
+    reported_depth: bool,
+}
+
+impl Builder<'_> {
+    fn push_stmt(&mut self, stmt: Stmt) {
+        match self.stack.last_mut() {
+            Some((_, body)) => body.push(stmt),
+            None => match stmt.kind {
+                StmtKind::Const(c) => self.program.items.push(Item::Const(*c)),
+                StmtKind::Broken => {}
+                StmtKind::Var { .. } => self.diags.push(
+                    Diagnostic::new(Code::E100, stmt.span, "VAR is only allowed inside a PROC or FUNC")
+                        .with_help("use CONST at the top level"),
+                ),
+                _ => self.diags.push(
+                    Diagnostic::new(Code::E100, stmt.span, "statements belong inside a PROC or FUNC")
+                        .with_help("put it in PROC main() ... END"),
+                ),
+            },
+        }
+    }
+
+    /// Closes the innermost block (an `END`, or an unclosed block at a PROC or the file's end).
+    fn close(&mut self) {
+        let Some((open, mut body)) = self.stack.pop() else { return };
+        let stmt = match open {
+            Open::Routine { kind, name, params, ret, span, ok } => {
+                self.program.items.push(Item::Routine(Routine { kind, name, params, ret, body, span, header_ok: ok }));
+                return;
+            }
+            Open::If { span, mut branches, otherwise, cond } => {
+                let otherwise = match otherwise {
+                    Some(mut o) => {
+                        o.append(&mut body);
+                        Some(o)
+                    }
+                    None => {
+                        branches.push((cond, body));
+                        None
+                    }
+                };
+                Stmt { kind: StmtKind::If { branches, otherwise }, span }
+            }
+            Open::While { span, cond } => Stmt { kind: StmtKind::While { cond, body }, span },
+            Open::For { span, var, from, to, step } => Stmt {
+                kind: StmtKind::For { var, from: Box::new(from), to: Box::new(to), step: step.map(Box::new), body },
+                span,
+            },
+            Open::Loop { span } => Stmt { kind: StmtKind::Loop { body }, span },
+        };
+        self.push_stmt(stmt);
+    }
+
+    fn close_all_unclosed(&mut self, reason: &str) {
+        while let Some((open, _)) = self.stack.last() {
+            self.diags.push(
+                Diagnostic::new(Code::E101, open.span(), format!("{} is not closed: END is missing", open.keyword()))
+                    .with_primary(format!("this {} has no END", open.keyword()))
+                    .with_help(format!("add END before {reason}")),
+            );
+            self.close();
+        }
+    }
+
+    fn open(&mut self, open: Open) {
+        if self.stack.len() > MAX_BLOCK_DEPTH && !self.reported_depth {
+            self.reported_depth = true;
+            self.diags.push(Diagnostic::new(
+                Code::E100,
+                open.span(),
+                format!("blocks nested deeper than {MAX_BLOCK_DEPTH} levels"),
+            ));
+        }
+        self.stack.push((open, Vec::new()));
+    }
+}
+
+pub(super) fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
+    let mut b = Builder {
+        program: Program::default(),
+        stack: Vec::new(),
+        diags,
+        seen_declaration: false,
+        reported_depth: false,
+    };
+    for (index, (line, span)) in lines.into_iter().enumerate() {
+        match line {
+            Line::Program(name) => {
+                if index == 0 {
+                    b.program.name = Some(name);
+                } else {
+                    b.diags.push(
+                        Diagnostic::new(Code::E100, span, "PROGRAM must be the first statement of the file")
+                            .with_help("move it to the top, after any comments"),
+                    );
+                }
+            }
+            Line::Robot(name, nspan) => {
+                if b.seen_declaration || b.program.robot.is_some() {
+                    b.diags.push(
+                        Diagnostic::new(Code::E100, span, "ROBOT must come before every declaration, once")
+                            .with_help("put it right after PROGRAM"),
+                    );
+                } else {
+                    b.program.robot = Some((name, nspan));
+                }
+            }
+            Line::Routine { kind, name, params, ret, ok } => {
+                b.seen_declaration = true;
+                let what = if kind == RoutineKind::Proc { "PROC" } else { "FUNC" };
+                b.close_all_unclosed(&format!("this {what}"));
+                b.open(Open::Routine { kind, name, params, ret, span, ok });
+            }
+            Line::If(cond) => b.open(Open::If { span, branches: Vec::new(), otherwise: None, cond }),
+            Line::ElseIf(cond) => match b.stack.last_mut() {
+                Some((Open::If { branches, otherwise: None, cond: c, .. }, body)) => {
+                    let prev = std::mem::replace(c, cond);
+                    branches.push((prev, std::mem::take(body)));
+                }
+                Some((Open::If { .. }, _)) => {
+                    b.diags.push(Diagnostic::new(Code::E100, span, "ELSEIF after ELSE"));
+                }
+                _ => b.diags.push(Diagnostic::new(Code::E100, span, "ELSEIF without IF")),
+            },
+            Line::Else => match b.stack.last_mut() {
+                Some((Open::If { branches, otherwise, cond, .. }, body)) if otherwise.is_none() => {
+                    let c = std::mem::replace(cond, Expr::new(ExprKind::Error, Span::default()));
+                    branches.push((c, std::mem::take(body)));
+                    *otherwise = Some(Vec::new());
+                }
+                Some((Open::If { .. }, _)) => b.diags.push(Diagnostic::new(Code::E100, span, "a second ELSE")),
+                _ => b.diags.push(Diagnostic::new(Code::E100, span, "ELSE without IF")),
+            },
+            Line::While(cond) => b.open(Open::While { span, cond }),
+            Line::For(f) => {
+                let (var, from, to, step) = *f;
+                b.open(Open::For { span, var, from, to, step })
+            }
+            Line::Loop => b.open(Open::Loop { span }),
+            Line::End => {
+                if b.stack.is_empty() {
+                    b.diags.push(Diagnostic::new(Code::E100, span, "END without a block to close"));
+                } else {
+                    b.close();
+                }
+            }
+            Line::Motion(_) => {} // turned into a statement by `parse`
+            Line::Stmt(kind) => {
+                if matches!(kind, StmtKind::Const(_)) || b.stack.is_empty() {
+                    b.seen_declaration = true;
+                }
+                b.push_stmt(Stmt { kind, span });
+            }
+        }
+    }
+    b.close_all_unclosed("the end of the file");
+    b.program
+}
