@@ -205,7 +205,8 @@ pub enum ExprKind {
     Name(Ident),
     Call {
         name: Ident,
-        args: Vec<Expr>,
+        /// Boxed as a slice: expressions are moved around a lot while parsing.
+        args: Box<[Expr]>,
     },
     Field {
         base: Box<Expr>,

@@ -60,7 +60,7 @@ where
             Tok::Error => ExprKind::Error,
         };
         let name_or_call = ident.then(args.or_not()).map(|(name, args)| match args {
-            Some(args) => ExprKind::Call { name, args },
+            Some(args) => ExprKind::Call { name, args: args.into_boxed_slice() },
             None => ExprKind::Name(name),
         });
         let paren =
