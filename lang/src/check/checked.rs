@@ -72,8 +72,9 @@ pub struct Checked {
     pub const_order: Vec<usize>,
     /// By [`ExprId`]: the type of each expression (`Type::Error` where it has an error).
     pub(super) types: Vec<Type>,
-    /// By [`NameId`]: where each name is written and the declaration it resolves to.
-    pub(super) names: Vec<(Span, u32)>,
+    /// By [`NameId`]: where each name is written (start, end) and the declaration it resolves
+    /// to; 12 bytes a name, as there are about ten names a line.
+    pub(super) names: Vec<[u32; 3]>,
     pub(super) decls: Vec<Decl>,
     /// The resolved names' ids in order of position, built by the first query by position.
     by_position: OnceLock<Vec<u32>>,
@@ -83,7 +84,7 @@ impl Checked {
     pub(super) fn with_sizes(exprs: u32, names: u32) -> Checked {
         Checked {
             types: vec![Type::Error; exprs as usize],
-            names: vec![(Span::default(), UNRESOLVED); names as usize],
+            names: vec![[0, 0, UNRESOLVED]; names as usize],
             ..Checked::default()
         }
     }
@@ -108,9 +109,10 @@ impl Checked {
     pub(super) fn resolve(&mut self, name: &Ident, d: DeclId) {
         let i = name.id.0 as usize;
         if i >= self.names.len() {
-            self.names.resize(i + 1, (Span::default(), UNRESOLVED));
+            self.names.resize(i + 1, [0, 0, UNRESOLVED]);
         }
-        self.names[i] = (name.span, d.0);
+        let at = |offset: usize| u32::try_from(offset).unwrap_or(u32::MAX);
+        self.names[i] = [at(name.span.start), at(name.span.end), d.0];
     }
 
     /// The type of an expression of the checked program (`Type::Error` if it has an error).
@@ -127,7 +129,7 @@ impl Checked {
     /// The declaration a name id refers to.
     pub fn decl_id(&self, name: NameId) -> Option<DeclId> {
         match self.names.get(name.0 as usize) {
-            Some(&(_, d)) if d != UNRESOLVED => Some(DeclId(d)),
+            Some(&[_, _, d]) if d != UNRESOLVED => Some(DeclId(d)),
             _ => None,
         }
     }
@@ -151,14 +153,15 @@ impl Checked {
     pub fn resolution_at(&self, offset: usize) -> Option<(Span, &Decl)> {
         let index = self.by_position.get_or_init(|| {
             let mut v: Vec<u32> =
-                (0..self.names.len() as u32).filter(|&i| self.names[i as usize].1 != UNRESOLVED).collect();
-            v.sort_by_key(|&i| self.names[i as usize].0.start);
+                (0..self.names.len() as u32).filter(|&i| self.names[i as usize][2] != UNRESOLVED).collect();
+            v.sort_by_key(|&i| self.names[i as usize][0]);
             v
         });
         // The last name starting at or before the offset is the only one that can contain it.
-        let k = index.partition_point(|&i| self.names[i as usize].0.start <= offset);
+        let k = index.partition_point(|&i| self.names[i as usize][0] as usize <= offset);
         let &i = index.get(k.checked_sub(1)?)?;
-        let (span, d) = self.names[i as usize];
+        let [start, end, d] = self.names[i as usize];
+        let span = Span::new(start as usize, end as usize);
         (offset < span.end).then(|| (span, &self.decls[d as usize]))
     }
 
