@@ -258,7 +258,7 @@ impl Planner<'_> {
                                     m.span,
                                     format!(
                                         "ZONE={}mm is ignored: {} needs the robot at rest",
-                                        armc_lang::eval::fmt_number(z),
+                                        armc_robot::fmt::number(z),
                                         match next.map(|n| &n.kind) {
                                             Some(MotionKind::Wait(_)) => "the WAIT that follows",
                                             Some(MotionKind::Magnet(_)) => "the MAGNET that follows",
@@ -339,8 +339,8 @@ impl Planner<'_> {
                             format!(
                                 "{} slowed from V={}mm/s to {}mm/s ({:.0}%) to respect the joint limits",
                                 cmd.kind.keyword(),
-                                armc_lang::eval::fmt_number(tcp.v),
-                                armc_lang::eval::fmt_number((lim.v * 10.0).floor() / 10.0),
+                                armc_robot::fmt::number(tcp.v),
+                                armc_robot::fmt::number((lim.v * 10.0).floor() / 10.0),
                                 100.0 * lim.v / tcp.v
                             ),
                         )
@@ -441,9 +441,9 @@ impl Planner<'_> {
             z = half;
             let span = prev.span;
             let msg = if half < 0.05 {
-                format!("ZONE={}mm is dropped: a neighbouring move has no length", armc_lang::eval::fmt_number(zone))
+                format!("ZONE={}mm is dropped: a neighbouring move has no length", armc_robot::fmt::number(zone))
             } else {
-                format!("ZONE={}mm shrunk to {:.1}mm to fit its segments", armc_lang::eval::fmt_number(zone), z)
+                format!("ZONE={}mm shrunk to {:.1}mm to fit its segments", armc_robot::fmt::number(zone), z)
             };
             self.warn(
                 Diagnostic::new(Code::W304, span, msg)

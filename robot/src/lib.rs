@@ -19,6 +19,7 @@ extern crate std;
 pub mod builtin;
 pub mod coords;
 pub mod dh;
+pub mod fmt;
 pub mod geometry;
 pub mod kinematics;
 pub mod limits;

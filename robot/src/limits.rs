@@ -3,6 +3,7 @@
 //! firmware all call [`Limits::check`].
 
 use crate::coords::Joints;
+use crate::fmt::Number;
 use core::fmt;
 
 /// The evaluator's and planner's tolerance: limits are inclusive, with this many degrees to spare.
@@ -61,20 +62,6 @@ impl Limits {
     }
 }
 
-/// A limit as written in the description: whole numbers without a fraction.
-struct Num(f64);
-
-impl fmt::Display for Num {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let v = self.0;
-        if v.abs() < 1e15 && (v as i64) as f64 == v {
-            write!(f, "{}", v as i64)
-        } else {
-            write!(f, "{v}")
-        }
-    }
-}
-
 /// "j2 = 130.00° is 5.00° above its maximum (limits 42.5° … 125°)".
 impl fmt::Display for LimitBreak {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -86,7 +73,7 @@ impl fmt::Display for LimitBreak {
         } else {
             write!(f, "{:.2e}", self.by)?;
         }
-        write!(f, "° {side} (limits {}° … {}°)", Num(lo), Num(hi))
+        write!(f, "° {side} (limits {}° … {}°)", Number(lo), Number(hi))
     }
 }
 

@@ -5,7 +5,7 @@ use super::exit::ExitCode;
 use super::program::robot_or_exit;
 use super::render::print_plain;
 use armc::output::diag::to_json;
-use armc_lang::{eval, Code, Diagnostic, SourceFile};
+use armc_lang::{Code, Diagnostic, SourceFile};
 
 pub fn fk(j: &[f64], opts: &RobotArg) -> ExitCode {
     let robot = match robot_or_exit(&opts.robot) {
@@ -42,7 +42,12 @@ pub fn ik(p: &[f64], opts: &RobotArg) -> ExitCode {
         }
         Err(e) => {
             let code = if e.is_limit() { Code::E301 } else { Code::E300 };
-            let at = format!("({}, {}, {}) mm", eval::fmt_number(p[0]), eval::fmt_number(p[1]), eval::fmt_number(p[2]));
+            let at = format!(
+                "({}, {}, {}) mm",
+                armc_robot::fmt::number(p[0]),
+                armc_robot::fmt::number(p[1]),
+                armc_robot::fmt::number(p[2])
+            );
             let d = Diagnostic::whole_file(
                 code,
                 if e.is_limit() {

@@ -11,107 +11,17 @@ use crate::span::Span;
 use crate::units::Unit;
 use logos::Logos;
 
+mod keywords;
+mod literals;
+
+pub use keywords::{Kw, KEYWORDS};
+
+use literals::{lex_string, number_value, read_unit};
+
 /// Parentheses (and prefix operators) nest at most this deep.
 pub const MAX_NESTING: usize = 256;
 /// A statement (a logical line) holds at most this many tokens; longer ones are E100.
 pub const MAX_STATEMENT_TOKENS: usize = 10_000;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Kw {
-    Program,
-    Robot,
-    Const,
-    Var,
-    Proc,
-    Func,
-    End,
-    If,
-    Then,
-    Elseif,
-    Else,
-    While,
-    Do,
-    For,
-    To,
-    Step,
-    Loop,
-    Break,
-    Continue,
-    Return,
-    And,
-    Or,
-    Not,
-    Mod,
-    Div,
-    True,
-    False,
-    Movj,
-    Movl,
-    Movc,
-    Speed,
-    Accel,
-    Magnet,
-    Wait,
-    Print,
-    Assert,
-}
-
-const KEYWORDS: [(&str, Kw); 36] = [
-    ("PROGRAM", Kw::Program),
-    ("ROBOT", Kw::Robot),
-    ("CONST", Kw::Const),
-    ("VAR", Kw::Var),
-    ("PROC", Kw::Proc),
-    ("FUNC", Kw::Func),
-    ("END", Kw::End),
-    ("IF", Kw::If),
-    ("THEN", Kw::Then),
-    ("ELSEIF", Kw::Elseif),
-    ("ELSE", Kw::Else),
-    ("WHILE", Kw::While),
-    ("DO", Kw::Do),
-    ("FOR", Kw::For),
-    ("TO", Kw::To),
-    ("STEP", Kw::Step),
-    ("LOOP", Kw::Loop),
-    ("BREAK", Kw::Break),
-    ("CONTINUE", Kw::Continue),
-    ("RETURN", Kw::Return),
-    ("AND", Kw::And),
-    ("OR", Kw::Or),
-    ("NOT", Kw::Not),
-    ("MOD", Kw::Mod),
-    ("DIV", Kw::Div),
-    ("TRUE", Kw::True),
-    ("FALSE", Kw::False),
-    ("MOVJ", Kw::Movj),
-    ("MOVL", Kw::Movl),
-    ("MOVC", Kw::Movc),
-    ("SPEED", Kw::Speed),
-    ("ACCEL", Kw::Accel),
-    ("MAGNET", Kw::Magnet),
-    ("WAIT", Kw::Wait),
-    ("PRINT", Kw::Print),
-    ("ASSERT", Kw::Assert),
-];
-
-impl Kw {
-    pub fn as_str(self) -> &'static str {
-        KEYWORDS.iter().find(|(_, k)| *k == self).map(|(s, _)| *s).unwrap_or("?")
-    }
-
-    fn lookup(word: &str) -> Option<Kw> {
-        if word.len() < 2 || word.len() > 8 {
-            return None;
-        }
-        KEYWORDS.iter().find(|(s, _)| s.eq_ignore_ascii_case(word)).map(|(_, k)| *k)
-    }
-
-    /// Keywords that can stand inside an expression; any other keyword starts a statement.
-    fn in_expression(self) -> bool {
-        matches!(self, Kw::And | Kw::Or | Kw::Not | Kw::Mod | Kw::Div | Kw::True | Kw::False)
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tok {
@@ -229,93 +139,6 @@ pub struct Lexed {
     pub tokens: Vec<(Tok, Span)>,
     pub strings: Vec<String>,
     pub diagnostics: Vec<Diagnostic>,
-}
-
-fn is_ident_char(c: u8) -> bool {
-    c.is_ascii_alphanumeric() || c == b'_'
-}
-
-fn word_len(s: &[u8]) -> usize {
-    if s.first().is_some_and(|c| c.is_ascii_alphabetic() || *c == b'_') {
-        s.iter().take_while(|c| is_ident_char(**c)).count()
-    } else {
-        0
-    }
-}
-
-const UNIT_HELP: &str = "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
-
-/// Reads the unit written right after a number. Returns the unit and its length in bytes, or an
-/// error message with the length of the bad suffix.
-fn read_unit(rest: &str) -> Result<(Option<Unit>, usize), (usize, String, String)> {
-    let b = rest.as_bytes();
-    if b.first() == Some(&b'%') {
-        return Ok((Some(Unit::Percent), 1));
-    }
-    let w = word_len(b);
-    if w == 0 {
-        return Ok((None, 0));
-    }
-    let word = &rest[..w];
-    if b.get(w) == Some(&b'/') {
-        let w2 = word_len(&b[w + 1..]);
-        if w2 > 0 {
-            let full = &rest[..w + 1 + w2];
-            if let Some(u) = Unit::from_suffix(full) {
-                return Ok((Some(u), full.len()));
-            }
-        }
-    }
-    if let Some(u) = Unit::from_suffix(word) {
-        return Ok((Some(u), w));
-    }
-    let help = match Unit::from_suffix(&word.to_ascii_lowercase()) {
-        Some(u) => format!("unit suffixes are case-sensitive: write `{}`", u.suffix()),
-        None => UNIT_HELP.to_string(),
-    };
-    Err((w, format!("unknown unit `{word}`"), help))
-}
-
-/// Converts a literal's digits to a value in the unit's internal scale, rounding once.
-fn number_value(digits: &str, unit: Option<Unit>) -> f64 {
-    let (mantissa, exp) = match digits.find(['e', 'E']) {
-        Some(i) => (&digits[..i], digits[i + 1..].parse::<i64>().unwrap_or(0)),
-        None => (digits, 0),
-    };
-    let (pow10, factor) = unit.map(|u| u.scale()).unwrap_or((0, 1.0));
-    let exp = exp.saturating_add(pow10 as i64).clamp(-100_000, 100_000);
-    let exact: f64 = format!("{mantissa}e{exp}").parse().unwrap_or(f64::INFINITY);
-    exact * factor
-}
-
-fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
-    // `rest` starts right after the opening quote; offsets returned are relative to it.
-    let mut out = String::new();
-    let mut chars = rest.char_indices();
-    while let Some((i, c)) = chars.next() {
-        match c {
-            '"' => return (i + 1, Ok(out)),
-            '\n' => return (i, Err((Span::new(0, i), "string is not closed on this line".into()))),
-            '\\' => match chars.next() {
-                Some((_, '"')) => out.push('"'),
-                Some((_, '\\')) => out.push('\\'),
-                Some((_, 'n')) => out.push('\n'),
-                Some((j, '\n')) => return (j, Err((Span::new(0, j), "string is not closed on this line".into()))),
-                Some((j, other)) => {
-                    // Skip to the closing quote so the rest of the line lexes normally.
-                    let end = rest[j..].find(['"', '\n']).map(|k| j + k).unwrap_or(rest.len());
-                    let end = if rest[end..].starts_with('"') { end + 1 } else { end };
-                    return (
-                        end,
-                        Err((Span::new(i, j + other.len_utf8()), format!("unknown escape `\\{other}` in a string"))),
-                    );
-                }
-                None => break,
-            },
-            _ => out.push(c),
-        }
-    }
-    (rest.len(), Err((Span::new(0, rest.len()), "string is not closed before the end of the file".into())))
 }
 
 pub fn lex(src: &str) -> Lexed {
@@ -546,6 +369,21 @@ mod tests {
             kinds("movj MovJ MOVJ"),
             vec![Tok::Kw(Kw::Movj); 3].into_iter().chain([Tok::Newline]).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn every_keyword_is_recognised_in_any_case() {
+        for &(text, kw) in KEYWORDS {
+            assert_eq!(kw.as_str(), text);
+            for word in [
+                text.to_string(),
+                text.to_ascii_lowercase(),
+                format!("{}{}", &text[..1], text[1..].to_ascii_lowercase()),
+            ] {
+                assert_eq!(kinds(&word), vec![Tok::Kw(kw), Tok::Newline], "{word}");
+            }
+        }
+        assert_eq!(kinds("movjx returned _end"), vec![Tok::Ident, Tok::Ident, Tok::Ident, Tok::Newline]);
     }
 
     #[test]
