@@ -137,7 +137,7 @@ impl MotionProgram {
     pub fn moves(&self) -> impl Iterator<Item = (&Motion, &MoveCmd)> {
         self.motions.iter().filter_map(|m| match &m.kind {
             MotionKind::Move(c) => Some((m, c.as_ref())),
-            _ => None,
+            MotionKind::Wait(_) | MotionKind::Magnet(_) | MotionKind::Print(_) => None,
         })
     }
 }

@@ -64,7 +64,7 @@ impl Type {
             Type::Quantity(d) if d == Dim::ACCEL => "mm/s2",
             Type::Quantity(d) if d == Dim::ANGACCEL => "deg/s2",
             Type::Percent => "%",
-            _ => return None,
+            Type::Quantity(_) | Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::Error => return None,
         })
     }
 }

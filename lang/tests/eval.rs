@@ -27,7 +27,7 @@ fn prints(src: &str) -> Vec<String> {
         .iter()
         .filter_map(|m| match &m.kind {
             MotionKind::Print(t) => Some(t.clone()),
-            _ => None,
+            MotionKind::Move(_) | MotionKind::Wait(_) | MotionKind::Magnet(_) => None,
         })
         .collect()
 }

@@ -98,7 +98,8 @@ impl Checker<'_> {
                 }
                 let what = match r {
                     Resolved::Local(i) => self.locals[i].kind.describe(),
-                    _ => "constant",
+                    // A constant or HOME: routines and the other built-ins are called above.
+                    Resolved::Global(_) | Resolved::Builtin(_) => "constant",
                 };
                 self.err(Code::E201, name.span, format!("`{}` is a {what}, not a function", name.name));
                 Type::Error

@@ -13,7 +13,16 @@ impl Checker<'_> {
         let inner = strip_parens(e);
         let (neg, lit) = match &inner.kind {
             ExprKind::Neg(x) => (true, strip_parens(x)),
-            _ => (false, inner),
+            ExprKind::Number(..)
+            | ExprKind::Bool(_)
+            | ExprKind::Str(_)
+            | ExprKind::Name(_)
+            | ExprKind::Call { .. }
+            | ExprKind::Field { .. }
+            | ExprKind::Not(_)
+            | ExprKind::Binary { .. }
+            | ExprKind::Paren(_)
+            | ExprKind::Error => (false, inner),
         };
         if let ExprKind::Number(v, Unit::None) = lit.kind {
             if let Some(unit) = want.unit_hint() {
@@ -75,7 +84,7 @@ impl Checker<'_> {
                     Type::Pose => (&["x", "y", "z"], Type::LENGTH),
                     Type::Joints => (&["j1", "j2", "j3"], Type::ANGLE),
                     Type::Error => return Type::Error,
-                    other => {
+                    other @ (Type::Quantity(_) | Type::Percent | Type::Bool | Type::Str) => {
                         self.err(Code::E201, field.span, format!("{other} has no fields")).help =
                             Some("fields belong to POSE (x, y, z) and JOINTS (j1, j2, j3)".into());
                         return Type::Error;
@@ -93,7 +102,7 @@ impl Checker<'_> {
                 let t = self.expr(x);
                 match t {
                     Type::Quantity(_) | Type::Percent | Type::Error => t,
-                    other => {
+                    other @ (Type::Bool | Type::Str | Type::Pose | Type::Joints) => {
                         self.mismatch(x.span, "a number or a quantity", other).primary_label =
                             Some("cannot be negated".into());
                         Type::Error
@@ -116,9 +125,9 @@ impl Checker<'_> {
         let b = self.expr(rhs);
         if a.is_error() || b.is_error() {
             return match op {
-                _ if op.is_comparison() => Type::Bool,
+                BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => Type::Bool,
                 BinOp::And | BinOp::Or => Type::Bool,
-                _ => Type::Error,
+                BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div | BinOp::IntDiv | BinOp::Mod => Type::Error,
             };
         }
         use Type::{Percent, Quantity};
@@ -132,12 +141,12 @@ impl Checker<'_> {
                 }
                 return Type::Bool;
             }
-            _ if op.is_comparison() => {
+            BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
                 let ok = a == b
                     && match a {
                         Quantity(_) | Percent => true,
                         Type::Bool | Type::Str => matches!(op, BinOp::Eq | BinOp::Ne),
-                        _ => false,
+                        Type::Pose | Type::Joints | Type::Error => false,
                     };
                 if ok {
                     return Type::Bool;
@@ -180,7 +189,6 @@ impl Checker<'_> {
                 (Quantity(x), Quantity(y)) if x == y => Some(a),
                 _ => None,
             },
-            _ => None,
         };
         if let Some(t) = result {
             return t;
@@ -196,10 +204,14 @@ impl Checker<'_> {
             None
         };
         let msg = match op {
-            _ if op.is_comparison() => format!("cannot compare {a} with {b}"),
+            BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
+                format!("cannot compare {a} with {b}")
+            }
             BinOp::Add => format!("cannot add {b} to {a}"),
             BinOp::Sub => format!("cannot subtract {b} from {a}"),
-            _ => format!("cannot apply {} to {a} and {b}", op.symbol()),
+            BinOp::Or | BinOp::And | BinOp::Mul | BinOp::Div | BinOp::IntDiv | BinOp::Mod => {
+                format!("cannot apply {} to {a} and {b}", op.symbol())
+            }
         };
         let d = self.err(Code::E201, e.span, msg);
         d.labels.push(crate::diag::Label { span: lhs.span, message: format!("this is {a}") });

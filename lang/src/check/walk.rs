@@ -6,19 +6,45 @@ use crate::span::Span;
 pub(super) fn strip_parens(e: &Expr) -> &Expr {
     match &e.kind {
         ExprKind::Paren(x) => strip_parens(x),
-        _ => e,
+        ExprKind::Number(..)
+        | ExprKind::Bool(_)
+        | ExprKind::Str(_)
+        | ExprKind::Name(_)
+        | ExprKind::Call { .. }
+        | ExprKind::Field { .. }
+        | ExprKind::Neg(_)
+        | ExprKind::Not(_)
+        | ExprKind::Binary { .. }
+        | ExprKind::Error => e,
     }
 }
 
 /// Whether every path through a block ends in RETURN (reference §4).
 pub(super) fn always_returns(body: &[Stmt]) -> bool {
-    match body.last().map(|s| &s.kind) {
-        Some(StmtKind::Return(_)) => true,
-        Some(StmtKind::If { branches, otherwise: Some(other) }) => {
+    let Some(last) = body.last() else { return false };
+    match &last.kind {
+        StmtKind::Return(_) => true,
+        StmtKind::If { branches, otherwise: Some(other) } => {
             branches.iter().all(|(_, b)| always_returns(b)) && always_returns(other)
         }
-        Some(StmtKind::Broken) => true,
-        _ => false,
+        StmtKind::Broken => true,
+        StmtKind::If { otherwise: None, .. }
+        | StmtKind::Const(_)
+        | StmtKind::Var { .. }
+        | StmtKind::Assign { .. }
+        | StmtKind::Call { .. }
+        | StmtKind::While { .. }
+        | StmtKind::For { .. }
+        | StmtKind::Loop { .. }
+        | StmtKind::Break
+        | StmtKind::Continue
+        | StmtKind::Move(_)
+        | StmtKind::Speed(_)
+        | StmtKind::Accel(_)
+        | StmtKind::Magnet(_)
+        | StmtKind::Wait(_)
+        | StmtKind::Print(_)
+        | StmtKind::Assert { .. } => false,
     }
 }
 
@@ -86,7 +112,12 @@ pub(super) fn for_each_expr<'a>(s: &'a Stmt, f: &mut dyn FnMut(&'a Expr)) {
                 f(z);
             }
         }
-        _ => {}
+        StmtKind::Return(None)
+        | StmtKind::Loop { .. }
+        | StmtKind::Break
+        | StmtKind::Continue
+        | StmtKind::Magnet(_)
+        | StmtKind::Broken => {}
     }
 }
 
@@ -101,7 +132,21 @@ pub fn sub_blocks(s: &Stmt) -> Vec<&[Stmt]> {
             v
         }
         StmtKind::While { body, .. } | StmtKind::For { body, .. } | StmtKind::Loop { body } => vec![body],
-        _ => Vec::new(),
+        StmtKind::Const(_)
+        | StmtKind::Var { .. }
+        | StmtKind::Assign { .. }
+        | StmtKind::Call { .. }
+        | StmtKind::Break
+        | StmtKind::Continue
+        | StmtKind::Return(_)
+        | StmtKind::Move(_)
+        | StmtKind::Speed(_)
+        | StmtKind::Accel(_)
+        | StmtKind::Magnet(_)
+        | StmtKind::Wait(_)
+        | StmtKind::Print(_)
+        | StmtKind::Assert { .. }
+        | StmtKind::Broken => Vec::new(),
     }
 }
 
@@ -109,10 +154,25 @@ pub fn sub_blocks(s: &Stmt) -> Vec<&[Stmt]> {
 pub(super) fn find_decl(body: &[Stmt], name: &str) -> Option<Span> {
     for s in body {
         let found = match &s.kind {
-            StmtKind::Const(c) if c.name.name == name => Some(c.name.span),
-            StmtKind::Var { name: n, .. } if n.name == name => Some(n.span),
-            StmtKind::For { var, .. } if var.name == name => Some(var.span),
-            _ => None,
+            StmtKind::Const(c) => (c.name.name == name).then_some(c.name.span),
+            StmtKind::Var { name: n, .. } => (n.name == name).then_some(n.span),
+            StmtKind::For { var, .. } => (var.name == name).then_some(var.span),
+            StmtKind::Assign { .. }
+            | StmtKind::Call { .. }
+            | StmtKind::If { .. }
+            | StmtKind::While { .. }
+            | StmtKind::Loop { .. }
+            | StmtKind::Break
+            | StmtKind::Continue
+            | StmtKind::Return(_)
+            | StmtKind::Move(_)
+            | StmtKind::Speed(_)
+            | StmtKind::Accel(_)
+            | StmtKind::Magnet(_)
+            | StmtKind::Wait(_)
+            | StmtKind::Print(_)
+            | StmtKind::Assert { .. }
+            | StmtKind::Broken => None,
         };
         if found.is_some() {
             return found;

@@ -307,7 +307,26 @@ pub fn lex(src: &str) -> Lexed {
         match tok.0 {
             Tok::LParen => depth += 1,
             Tok::RParen => depth = depth.saturating_sub(1),
-            _ => {}
+            Tok::Newline
+            | Tok::Number(..)
+            | Tok::Str(_)
+            | Tok::Ident
+            | Tok::Kw(_)
+            | Tok::Comma
+            | Tok::Colon
+            | Tok::Dot
+            | Tok::Plus
+            | Tok::Minus
+            | Tok::Star
+            | Tok::Slash
+            | Tok::Eq
+            | Tok::Ne
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::Percent
+            | Tok::Error => {}
         }
         if matches!(tok.0, Tok::Minus | Tok::Kw(Kw::Not)) {
             prefix_run += 1;

@@ -46,7 +46,55 @@ pub(super) fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
             }
             _ => Line::Stmt(StmtKind::Broken),
         },
-        _ => Line::Stmt(StmtKind::Broken),
+        // Any other line is one statement, and opens or closes no block.
+        Tok::Kw(
+            Kw::Program
+            | Kw::Robot
+            | Kw::Then
+            | Kw::Do
+            | Kw::To
+            | Kw::Step
+            | Kw::Break
+            | Kw::Continue
+            | Kw::Return
+            | Kw::And
+            | Kw::Or
+            | Kw::Not
+            | Kw::Mod
+            | Kw::Div
+            | Kw::True
+            | Kw::False
+            | Kw::Movj
+            | Kw::Movl
+            | Kw::Movc
+            | Kw::Speed
+            | Kw::Accel
+            | Kw::Magnet
+            | Kw::Wait
+            | Kw::Print
+            | Kw::Assert,
+        )
+        | Tok::Newline
+        | Tok::Number(..)
+        | Tok::Str(_)
+        | Tok::Ident
+        | Tok::LParen
+        | Tok::RParen
+        | Tok::Comma
+        | Tok::Colon
+        | Tok::Dot
+        | Tok::Plus
+        | Tok::Minus
+        | Tok::Star
+        | Tok::Slash
+        | Tok::Eq
+        | Tok::Ne
+        | Tok::Lt
+        | Tok::Le
+        | Tok::Gt
+        | Tok::Ge
+        | Tok::Percent
+        | Tok::Error => Line::Stmt(StmtKind::Broken),
     }
 }
 
@@ -101,7 +149,22 @@ impl Builder<'_> {
                     Diagnostic::new(Code::E100, stmt.span, "VAR is only allowed inside a PROC or FUNC")
                         .with_help("use CONST at the top level"),
                 ),
-                _ => self.diags.push(
+                StmtKind::Assign { .. }
+                | StmtKind::Call { .. }
+                | StmtKind::If { .. }
+                | StmtKind::While { .. }
+                | StmtKind::For { .. }
+                | StmtKind::Loop { .. }
+                | StmtKind::Break
+                | StmtKind::Continue
+                | StmtKind::Return(_)
+                | StmtKind::Move(_)
+                | StmtKind::Speed(_)
+                | StmtKind::Accel(_)
+                | StmtKind::Magnet(_)
+                | StmtKind::Wait(_)
+                | StmtKind::Print(_)
+                | StmtKind::Assert { .. } => self.diags.push(
                     Diagnostic::new(Code::E100, stmt.span, "statements belong inside a PROC or FUNC")
                         .with_help("put it in PROC main() ... END"),
                 ),

@@ -331,7 +331,17 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
                 let (kind, via, target, opts) = *m;
                 (Line::Stmt(motion(src, kind, via, target, opts, &mut diags)), span)
             }
-            other => (other, span),
+            other @ (Line::Program(_)
+            | Line::Robot(..)
+            | Line::Routine { .. }
+            | Line::If(_)
+            | Line::ElseIf(_)
+            | Line::Else
+            | Line::While(_)
+            | Line::For(_)
+            | Line::Loop
+            | Line::End
+            | Line::Stmt(_)) => (other, span),
         })
         .collect();
     let mut program = build(lines, &mut diags);
