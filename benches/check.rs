@@ -1,7 +1,7 @@
 //! Front-end throughput: lexing, parsing and checking a generated 100,000-line program.
 //! Run with `cargo bench --bench check`; divide 100,000 lines by the median time.
 
-use armc_lang::{check, lexer, parser};
+use armc_lang::{check, front_end, lexer, parser, SourceFile};
 
 // The same allocator as the armc binary.
 #[global_allocator]
@@ -52,7 +52,8 @@ fn lex_and_parse(b: divan::Bencher) {
 #[divan::bench]
 fn lex_parse_and_check(b: divan::Bencher) {
     let src = program(LINES);
-    assert!(armc_lang::front_end(&src, None).diagnostics.is_empty(), "the generated program is clean");
+    let file = SourceFile::new("bench.arm", src.as_str());
+    assert!(front_end(&file).diagnostics.is_empty(), "the generated program is clean");
     b.bench(|| {
         let lexed = lexer::lex(divan::black_box(&src));
         let parsed = parser::parse(&src, &lexed);

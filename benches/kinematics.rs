@@ -54,11 +54,11 @@ END
 #[divan::bench(sample_count = 20)]
 fn evaluate_and_check_100k_moves(b: divan::Bencher) {
     let file = SourceFile::new("bench.arm", PROGRAM);
-    let c = compile(PROGRAM, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
     assert_eq!(c.motion_program().unwrap().motions.len(), 100_000);
     b.bench(|| {
-        let c = compile(PROGRAM, None, &file, &RobotChoice::default(), &eval::Options::default());
+        let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
         c.motion_program().map(|p| p.motions.len())
     });
 }

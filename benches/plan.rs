@@ -31,7 +31,7 @@ END
 fn planned(cells: usize) -> Plan {
     let src = program(cells);
     let file = SourceFile::new("bench.arm", src.as_str());
-    let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     plan(c.motion_program().expect("the benchmark program checks"))
 }
 
@@ -47,7 +47,7 @@ fn sample_100k(b: divan::Bencher) {
 fn plan_100k_moves(b: divan::Bencher) {
     let src = program(50_000);
     let file = SourceFile::new("bench.arm", src.as_str());
-    let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     let mp = c.motion_program().expect("the benchmark program checks").clone();
     assert_eq!(mp.motions.len(), 100_000);
     b.bench(|| plan(&mp).segments.len());

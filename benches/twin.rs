@@ -22,7 +22,7 @@ fn pick_and_place_on_its_scene(b: divan::Bencher) {
     let scene_text = std::fs::read_to_string(format!("{root}/examples/pick_and_place.scene.toml")).unwrap();
     let scene = Scene::from_toml(&scene_text, "scene").unwrap();
     let file = SourceFile::new("pick_and_place.arm", src.as_str());
-    let c = compile(&src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     let p = plan(c.motion_program().unwrap());
     let simulated = p.duration + armc_runtime::twin::sim::SETTLE_S;
     eprintln!("simulated time per run: {simulated:.3} s at {} Hz physics", p.robot.twin.physics_hz);

@@ -6,8 +6,8 @@ use armc_lang::{front_end, SourceFile};
 use proptest::prelude::*;
 
 fn run(bytes: &[u8]) {
-    let (file, bad) = SourceFile::from_bytes("fuzz.arm", bytes);
-    let fe = front_end(&file.text, bad);
+    let file = SourceFile::from_bytes("fuzz.arm", bytes);
+    let fe = front_end(&file);
     for d in &fe.diagnostics {
         let _ = render(d, &file, false);
         let j = to_json(d, &file);
@@ -149,13 +149,13 @@ fn malformed_inputs_a_user_would_type() {
         ("", "E210"),
     ];
     for (src, code) in cases {
-        let fe = front_end(src, None);
+        let fe = front_end(&SourceFile::new("t.arm", *src));
         assert!(fe.diagnostics.iter().any(|d| d.code.as_str() == *code), "{src:?}: {:?}", fe.diagnostics);
     }
     let deep = format!("PROC main()\n  WAIT {}1s{}\nEND\n", "(".repeat(400), ")".repeat(400));
-    assert_eq!(front_end(&deep, None).diagnostics.len(), 1);
-    let (file, bad) = SourceFile::from_bytes("bin", &[0x7f, b'E', b'L', b'F', 0xff, 0xfe, 0, 1, 2]);
-    let fe = front_end(&file.text, bad);
+    assert_eq!(front_end(&SourceFile::new("t.arm", deep)).diagnostics.len(), 1);
+    let file = SourceFile::from_bytes("bin", &[0x7f, b'E', b'L', b'F', 0xff, 0xfe, 0, 1, 2]);
+    let fe = front_end(&file);
     assert_eq!(fe.diagnostics.len(), 1);
     assert_eq!(fe.diagnostics[0].code.as_str(), "E100");
 }

@@ -38,14 +38,15 @@ impl FrontEnd {
     }
 }
 
-/// Lexes, parses and checks a source text. `bad_utf8` is the offset of the first byte that was
-/// not UTF-8, if any (see [`SourceFile::from_bytes`]): such a file gets one E100 there.
-pub fn front_end(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
-    on_big_stack(|| front_end_here(text, bad_utf8))
+/// Lexes, parses and checks a source file. A file that was not UTF-8 (see
+/// [`SourceFile::bad_utf8`]) or holds a NUL byte gets one E100 and nothing else.
+pub fn front_end(source: &SourceFile) -> FrontEnd {
+    on_big_stack(|| front_end_here(source))
 }
 
-fn front_end_here(text: &str, bad_utf8: Option<usize>) -> FrontEnd {
-    if let Some(at) = bad_utf8 {
+fn front_end_here(source: &SourceFile) -> FrontEnd {
+    let text = source.text.as_str();
+    if let Some(at) = source.bad_utf8() {
         // The bad byte shows as U+FFFD in the decoded text: cover that character.
         let d = Diagnostic::new(Code::E100, Span::new(at, at + '\u{FFFD}'.len_utf8()), "the file is not UTF-8 text")
             .with_help("save the program as UTF-8 text; binary files are not programs");
@@ -144,15 +145,9 @@ pub fn robot_diagnostic(e: &LoadError, span: Option<Span>) -> Diagnostic {
 }
 
 /// Lexes, parses, checks and evaluates a program against its robot.
-pub fn compile(
-    text: &str,
-    bad_utf8: Option<usize>,
-    source: &SourceFile,
-    choice: &RobotChoice,
-    options: &eval::Options,
-) -> Compiled {
+pub fn compile(source: &SourceFile, choice: &RobotChoice, options: &eval::Options) -> Compiled {
     on_big_stack(|| {
-        let front = front_end_here(text, bad_utf8);
+        let front = front_end_here(source);
         let mut diagnostics = front.diagnostics.clone();
         let mut io_error = false;
         let robot = match load_robot(&front.program, choice) {

@@ -2,13 +2,14 @@
 
 use crate::span::{LineCol, Span};
 
-/// One source file as the front end sees it: always valid UTF-8 text (bytes that are not
-/// are replaced, and reported by [`SourceFile::from_bytes`]'s caller as E100).
+/// One source file as the front end sees it: always valid UTF-8 text. Bytes that were not are
+/// replaced by U+FFFD, and the offset of the first is kept: the front end reports it as E100.
 #[derive(Clone, Debug)]
 pub struct SourceFile {
     pub name: String,
     pub text: String,
     line_starts: Vec<usize>,
+    bad_utf8: Option<usize>,
 }
 
 impl SourceFile {
@@ -16,16 +17,25 @@ impl SourceFile {
         let text = text.into();
         let mut line_starts = vec![0];
         line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        SourceFile { name: name.into(), text, line_starts }
+        SourceFile { name: name.into(), text, line_starts, bad_utf8: None }
     }
 
-    /// Decodes raw bytes. Returns the file (bad bytes replaced by U+FFFD) and, if the bytes were
-    /// not UTF-8, the offset of the first bad byte, which is also valid in the decoded text.
-    pub fn from_bytes(name: impl Into<String>, bytes: &[u8]) -> (Self, Option<usize>) {
+    /// Decodes raw bytes, replacing bytes that are not UTF-8 by U+FFFD and keeping the offset of
+    /// the first (see [`SourceFile::bad_utf8`]).
+    pub fn from_bytes(name: impl Into<String>, bytes: &[u8]) -> Self {
         match std::str::from_utf8(bytes) {
-            Ok(s) => (Self::new(name, s), None),
-            Err(e) => (Self::new(name, String::from_utf8_lossy(bytes).into_owned()), Some(e.valid_up_to())),
+            Ok(s) => Self::new(name, s),
+            Err(e) => {
+                let mut file = Self::new(name, String::from_utf8_lossy(bytes).into_owned());
+                file.bad_utf8 = Some(e.valid_up_to());
+                file
+            }
         }
+    }
+
+    /// The offset of the first byte that was not UTF-8, if any; also valid in the decoded text.
+    pub fn bad_utf8(&self) -> Option<usize> {
+        self.bad_utf8
     }
 
     /// The 1-based line and character column of a byte offset (clamped to the text).

@@ -5,7 +5,7 @@ use armc_lang::ast::{ExprKind, Item, RoutineKind, StmtKind};
 use armc_lang::builtins::Builtin;
 use armc_lang::check::{NameKind, Place};
 use armc_lang::types::Type;
-use armc_lang::{front_end, Span};
+use armc_lang::{front_end, SourceFile, Span};
 
 const SRC: &str = "\
 PROGRAM hover
@@ -32,7 +32,7 @@ fn at(pattern: &str, n: usize) -> Span {
 
 #[test]
 fn hover_and_definition_queries() {
-    let front = front_end(SRC, None);
+    let front = front_end(&SourceFile::new("t.arm", SRC));
     assert!(front.diagnostics.is_empty(), "{:?}", front.diagnostics);
     let c = &front.checked;
     let hover = |word: &str, n: usize| {
@@ -84,7 +84,7 @@ fn hover_and_definition_queries() {
 
 #[test]
 fn every_expression_has_its_type() {
-    let front = front_end(SRC, None);
+    let front = front_end(&SourceFile::new("t.arm", SRC));
     let c = &front.checked;
     let Item::Routine(up) = &front.program.items[1] else { panic!() };
     let StmtKind::Return(Some(ret)) = &up.body[0].kind else { panic!() };

@@ -1,16 +1,12 @@
 //! One test per diagnostic code of the front end: it fires where it should (code and line),
 //! and never on the correct example programs.
 
-use armc_lang::{front_end, Code};
+use armc_lang::{front_end, Code, SourceFile};
 
 /// The (code, line) pairs of a program's diagnostics.
 fn diags(src: &str) -> Vec<(Code, usize)> {
-    let file = armc_lang::SourceFile::new("t.arm", src);
-    front_end(src, None)
-        .diagnostics
-        .iter()
-        .map(|d| (d.code, d.span.map(|s| file.line_of(s.start)).unwrap_or(0)))
-        .collect()
+    let file = SourceFile::new("t.arm", src);
+    front_end(&file).diagnostics.iter().map(|d| (d.code, d.span.map(|s| file.line_of(s.start)).unwrap_or(0))).collect()
 }
 
 fn codes(src: &str) -> Vec<Code> {
@@ -86,7 +82,7 @@ fn e100_nesting_limits() {
 
 #[test]
 fn e100_not_utf8_and_binary() {
-    let fe = front_end("", Some(7));
+    let fe = front_end(&SourceFile::from_bytes("t.arm", b"PROC ma\xffin()\nEND\n"));
     assert_eq!(fe.diagnostics.len(), 1);
     assert_eq!(fe.diagnostics[0].code, Code::E100);
     assert_eq!(codes("PROC main()\0\0\nEND"), vec![Code::E100]);
@@ -145,7 +141,7 @@ fn e201_types_and_units() {
     assert_has(&in_main("  PRINT HOME = HOME"), Code::E201, 2);
     // The expected and found types are both named, with a label at the declaration.
     let src = "PROC go(v: SPEED)\n  PRINT v\nEND\nPROC main()\n  go(5deg)\nEND\n";
-    let fe = front_end(src, None);
+    let fe = front_end(&SourceFile::new("t.arm", src));
     let d = &fe.diagnostics[0];
     assert_eq!(d.code, Code::E201);
     assert_eq!(d.message, "expected SPEED, found ANGLE");
@@ -159,7 +155,7 @@ fn e201_types_and_units() {
 
 #[test]
 fn e201_help_for_bare_zero() {
-    let fe = front_end(&in_main("  VAR d = 1mm\n  IF d > 0 THEN\n  END"), None);
+    let fe = front_end(&SourceFile::new("t.arm", in_main("  VAR d = 1mm\n  IF d > 0 THEN\n  END")));
     assert_eq!(fe.diagnostics[0].help.as_deref(), Some("write 0mm"));
 }
 

@@ -6,7 +6,7 @@ use armc_lang::{compile, eval, Code, Compiled, RobotChoice, SourceFile};
 
 fn run_with(src: &str, max_steps: u64) -> (Compiled, SourceFile) {
     let file = SourceFile::new("t.arm", src);
-    let c = compile(src, None, &file, &RobotChoice::default(), &eval::Options { max_steps });
+    let c = compile(&file, &RobotChoice::default(), &eval::Options { max_steps });
     (c, file)
 }
 
@@ -232,39 +232,31 @@ fn robot_descriptions_are_chosen_and_validated() {
     std::fs::write(dir.join("wide.toml"), &good).unwrap();
     std::fs::write(dir.join("bad.toml"), good.replace("d2_mm = 135.0", "d2_mm = -135.0")).unwrap();
     let src = "ROBOT \"wide.toml\"\nPROC main()\n  MOVJ JOINTS(60deg, 90deg, -90deg)\nEND\n";
-    let file = SourceFile::new("t.arm", src);
+    let wide = SourceFile::new("t.arm", src);
     let read: armc_robot::ReadText =
         std::sync::Arc::new(|p: &std::path::Path| std::fs::read_to_string(p).map_err(|e| e.to_string()));
     let choice = RobotChoice { command_line: None, program_dir: Some(dir.clone()), read };
-    let c = compile(src, None, &file, &choice, &eval::Options::default());
+    let c = compile(&wide, &choice, &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
     // The default robot refuses the same move; --robot takes precedence over ROBOT.
     let c = compile(
-        src,
-        None,
-        &file,
+        &wide,
         &RobotChoice { command_line: Some("eezybot-mk2".into()), ..choice.clone() },
         &eval::Options::default(),
     );
     assert_eq!(c.diagnostics[0].code, Code::E301);
     let bad = src.replace("wide.toml", "bad.toml");
     let file = SourceFile::new("t.arm", &bad);
-    let c = compile(&bad, None, &file, &choice, &eval::Options::default());
+    let c = compile(&file, &choice, &eval::Options::default());
     assert_eq!(c.diagnostics[0].code, Code::E500);
     assert!(c.diagnostics[0].message.contains("geometry.d2_mm"), "{}", c.diagnostics[0].message);
     assert_eq!(file.line_of(c.diagnostics[0].span.unwrap().start), 1);
     let missing = src.replace("wide.toml", "missing.toml");
     let file = SourceFile::new("t.arm", &missing);
-    let c = compile(&missing, None, &file, &choice, &eval::Options::default());
+    let c = compile(&file, &choice, &eval::Options::default());
     assert_eq!(c.diagnostics[0].code, Code::E001);
     assert!(c.io_error);
-    let c = compile(
-        src,
-        None,
-        &file,
-        &RobotChoice { command_line: Some("nosuch".into()), ..choice },
-        &eval::Options::default(),
-    );
+    let c = compile(&wide, &RobotChoice { command_line: Some("nosuch".into()), ..choice }, &eval::Options::default());
     assert_eq!(c.diagnostics[0].code, Code::E500);
 }
 

@@ -17,7 +17,7 @@ fn robot() -> Robot {
 /// Plans a program; None when it does not check (a random path may leave the workspace).
 fn plan_src(src: &str) -> Option<Plan> {
     let file = SourceFile::new("p.arm", src);
-    let c = compile(src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     let mp = c.motion_program()?;
     let p = plan(mp);
     (!p.diagnostics.iter().any(|d| d.is_error())).then_some(p)

@@ -9,7 +9,7 @@ use armc_runtime::twin::sim::{run, Options};
 
 fn planned(src: &str) -> Plan {
     let file = SourceFile::new("t.arm", src);
-    let c = compile(src, None, &file, &RobotChoice::default(), &eval::Options::default());
+    let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
     plan(c.motion_program().unwrap())
 }

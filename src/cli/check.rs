@@ -23,8 +23,8 @@ fn check_one(path: &Path, program: &ProgramOpts) -> FileResult {
             diagnostics: vec![Diagnostic::whole_file(armc_lang::Code::E001, e.to_string())],
             io_error: true,
         },
-        Ok((source, bad)) => {
-            let (diagnostics, io_error, _) = compile_and_plan(&source, bad, path, program);
+        Ok(source) => {
+            let (diagnostics, io_error, _) = compile_and_plan(&source, path, program);
             FileResult { diagnostics, io_error, source }
         }
     }

@@ -9,8 +9,8 @@ use armc_lang::{compile, eval, Diagnostic, RobotChoice, SourceFile};
 use armc_planner::plan::Plan;
 use std::path::Path;
 
-/// A program's file: its text, and the offset of its first byte that is not UTF-8 (E100).
-pub fn read_program(path: &Path) -> Result<(SourceFile, Option<usize>), FileError> {
+/// A program's file, decoded (bytes that are not UTF-8 are kept as E100 for the front end).
+pub fn read_program(path: &Path) -> Result<SourceFile, FileError> {
     let bytes = files::read_bytes(path, "", files::MAX_BYTES)?;
     Ok(SourceFile::from_bytes(path.display().to_string(), &bytes))
 }
@@ -19,7 +19,6 @@ pub fn read_program(path: &Path) -> Result<(SourceFile, Option<usize>), FileErro
 /// Returns the diagnostics, whether a file could not be read, and the plan when there are no errors.
 pub fn compile_and_plan(
     source: &SourceFile,
-    bad_utf8: Option<usize>,
     path: &Path,
     program: &ProgramOpts,
 ) -> (Vec<Diagnostic>, bool, Option<Plan>) {
@@ -28,7 +27,7 @@ pub fn compile_and_plan(
         program_dir: path.parent().map(|p| p.to_path_buf()),
         read: files::description_reader(),
     };
-    let c = compile(&source.text, bad_utf8, source, &choice, &eval::Options { max_steps: program.max_steps });
+    let c = compile(source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
     let plan = c.motion_program().map(armc_planner::plan::plan);
     if let Some(p) = &plan {
@@ -42,11 +41,11 @@ pub fn compile_and_plan(
 /// Reads and plans a program for `plan` and `run`, printing its diagnostics: the plan, or
 /// the exit status.
 pub fn load_plan(path: &Path, program: &ProgramOpts) -> Result<Plan, ExitCode> {
-    let (source, bad) = read_program(path).map_err(|e| {
+    let source = read_program(path).map_err(|e| {
         print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, e.to_string()));
         ExitCode::UsageOrIo
     })?;
-    let (diagnostics, io_error, plan) = compile_and_plan(&source, bad, path, program);
+    let (diagnostics, io_error, plan) = compile_and_plan(&source, path, program);
     print_diagnostics(&diagnostics, &source);
     plan.ok_or(if io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors })
 }
