@@ -1,5 +1,5 @@
-//! The built-in names of the language (reference §5 and §8): one table of names, and their
-//! signatures.
+//! The built-in names of the language (docs/language.md, 'Built-in functions'): one table of
+//! names, and their signatures.
 
 use crate::span::Span;
 use crate::types::Type;

@@ -20,7 +20,7 @@ impl Severity {
     }
 }
 
-/// The diagnostic codes of the language reference (§10). They are part of the interface.
+/// The diagnostic codes (docs/language.md, 'Diagnostic codes'). They are part of the interface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Code {
     E001,

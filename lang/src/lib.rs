@@ -1,9 +1,12 @@
-//! The `.arm` language: lexer, parser, checker, evaluator and diagnostics. The robot it runs
-//! against is an `armc_robot::Robot`, loaded through the caller's file reader.
+//! The `.arm` language: sources and spans, the lexer, the syntax tree and its parser, types and
+//! units, the built-ins (one table), the checker, diagnostics as data, the evaluator and the
+//! motion program it produces. The robot it runs against is an `armc_robot::Robot`, loaded
+//! through the caller's file reader: this crate reads no file and prints nothing.
 //!
 //! Each pass is a function from plain data to plain data, and every pass returns its
 //! problems as [`diag::Diagnostic`] values with spans:
-//! `text → lexer::lex → parser::parse → check::check`.
+//! `SourceFile → lexer::lex → parser::parse → check::check → eval::evaluate → MotionProgram`.
+//! [`front_end`] runs the first three passes, [`compile`] all four against the chosen robot.
 
 pub mod ast;
 pub mod builtins;

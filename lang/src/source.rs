@@ -1,4 +1,5 @@
-//! A program's text with its name, and the map from byte offsets to lines and columns.
+//! A program's text with its name, where it was not UTF-8, and the map from byte offsets to lines
+//! and columns.
 
 use crate::span::{LineCol, Span};
 

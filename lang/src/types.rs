@@ -1,4 +1,4 @@
-//! The types of the language (reference §3).
+//! The types of the language (docs/language.md, 'Types, units and expressions').
 
 use crate::units::Dim;
 use std::fmt;

@@ -1,4 +1,4 @@
-//! Units and dimensions (language reference §3).
+//! Units and dimensions (docs/language.md, 'Types, units and expressions').
 //!
 //! A quantity's dimension is a product of length L, angle A and time T with integer exponents.
 //! Internally lengths are millimetres, angles degrees and times seconds.

@@ -1,5 +1,6 @@
 //! Evaluation and the static motion checks: one test per E3xx / E4xx code on a small program
-//! (code and line), plus the evaluation rules of language reference §3, §6 and §7.
+//! (code and line), plus the evaluation rules of docs/language.md ('Types, units and
+//! expressions', 'Control flow', 'How a program runs at compile time').
 
 use armc_lang::motion::{MotionKind, MotionProgram};
 use armc_lang::{compile, eval, Code, Compiled, RobotChoice, SourceFile};

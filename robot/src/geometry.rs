@@ -36,7 +36,7 @@ pub struct Arc {
     pub sweep: f64,
 }
 
-/// Points closer than this, or this close to one line, make no arc (language reference §5).
+/// Points closer than this, or this close to one line, make no arc (docs/language.md, 'Arcs (E304)').
 pub const DEGENERATE_MM: f64 = 0.01;
 
 /// Why three points make no arc.

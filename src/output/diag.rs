@@ -1,9 +1,10 @@
-//! Diagnostics for people (miette's graphical rendering) and for tools (language.md §10's JSON).
+//! Diagnostics for people (miette's graphical rendering) and for tools (the JSON of
+//! docs/language.md, 'JSON output').
 
 use armc_lang::{Diagnostic, Severity, SourceFile, Span};
 use serde_json::{json, Map, Value};
 
-/// The JSON object of language reference §10.
+/// One diagnostic's JSON object (docs/language.md, 'JSON output').
 pub fn to_json(d: &Diagnostic, src: &SourceFile) -> Value {
     let mut o = Map::new();
     o.insert("severity".into(), json!(d.severity.as_str()));

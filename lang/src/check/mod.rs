@@ -1,4 +1,5 @@
-//! Name resolution and type checking with dimensional analysis (language reference §3–§6).
+//! Name resolution and type checking with dimensional analysis (docs/language.md, 'Types, units
+//! and expressions', 'Declarations and scope' and 'Statements').
 //!
 //! The checker walks the tree once. It reports E200–E210 and W100, and returns [`Checked`]:
 //! the type of every expression, what every name refers to, and the order in which the
@@ -6,7 +7,8 @@
 //!
 //! The files: `globals` (top-level names, types written, `main`), `const_order` (the order of
 //! the top-level constants and their cycles), `scope` (locals and name lookup), `stmt`,
-//! `expr` and `call` (the walk), `walk` and `suggest` (helpers on the tree and on names).
+//! `expr` and `call` (the walk), `walk` and `suggest` (helpers on the tree and on names),
+//! `checked` (what the checker hands over).
 
 mod call;
 mod checked;

@@ -19,7 +19,7 @@ pub(super) fn strip_parens(e: &Expr) -> &Expr {
     }
 }
 
-/// Whether every path through a block ends in RETURN (reference §4).
+/// Whether every path through a block ends in RETURN (docs/language.md, 'Declarations and scope').
 pub(super) fn always_returns(body: &[Stmt]) -> bool {
     let Some(last) = body.last() else { return false };
     match &last.kind {

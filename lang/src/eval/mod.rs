@@ -1,8 +1,9 @@
-//! Compile-time evaluation (language reference §7): programs are deterministic, so the compiler
-//! runs them, turning the checked tree into a [`MotionProgram`], and checks every motion
-//! statement against the robot on the way (E300–E304). E400–E403, and a failing `IK()`, stop
-//! evaluation; motion errors do not, so that every bad statement is reported — once, for its
-//! first failing evaluation, with the loop values and call chain there.
+//! Compile-time evaluation (docs/language.md, 'How a program runs at compile time'): programs
+//! are deterministic, so the compiler runs them, turning the checked tree into a
+//! [`MotionProgram`], and checks every motion statement against the robot on the way
+//! (E300–E304). E400–E403, and a failing `IK()`, stop evaluation; motion errors do not, so that
+//! every bad statement is reported — once, for its first failing evaluation, with the loop
+//! values and call chain there.
 //!
 //! Names are not looked up again: the evaluator follows what the checker resolved
 //! ([`Checked`]): locals by slot, constants and routines by item, built-ins by [`Builtin`].

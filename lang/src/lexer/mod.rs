@@ -1,4 +1,4 @@
-//! The lexer: text to tokens with byte spans (language reference §2).
+//! The lexer: text to tokens with byte spans (docs/language.md, 'Lexical rules').
 //!
 //! logos finds the raw tokens; a second pass here turns names into keywords (case-insensitively),
 //! drops line breaks inside parentheses, enforces the nesting limit and reports the lexical

@@ -1,7 +1,8 @@
-//! The parser: tokens to the syntax tree (language reference §4–§6, §10).
+//! The parser: tokens to the syntax tree (docs/language.md, 'Declarations and scope' and
+//! 'Statements').
 //!
 //! The language has one statement per line, so parsing goes in two small steps:
-//! 1. chumsky parses each logical line on its own into a [`Line`] (a statement, a declaration
+//! 1. chumsky parses each logical line on its own into a `Line` (a statement, a declaration
 //!    or a block header such as `IF c THEN` or `END`). A line that fails reports one E100 at
 //!    its first error and the rest of the file is unaffected.
 //! 2. `blocks::build` assembles the lines into blocks with an explicit stack — no recursion however
