@@ -1,7 +1,8 @@
-//! The parser: tokens to the syntax tree (language reference §4–§6, §10).
+//! The parser: tokens to the syntax tree (docs/language.md, 'Declarations and scope' and
+//! 'Statements').
 //!
 //! The language has one statement per line, so parsing goes in two small steps:
-//! 1. chumsky parses each logical line on its own into a [`Line`] (a statement, a declaration
+//! 1. chumsky parses each logical line on its own into a `Line` (a statement, a declaration
 //!    or a block header such as `IF c THEN` or `END`). A line that fails reports one E100 at
 //!    its first error and the rest of the file is unaffected.
 //! 2. `blocks::build` assembles the lines into blocks with an explicit stack — no recursion however
@@ -331,7 +332,17 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
                 let (kind, via, target, opts) = *m;
                 (Line::Stmt(motion(src, kind, via, target, opts, &mut diags)), span)
             }
-            other => (other, span),
+            other @ (Line::Program(_)
+            | Line::Robot(..)
+            | Line::Routine { .. }
+            | Line::If(_)
+            | Line::ElseIf(_)
+            | Line::Else
+            | Line::While(_)
+            | Line::For(_)
+            | Line::Loop
+            | Line::End
+            | Line::Stmt(_)) => (other, span),
         })
         .collect();
     let mut program = build(lines, &mut diags);
