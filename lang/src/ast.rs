@@ -267,10 +267,12 @@ impl BinOp {
     }
 }
 
-/// Hands out ids in source order.
-struct Numbering {
-    exprs: u32,
-    names: u32,
+/// Hands out ids in source order. The parser numbers each line as it parses it (while the line
+/// is in the cache); [`Program::number`] numbers a whole tree.
+#[derive(Default)]
+pub struct Numbering {
+    pub exprs: u32,
+    pub names: u32,
 }
 
 impl Program {
@@ -299,7 +301,7 @@ impl Program {
 }
 
 impl Numbering {
-    fn name(&mut self, i: &mut Ident) {
+    pub fn name(&mut self, i: &mut Ident) {
         i.id = NameId(self.names);
         self.names += 1;
     }
@@ -316,7 +318,11 @@ impl Numbering {
     }
 
     fn stmt(&mut self, s: &mut Stmt) {
-        match &mut s.kind {
+        self.stmt_kind(&mut s.kind);
+    }
+
+    pub fn stmt_kind(&mut self, kind: &mut StmtKind) {
+        match kind {
             StmtKind::Const(c) => self.const_decl(c),
             StmtKind::Var { name, value, .. } => {
                 self.name(name);
@@ -377,7 +383,7 @@ impl Numbering {
         }
     }
 
-    fn expr(&mut self, e: &mut Expr) {
+    pub fn expr(&mut self, e: &mut Expr) {
         e.id = ExprId(self.exprs);
         self.exprs += 1;
         match &mut e.kind {

@@ -100,3 +100,44 @@ fn every_expression_has_its_type() {
     let StmtKind::Assign { value, .. } = &body[0].kind else { panic!() };
     assert_eq!(c.type_of(value), Type::Pose);
 }
+
+/// The parser numbers each line as it parses it. On a program without errors that gives exactly
+/// the ids a whole-tree numbering gives; on any program, ids are unique and below the counts the
+/// checker sizes its tables by (lines the block builder drops leave gaps, nothing worse).
+#[test]
+fn the_parser_numbers_every_node_once() {
+    let dirs = [
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../examples"),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/errors"),
+    ];
+    let (mut seen, mut total) = (0, 0);
+    for dir in dirs {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().and_then(|e| e.to_str()) != Some("arm") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            let front = front_end(&SourceFile::new(path.display().to_string(), text));
+            let parsed = front.program;
+            let mut renumbered = parsed.clone();
+            renumbered.number();
+            if !front.diagnostics.iter().any(|d| d.is_error()) {
+                assert_eq!(parsed, renumbered, "{}", path.display());
+            }
+            let dbg = format!("{parsed:?}");
+            for (what, count) in [("ExprId(", parsed.expr_count), ("NameId(", parsed.name_count)] {
+                let mut ids: Vec<u32> =
+                    dbg.split(what).skip(1).map(|rest| rest[..rest.find(')').unwrap()].parse().unwrap()).collect();
+                let n = ids.len();
+                total += n;
+                ids.sort_unstable();
+                ids.dedup();
+                assert_eq!(ids.len(), n, "{}: every {what}..) once", path.display());
+                assert!(ids.iter().all(|id| *id < count), "{}: {what}..) below {count}", path.display());
+            }
+            seen += 1;
+        }
+    }
+    assert!(seen > 10 && total > 1000, "{seen} examples, {total} ids");
+}

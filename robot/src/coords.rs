@@ -24,40 +24,48 @@ pub struct Actuated {
 }
 
 impl Joints {
+    #[inline]
     pub const fn new(j1: f64, j2: f64, j3: f64) -> Joints {
         Joints { j1, j2, j3 }
     }
 
     /// The actuated coordinates (j1, j2, j2 + j3). Linear, so it converts speeds too.
+    #[inline]
     pub fn actuated(self) -> Actuated {
         Actuated { j1: self.j1, j2: self.j2, phi: self.j2 + self.j3 }
     }
 
+    #[inline]
     pub const fn to_array(self) -> [f64; 3] {
         [self.j1, self.j2, self.j3]
     }
 
     /// Each angle through `f`.
+    #[inline]
     pub fn map(self, mut f: impl FnMut(f64) -> f64) -> Joints {
         Joints { j1: f(self.j1), j2: f(self.j2), j3: f(self.j3) }
     }
 }
 
 impl Actuated {
+    #[inline]
     pub const fn new(j1: f64, j2: f64, phi: f64) -> Actuated {
         Actuated { j1, j2, phi }
     }
 
     /// The joint angles (j1, j2, φ − j2). Linear, so it converts speeds too.
+    #[inline]
     pub fn joints(self) -> Joints {
         Joints { j1: self.j1, j2: self.j2, j3: self.phi - self.j2 }
     }
 
+    #[inline]
     pub const fn to_array(self) -> [f64; 3] {
         [self.j1, self.j2, self.phi]
     }
 
     /// Each coordinate through `f`.
+    #[inline]
     pub fn map(self, mut f: impl FnMut(f64) -> f64) -> Actuated {
         Actuated { j1: f(self.j1), j2: f(self.j2), phi: f(self.phi) }
     }
@@ -68,6 +76,7 @@ macro_rules! triple {
     ($t:ident, $a:ident, $b:ident, $c:ident) => {
         impl Index<usize> for $t {
             type Output = f64;
+            #[inline]
             fn index(&self, k: usize) -> &f64 {
                 match k {
                     0 => &self.$a,
@@ -79,6 +88,7 @@ macro_rules! triple {
         }
 
         impl IndexMut<usize> for $t {
+            #[inline]
             fn index_mut(&mut self, k: usize) -> &mut f64 {
                 match k {
                     0 => &mut self.$a,
@@ -90,18 +100,21 @@ macro_rules! triple {
         }
 
         impl From<[f64; 3]> for $t {
+            #[inline]
             fn from(v: [f64; 3]) -> $t {
                 $t { $a: v[0], $b: v[1], $c: v[2] }
             }
         }
 
         impl From<$t> for [f64; 3] {
+            #[inline]
             fn from(v: $t) -> [f64; 3] {
                 v.to_array()
             }
         }
 
         impl PartialEq<[f64; 3]> for $t {
+            #[inline]
             fn eq(&self, other: &[f64; 3]) -> bool {
                 self.to_array() == *other
             }

@@ -244,31 +244,37 @@ impl Robot {
     }
 
     /// Forward kinematics: the TCP position of joint angles (any angles, limits or not).
+    #[inline]
     pub fn fk(&self, q: impl Into<Joints>) -> Point {
         self.geometry.fk(q.into())
     }
 
     /// Inverse kinematics: the joint angles that put the TCP at `p`, within every limit.
+    #[inline]
     pub fn ik(&self, p: Point) -> Result<Joints, IkError> {
         self.geometry.ik(&self.limits, p)
     }
 
     /// Inverse kinematics with the description's elbow branch, ignoring limits.
+    #[inline]
     pub fn ik_unlimited(&self, p: Point) -> Result<Joints, IkError> {
         self.geometry.ik_unlimited(p)
     }
 
     /// [`Limits::check`] with the host's tolerance ([`LIMIT_TOLERANCE_DEG`]).
+    #[inline]
     pub fn check_limits(&self, q: impl Into<Joints>) -> Result<(), LimitBreak> {
         self.limits.check(q.into(), LIMIT_TOLERANCE_DEG)
     }
 
     /// The fast reachability test for points along a path.
+    #[inline]
     pub fn reach_check(&self) -> ReachCheck<'_> {
         ReachCheck::new(&self.geometry, &self.limits)
     }
 
     /// FK of HOME.
+    #[inline]
     pub fn home_point(&self) -> Point {
         self.fk(self.home.joints_deg)
     }

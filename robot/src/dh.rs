@@ -16,6 +16,7 @@ pub struct DhLink {
 
 impl DhLink {
     /// The link's transform at joint angle θ: Rot_z(θ) · Trans_z(d) · Trans_x(a) · Rot_x(α).
+    #[inline]
     pub fn transform(&self, theta_deg: f64) -> Isometry3<f64> {
         let z = Isometry3::from_parts(
             Translation3::new(0.0, 0.0, self.d_mm),
@@ -31,6 +32,7 @@ impl DhLink {
 
 impl Geometry {
     /// The DH table (Table 3.1) of this arm.
+    #[inline]
     pub fn dh_table(&self) -> [DhLink; 3] {
         [
             DhLink { alpha_deg: 90.0, a_mm: 0.0, d_mm: self.d1_mm },
@@ -40,6 +42,7 @@ impl Geometry {
     }
 
     /// The wrist pin's frame in the base frame: A1(j1) · A2(j2) · A3(j3).
+    #[inline]
     pub fn dh_wrist(&self, q: Joints) -> Isometry3<f64> {
         let [l1, l2, l3] = self.dh_table();
         l1.transform(q.j1) * l2.transform(q.j2) * l3.transform(q.j3)
@@ -47,6 +50,7 @@ impl Geometry {
 
     /// The TCP's pose from the DH chain: the wrist pin moved by the tool offset along the
     /// base-parallel frame turned by j1, with that frame's axes (as [`Geometry::tool_pose`]).
+    #[inline]
     pub fn dh_tool(&self, q: Joints) -> Isometry3<f64> {
         let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q.j1.to_radians());
         let offset = yaw * Vector3::new(self.tool_dx_mm, 0.0, self.tool_dz_mm);
@@ -55,6 +59,7 @@ impl Geometry {
     }
 
     /// [`Geometry::dh_tool`] as a homogeneous matrix.
+    #[inline]
     pub fn dh_matrix(&self, q: Joints) -> Matrix4<f64> {
         self.dh_tool(q).to_homogeneous()
     }

@@ -5,20 +5,24 @@ use crate::kinematics::Point;
 use crate::math::{atan2, cos, sin};
 use nalgebra::Vector3;
 
+#[inline]
 fn v(p: Point) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
 }
 
+#[inline]
 fn p(v: Vector3<f64>) -> Point {
     [v.x, v.y, v.z]
 }
 
 /// The distance between two points.
+#[inline]
 pub fn dist(a: Point, b: Point) -> f64 {
     (v(a) - v(b)).norm()
 }
 
 /// The point a fraction `t` of the way from `a` to `b`.
+#[inline]
 pub fn lerp(a: Point, b: Point, t: f64) -> Point {
     p(v(a) + (v(b) - v(a)) * t)
 }
@@ -49,6 +53,7 @@ pub enum Degenerate {
 }
 
 impl Arc {
+    #[inline]
     pub fn through(start: Point, via: Point, end: Point) -> Result<Arc, Degenerate> {
         let pts = [start, via, end];
         for (i, j) in [(0, 1), (1, 2), (0, 2)] {
@@ -85,11 +90,13 @@ impl Arc {
         Ok(Arc { center: p(center), radius, u: p(u), v: p(w), sweep: angle(end) })
     }
 
+    #[inline]
     pub fn length(&self) -> f64 {
         self.radius * self.sweep
     }
 
     /// The point a fraction `t` (0–1) of the way along the arc.
+    #[inline]
     pub fn at(&self, t: f64) -> Point {
         let a = self.sweep * t;
         p(v(self.center) + (v(self.u) * (self.radius * cos(a)) + v(self.v) * (self.radius * sin(a))))

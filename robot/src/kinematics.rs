@@ -52,12 +52,14 @@ pub enum IkError {
 }
 
 impl IkError {
+    #[inline]
     pub fn is_limit(&self) -> bool {
         matches!(self, IkError::Limit(_))
     }
 }
 
 impl fmt::Display for IkError {
+    #[inline]
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             IkError::TooFar { by_mm } => write!(f, "too far: {by_mm:.2} mm beyond the arm's reach"),
@@ -70,6 +72,7 @@ impl fmt::Display for IkError {
 
 #[cfg(feature = "std")]
 impl IkError {
+    #[inline]
     pub fn describe(&self) -> std::string::String {
         std::format!("{self}")
     }
@@ -77,6 +80,7 @@ impl IkError {
 
 impl Geometry {
     /// Forward kinematics: the TCP position of joint angles (any angles, limits or not).
+    #[inline]
     pub fn fk(&self, q: Joints) -> Point {
         let a = q.actuated();
         let (j1, j2, phi) = (a.j1.to_radians(), a.j2.to_radians(), a.phi.to_radians());
@@ -87,6 +91,7 @@ impl Geometry {
 
     /// The TCP's pose: at [`Geometry::fk`], its axes the base's turned by j1 about z (the
     /// parallelograms keep the tool level).
+    #[inline]
     pub fn tool_pose(&self, q: Joints) -> Isometry3<f64> {
         let p = self.fk(q);
         Isometry3::from_parts(
@@ -96,6 +101,7 @@ impl Geometry {
     }
 
     /// Inverse kinematics on the wrist point with the description's elbow branch, ignoring limits.
+    #[inline]
     pub fn ik_unlimited(&self, p: Point) -> Result<Joints, IkError> {
         if !p.iter().all(|v| v.is_finite()) {
             return Err(IkError::NotFinite);
@@ -120,6 +126,7 @@ impl Geometry {
     }
 
     /// Inverse kinematics: the joint angles that put the TCP at `p`, within every limit.
+    #[inline]
     pub fn ik(&self, limits: &Limits, p: Point) -> Result<Joints, IkError> {
         let q = self.ik_unlimited(p)?;
         limits.check(q, LIMIT_TOLERANCE_DEG).map_err(IkError::Limit)?;
@@ -146,6 +153,7 @@ pub struct ReachCheck<'r> {
 const MARGIN: f64 = 1.745_329e-8;
 
 impl<'r> ReachCheck<'r> {
+    #[inline]
     pub fn new(geometry: &'r Geometry, limits: &'r Limits) -> Self {
         let dir = |deg: f64| (cos(deg.to_radians()), sin(deg.to_radians()));
         let l = limits;
@@ -164,6 +172,7 @@ impl<'r> ReachCheck<'r> {
 
     /// The fast form holds when each angular range is narrower than 180° and j3's range lies on
     /// the side of 0° its elbow branch uses; otherwise every point goes to the full IK.
+    #[inline]
     fn usable(&self) -> bool {
         let l = self.limits;
         let narrow = |r: [f64; 2]| r[1] - r[0] < 179.0;
@@ -176,6 +185,7 @@ impl<'r> ReachCheck<'r> {
 
     /// Whether the direction (x, y) lies between limit directions `k`, with a margin:
     /// Some(answer), or None when too close to call.
+    #[inline]
     fn within(&self, k: usize, x: f64, y: f64) -> Option<bool> {
         let n2 = x * x + y * y;
         if n2 == 0.0 {
@@ -197,6 +207,7 @@ impl<'r> ReachCheck<'r> {
     }
 
     /// Exactly `geometry.ik(limits, p).is_ok()`, faster.
+    #[inline]
     pub fn reachable(&self, p: Point) -> bool {
         match self.fast(p) {
             Some(answer) => answer,
@@ -204,6 +215,7 @@ impl<'r> ReachCheck<'r> {
         }
     }
 
+    #[inline]
     fn fast(&self, p: Point) -> Option<bool> {
         if !self.usable || !p.iter().all(|v| v.is_finite()) {
             return None;

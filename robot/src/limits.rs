@@ -35,6 +35,7 @@ pub struct LimitBreak {
 
 impl Limits {
     /// The limits of coordinate `k` (0: j1, 1: j2, 2: j3, 3 and above: φ).
+    #[inline]
     pub fn limit(&self, k: usize) -> [f64; 2] {
         match k {
             0 => self.j1_deg,
@@ -45,6 +46,7 @@ impl Limits {
     }
 
     /// The first limit `q` breaks by more than `tolerance_deg`, if any (j1, j2, j3, then φ).
+    #[inline]
     pub fn check(&self, q: Joints, tolerance_deg: f64) -> Result<(), LimitBreak> {
         let values = [q.j1, q.j2, q.j3, q.actuated().phi];
         for (k, v) in values.into_iter().enumerate() {
@@ -64,6 +66,7 @@ impl Limits {
 
 /// "j2 = 130.00° is 5.00° above its maximum (limits 42.5° … 125°)".
 impl fmt::Display for LimitBreak {
+    #[inline]
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let [lo, hi] = self.limit;
         let side = if self.value < lo { "below its minimum" } else { "above its maximum" };
@@ -79,6 +82,7 @@ impl fmt::Display for LimitBreak {
 
 #[cfg(feature = "std")]
 impl LimitBreak {
+    #[inline]
     pub fn describe(&self) -> std::string::String {
         std::format!("{self}")
     }

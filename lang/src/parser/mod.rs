@@ -285,6 +285,40 @@ pub struct Parsed {
     pub diagnostics: Vec<Diagnostic>,
 }
 
+/// Gives a line's expressions and names their ids: every node of the tree comes from exactly one
+/// line, so numbering the lines in order numbers the whole program (as [`Program::number`] would).
+fn number_line(ids: &mut Numbering, line: &mut Line) {
+    match line {
+        Line::Program(name) => ids.name(name),
+        Line::Routine { name, params, .. } => {
+            ids.name(name);
+            params.iter_mut().for_each(|p| ids.name(&mut p.name));
+        }
+        Line::If(e) | Line::ElseIf(e) | Line::While(e) => ids.expr(e),
+        Line::For(f) => {
+            let (var, from, to, step) = &mut **f;
+            ids.name(var);
+            ids.expr(from);
+            ids.expr(to);
+            if let Some(st) = step {
+                ids.expr(st);
+            }
+        }
+        Line::Stmt(kind) => ids.stmt_kind(kind),
+        // Moves become statements before they are numbered; their parts get ids all the same.
+        Line::Motion(m) => {
+            let (_, via, target, opts) = &mut **m;
+            via.iter_mut().for_each(|e| ids.expr(e));
+            ids.expr(target);
+            for (name, value) in opts {
+                ids.name(name);
+                value.iter_mut().for_each(|e| ids.expr(e));
+            }
+        }
+        Line::Robot(..) | Line::Else | Line::Loop | Line::End => {}
+    }
+}
+
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
     let toks: Vec<(Tok, SimpleSpan)> = lexed.tokens.iter().map(|(t, s)| (*t, (*s).into())).collect();
@@ -325,28 +359,34 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
         }
         lines.push((recover_line(src, slice), line_span));
     }
+    let mut ids = Numbering::default();
     let lines: Vec<(Line, Span)> = lines
         .into_iter()
-        .map(|(line, span)| match line {
-            Line::Motion(m) => {
-                let (kind, via, target, opts) = *m;
-                (Line::Stmt(motion(src, kind, via, target, opts, &mut diags)), span)
-            }
-            other @ (Line::Program(_)
-            | Line::Robot(..)
-            | Line::Routine { .. }
-            | Line::If(_)
-            | Line::ElseIf(_)
-            | Line::Else
-            | Line::While(_)
-            | Line::For(_)
-            | Line::Loop
-            | Line::End
-            | Line::Stmt(_)) => (other, span),
+        .map(|(line, span)| {
+            let mut line = match line {
+                Line::Motion(m) => {
+                    let (kind, via, target, opts) = *m;
+                    Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
+                }
+                other @ (Line::Program(_)
+                | Line::Robot(..)
+                | Line::Routine { .. }
+                | Line::If(_)
+                | Line::ElseIf(_)
+                | Line::Else
+                | Line::While(_)
+                | Line::For(_)
+                | Line::Loop
+                | Line::End
+                | Line::Stmt(_)) => other,
+            };
+            number_line(&mut ids, &mut line);
+            (line, span)
         })
         .collect();
     let mut program = build(lines, &mut diags);
-    program.number();
+    program.expr_count = ids.exprs;
+    program.name_count = ids.names;
     crate::diag::sort(&mut diags);
     Parsed { program, diagnostics: diags }
 }
