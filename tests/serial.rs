@@ -1,5 +1,7 @@
 //! The real-robot path without a robot: `armc run --port` against `armc emulate`, over real
 //! pseudo-terminals — every example, homing, a killed emulator, a noisy link, a hostile host.
+//! Unix only: the emulator serves a pseudo-terminal.
+#![cfg(unix)]
 
 mod common;
 use common::*;

@@ -2,6 +2,7 @@
 
 use super::exit::ExitCode;
 use super::program::robot_or_exit;
+#[cfg(unix)]
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -28,8 +29,20 @@ pub fn emulate(
             return ExitCode::UsageOrIo;
         }
     }
+    serve(&robot, start_deg, log, twin, flip, drop)
+}
+
+#[cfg(unix)]
+fn serve(
+    robot: &armc_robot::Robot,
+    start_deg: Option<[f64; 3]>,
+    log: Option<PathBuf>,
+    twin: bool,
+    flip: f64,
+    drop: f64,
+) -> ExitCode {
     let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED, twin };
-    let result = armc_runtime::serial::emulator::serve(&robot, &options, &mut |port| {
+    let result = armc_runtime::serial::emulator::serve(robot, &options, &mut |port| {
         println!("port: {port}");
         let _ = std::io::stdout().flush();
     });
@@ -40,4 +53,21 @@ pub fn emulate(
             ExitCode::UsageOrIo
         }
     }
+}
+
+/// The emulator opens a pseudo-terminal, which only Unix systems (Linux, macOS) have.
+#[cfg(not(unix))]
+fn serve(
+    _robot: &armc_robot::Robot,
+    _start_deg: Option<[f64; 3]>,
+    _log: Option<PathBuf>,
+    _twin: bool,
+    _flip: f64,
+    _drop: f64,
+) -> ExitCode {
+    eprintln!(
+        "armc emulate: the emulator serves the firmware on a pseudo-terminal, which this system does not have \
+         (Linux and macOS do); run it there, or use the real arm with armc run --port COM3"
+    );
+    ExitCode::UsageOrIo
 }

@@ -107,14 +107,14 @@ pub fn run(
 ) -> Result<RunReport, StartError> {
     let mut port = serialport::new(path, baud)
         .timeout(Duration::from_millis(2))
-        .open_native()
+        .open()
         .map_err(|e| StartError::Open(format!("cannot open {path}: {e}")))?;
-    stream(path, &mut port, plan, stop, events).map_err(StartError::Link)
+    stream(path, &mut *port, plan, stop, events).map_err(StartError::Link)
 }
 
 fn stream(
     path: &str,
-    port: &mut serialport::TTYPort,
+    port: &mut dyn SerialPort,
     plan: &Plan,
     stop: &AtomicBool,
     events: &mut dyn FnMut(Event),
@@ -251,7 +251,7 @@ fn stream(
     let mut last_tel = first_tel;
     let mut acked_upto = 0usize;
     let send_frame =
-        |port: &mut serialport::TTYPort, buf: &mut [u8], seq: u8, first: usize, count: usize| -> Result<(), String> {
+        |port: &mut dyn SerialPort, buf: &mut [u8], seq: u8, first: usize, count: usize| -> Result<(), String> {
             let mut sp = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
             for (i, p) in points[first..first + count].iter().enumerate() {
                 sp[i] = p.0;

@@ -1,6 +1,8 @@
 //! The real robot's side: the link to the ESP32 over serial (`host`), and the firmware's own
-//! logic on this computer behind a pseudo-terminal (`emulator`) to test it without a robot.
+//! logic on this computer behind a pseudo-terminal (`emulator`, Unix only) to test it without a
+//! robot.
 
+#[cfg(unix)]
 pub mod emulator;
 pub mod host;
 pub mod link;
