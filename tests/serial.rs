@@ -5,6 +5,7 @@
 
 mod common;
 use common::*;
+use serialport::SerialPort;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -200,7 +201,7 @@ fn a_hostile_host_is_refused_by_the_firmware() {
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(20)).open_native().unwrap();
     let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
     points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false }; // j1 = 80°: past its 45°
-    send_raw(&mut port, Cmd::Hello { protocol: 1 }, 0);
+    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION }, 0);
     send_raw(&mut port, Cmd::Setpoints { first: 0, count: 1, points }, 1);
     let mut rx = Receiver::default();
     let mut buf = [0u8; 256];
@@ -257,7 +258,7 @@ fn a_stalled_host_trips_the_firmware_watchdog() {
     for (i, p) in points.iter_mut().enumerate() {
         p.joints_mdeg = [800 * (i as i32 + 1), 90_000, -90_000]; // j1 at 80°/s
     }
-    send_raw(&mut port, Cmd::Hello { protocol: 1 }, 0);
+    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION }, 0);
     send_raw(&mut port, Cmd::Setpoints { first: 0, count: 16, points }, 1);
     let stalled = Instant::now();
     let mut rx = Receiver::default();
@@ -279,4 +280,66 @@ fn a_stalled_host_trips_the_firmware_watchdog() {
     assert_eq!(reason, Reason::Watchdog);
     // 160 ms of setpoints, then 200 ms of silence; telemetry comes every 50 ms.
     assert!(after < Duration::from_millis(160 + 200 + 150), "{after:?}");
+}
+
+/// A robot whose firmware answers the handshake in another protocol version is refused, with
+/// both versions named, before anything is sent to it.
+#[test]
+fn a_robot_speaking_another_protocol_version_is_refused() {
+    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::protocol::{Command, Reply, MAX_NAME, PROTOCOL_VERSION};
+    let (mut robot_side, host_side) = serialport::TTYPort::pair().unwrap();
+    let path = host_side.name().unwrap();
+    let file = root().join("examples/units_demo.arm");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(["run", "--port", &path, file.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    robot_side.set_timeout(Duration::from_millis(20)).unwrap();
+    let (mut rx, mut buf, mut payload) = (Receiver::default(), [0u8; 256], [0u8; MAX_FRAME]);
+    let started = Instant::now();
+    let mut answered = false;
+    while !answered && started.elapsed() < Duration::from_secs(5) {
+        let n = robot_side.read(&mut buf).unwrap_or(0);
+        for &b in &buf[..n] {
+            if let Some(len) = rx.push(b, &mut payload) {
+                if let Some((seq, Command::Hello { .. })) = Command::decode(&payload[..len]) {
+                    let mut name = [0u8; MAX_NAME];
+                    name[..11].copy_from_slice(b"eezybot-mk2");
+                    let reply =
+                        Reply::HelloAck { protocol: 99, firmware: [9, 9, 9], name, name_len: 11, limits_digest: 0 };
+                    let mut out = [0u8; 300];
+                    let _ = seq;
+                    let m = reply.encode(&mut out).unwrap();
+                    let mut wire = [0u8; MAX_FRAME];
+                    let w = encode(&out[..m], &mut wire).unwrap();
+                    robot_side.write_all(&wire[..w]).unwrap();
+                    answered = true;
+                }
+            }
+        }
+    }
+    assert!(answered, "armc sent no Hello");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("protocol version 99") && err.contains(&format!("version {PROTOCOL_VERSION}")), "{err}");
+}
+
+/// A description whose name the protocol cannot carry is refused before the handshake, saying why.
+#[test]
+fn a_robot_name_longer_than_the_protocol_carries_is_refused_up_front() {
+    let text = std::fs::read_to_string(root().join("robots/eezybot-mk2.toml")).unwrap();
+    let long = "a-classroom-eezybot-with-a-very-long-name-indeed";
+    let robot = tmp("long-name.toml");
+    std::fs::write(&robot, text.replace("name = \"eezybot-mk2\"", &format!("name = \"{long}\""))).unwrap();
+    let (_robot_side, host_side) = serialport::TTYPort::pair().unwrap();
+    let path = host_side.name().unwrap();
+    let file = root().join("examples/units_demo.arm");
+    let out = armc(&["run", "--port", &path, "--robot", robot.to_str().unwrap(), file.to_str().unwrap()]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains(long) && err.contains("at most 32"), "{err}");
 }

@@ -3,7 +3,7 @@
 //! thousandths of a degree (i32), voltages in millivolts (i16).
 
 /// The protocol's version: a host and a firmware talk only if theirs are equal.
-pub const PROTOCOL_VERSION: u8 = 1;
+pub const PROTOCOL_VERSION: u8 = 2;
 /// Setpoints are 10 ms apart (100 Hz): the firmware interpolates between them.
 pub const SETPOINT_PERIOD_MS: u32 = 10;
 /// The most setpoints in one frame.

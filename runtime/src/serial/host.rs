@@ -7,7 +7,7 @@ use super::link::{send, FrameReader};
 use crate::report::{motion_count, Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
 use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{
-    Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
+    Command, Reason, Reply, Setpoint, State, Telemetry, MAX_NAME, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
 };
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
@@ -120,6 +120,14 @@ fn stream(
     events: &mut dyn FnMut(Event),
 ) -> Result<RunReport, String> {
     let robot = &plan.robot;
+    if robot.name.len() > MAX_NAME {
+        return Err(format!(
+            "the robot description's name '{}' is {} bytes long; the serial protocol carries at most {MAX_NAME}, \
+             so no firmware can answer to it: shorten the name in the description (and the board's)",
+            robot.name,
+            robot.name.len()
+        ));
+    }
     // Boards like the ESP32 reset when DTR/RTS toggle: hold both released (a pseudo-terminal
     // has no such lines, so errors are ignored).
     let _ = port.write_data_terminal_ready(false);
@@ -157,10 +165,17 @@ fn stream(
         }
     }
     seq = seq.wrapping_add(1);
-    let Some(Reply::HelloAck { name, name_len, limits_digest, firmware, .. }) = hello else {
+    let Some(Reply::HelloAck { protocol, name, name_len, limits_digest, firmware }) = hello else {
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
     };
-    let name = String::from_utf8_lossy(&name[..name_len as usize]).into_owned();
+    if protocol != PROTOCOL_VERSION {
+        return Err(format!(
+            "the robot at {path} answers in protocol version {protocol} (firmware {}.{}.{}), armc speaks version \
+             {PROTOCOL_VERSION}: update the firmware or armc so that both match",
+            firmware[0], firmware[1], firmware[2]
+        ));
+    }
+    let name = String::from_utf8_lossy(&name[..(name_len as usize).min(MAX_NAME)]).into_owned();
     let expected = super::firmware_config(robot, robot.home.joints_deg).limits_digest();
     let mut report = RunReport {
         backend: Backend::Serial(SerialRun::default()),
