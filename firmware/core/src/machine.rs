@@ -119,6 +119,7 @@ pub struct Machine {
     /// The position at the previous tick, and when the latest tick was: for interpolation.
     previous: Actuated,
     tick_ms: u32,
+    session: u16,
 }
 
 impl Machine {
@@ -140,6 +141,7 @@ impl Machine {
             last_queued: start,
             previous: start,
             tick_ms: 0,
+            session: 0,
         }
     }
 
@@ -198,15 +200,17 @@ impl Machine {
     pub fn on_payload(&mut self, payload: &[u8], now_ms: u32) -> Option<Reply> {
         let Some((seq, cmd)) = Command::decode(payload) else {
             // Undecodable but with a good CRC: a host speaking another protocol.
-            return Some(Reply::Nak { seq: payload.get(1).copied().unwrap_or(0), reason: Reason::Unknown });
+            return Some(Reply::Nak { seq: payload.get(1).copied().unwrap_or(0), reason: Reason::Unknown, detail: 0 });
         };
         self.last_frame_ms = now_ms;
         let ack = Reply::Ack { seq, free: 0 };
         let reply = match cmd {
-            Command::Hello { protocol } => {
+            Command::Hello { protocol, session } => {
                 if protocol != PROTOCOL_VERSION {
-                    return Some(Reply::Nak { seq, reason: Reason::Unknown });
+                    return Some(Reply::Nak { seq, reason: Reason::Version, detail: PROTOCOL_VERSION });
                 }
+                // TRANSITIONAL (protocol v3 skeleton): sessions are not yet enforced.
+                self.session = session;
                 // A new host: what was only reported to the last one (an underrun) is forgotten;
                 // a latched fault stays until it is cleared.
                 if self.state != State::Fault {
@@ -218,13 +222,20 @@ impl Machine {
                     name: self.cfg.name,
                     name_len: self.cfg.name_len,
                     limits_digest: self.cfg.limits_digest(),
+                    session: self.session,
+                    state: self.state as u8,
+                    fault: if self.state == State::Fault { self.fault as u8 } else { 0 },
+                    previous: 0,
+                    commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
                 });
             }
             Command::Heartbeat => ack,
+            // TRANSITIONAL: dwells are not yet played.
+            Command::Dwell { .. } => Reply::Nak { seq, reason: Reason::Unknown, detail: 0 },
             Command::Stop => {
                 self.len = 0;
                 if self.state != State::Fault {
-                    self.state = State::Stopped;
+                    self.state = State::Braking;
                 }
                 ack
             }
@@ -235,7 +246,7 @@ impl Machine {
                 ack
             }
             Command::Resume => {
-                if matches!(self.state, State::Hold | State::Stopped) {
+                if matches!(self.state, State::Hold | State::Braking) {
                     self.state = if self.len > 0 { State::Running } else { State::Idle };
                 }
                 ack
@@ -250,9 +261,9 @@ impl Machine {
                 }
                 ack
             }
-            Command::Setpoints { first, count, points } => {
+            Command::Setpoints { session: _, first, count, points } => {
                 if self.state == State::Fault {
-                    return Some(Reply::Nak { seq, reason: self.fault });
+                    return Some(Reply::Nak { seq, reason: self.fault, detail: 0 });
                 }
                 let count = count as usize;
                 let end = first.wrapping_add(count as u32);
@@ -261,11 +272,11 @@ impl Machine {
                     return Some(Reply::Ack { seq, free: self.free() });
                 }
                 if first != self.next_index {
-                    return Some(Reply::Nak { seq, reason: Reason::Sequence });
+                    return Some(Reply::Nak { seq, reason: Reason::Sequence, detail: 0 });
                 }
                 if count > QUEUE - self.len {
                     self.latch(Reason::Overflow);
-                    return Some(Reply::Nak { seq, reason: Reason::Overflow });
+                    return Some(Reply::Nak { seq, reason: Reason::Overflow, detail: 0 });
                 }
                 // Check the whole frame before queueing any of it.
                 let mut prev = self.last_queued;
@@ -274,7 +285,7 @@ impl Machine {
                         Ok(c) => prev = c,
                         Err(reason) => {
                             self.latch(reason);
-                            return Some(Reply::Nak { seq, reason });
+                            return Some(Reply::Nak { seq, reason, detail: 0 });
                         }
                     }
                 }
@@ -284,7 +295,7 @@ impl Machine {
                 }
                 self.last_queued = prev;
                 self.next_index = end;
-                if matches!(self.state, State::Idle | State::Stopped) && count > 0 {
+                if matches!(self.state, State::Idle | State::Braking) && count > 0 {
                     self.state = State::Running;
                 }
                 ack
@@ -350,7 +361,10 @@ impl Machine {
             fault: self.fault as u8,
             queued: self.len as u16,
             index: self.playing,
-            joints_mdeg: measured_deg.to_array().map(to_mdeg),
+            ended: 0,
+            session: self.session,
+            commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
+            measured_mdeg: measured_deg.to_array().map(to_mdeg),
             millivolts,
             magnet: self.magnet,
         }
@@ -550,7 +564,7 @@ mod tests {
         assert_eq!(m.state(), State::Running);
         let n = Command::Stop.encode(3, &mut buf).unwrap();
         assert_eq!(m.on_payload(&buf[..n], 13), Some(Reply::Ack { seq: 3, free: QUEUE as u16 }));
-        assert_eq!(m.state(), State::Stopped);
+        assert_eq!(m.state(), State::Braking);
     }
 
     #[test]

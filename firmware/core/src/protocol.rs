@@ -1,14 +1,18 @@
 //! The messages between the host (`armc run --port`) and the firmware, as payloads of frames
 //! (see `frame.rs` and docs/protocol.md). All numbers are little-endian; angles are in
-//! thousandths of a degree (i32), voltages in millivolts (i16).
+//! thousandths of a degree (i32), voltages in millivolts (i16). Version 3 adds sessions, dwells,
+//! the commanded state in telemetry and the firmware's version in a refusal.
 
-/// The protocol's version: a host and a firmware talk only if theirs are equal.
-pub const PROTOCOL_VERSION: u8 = 2;
-/// Setpoints are 10 ms apart (100 Hz): the firmware interpolates between them.
+/// The protocol's version: a host and a firmware talk only if theirs are equal. The first
+/// bytes of Hello (`[type, seq, protocol]`), HelloAck (`[type, protocol, firmware[3]]`) and of a
+/// version Nak (`[type, seq, reason, detail]`) keep their layout in every version, so that each
+/// end can name the other's version even when the rest has changed.
+pub const PROTOCOL_VERSION: u8 = 3;
+/// Setpoints are 10 ms apart (100 Hz): the firmware plays one per tick.
 pub const SETPOINT_PERIOD_MS: u32 = 10;
 /// The most setpoints in one frame.
 pub const MAX_SETPOINTS_PER_FRAME: usize = 16;
-/// The longest robot name in a handshake.
+/// The longest robot name in a handshake, in bytes (UTF-8).
 pub const MAX_NAME: usize = 32;
 
 /// One setpoint: joint angles in millidegrees and the magnet.
@@ -22,16 +26,19 @@ pub struct Setpoint {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum State {
-    /// At rest, waiting for setpoints.
+    /// At rest, no stream playing: ready for a session's setpoints.
     Idle = 0,
-    /// Following setpoints.
+    /// Playing the queue.
     Running = 1,
-    /// Holding still on request; setpoints wait in the queue.
+    /// Paused on request: decelerating along the queued path, or at rest on it; Resume goes on.
     Hold = 2,
-    /// A fault latched: holding still until ClearFault.
+    /// A fault latched: braking to rest, refusing setpoints until ClearFault.
     Fault = 3,
-    /// Stopped on request: the queue is empty, the arm holds still.
-    Stopped = 4,
+    /// The stream ended off the plan (Stop, a silent host, an underrun, a new session while
+    /// moving): braking to rest, then Idle. Setpoints wait until then.
+    Braking = 4,
+    /// Holding in place for a Dwell (a WAIT): the index advances, nothing moves.
+    Dwell = 5,
 }
 
 impl State {
@@ -41,31 +48,45 @@ impl State {
             1 => State::Running,
             2 => State::Hold,
             3 => State::Fault,
-            4 => State::Stopped,
+            4 => State::Braking,
+            5 => State::Dwell,
             _ => return None,
         })
     }
 }
 
-/// Why the firmware faulted or refused something.
+/// Why the firmware faulted, refused something, or ended a stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Reason {
     None = 0,
-    /// No valid frame for the watchdog's time while moving.
+    /// No valid frame for the watchdog's time while moving: the arm braked (not latched).
     Watchdog = 1,
-    /// A setpoint outside a joint or linkage limit.
+    /// A setpoint outside a joint or linkage limit, or one the arm could not brake from inside
+    /// them (latched).
     Limit = 2,
-    /// A setpoint too far from the one before it: faster than a speed limit.
+    /// A setpoint faster than a speed limit from the state before it (latched).
     Speed = 3,
-    /// The queue had no room (the host ignored its credits).
+    /// The queue had no room: the host ignored its credits (latched).
     Overflow = 4,
-    /// Setpoints out of sequence (a frame was lost).
+    /// Setpoints out of sequence: a frame was lost (Nak only).
     Sequence = 5,
-    /// A message the firmware does not know, or the wrong protocol version.
+    /// A message the firmware does not know (Nak only).
     Unknown = 6,
-    /// The queue ran dry while running: the host did not keep up.
+    /// The queue ran dry while moving: the host fell behind; the arm braked (not latched).
     Underrun = 7,
+    /// A Hello in another protocol version; the Nak's detail is the firmware's (Nak only).
+    Version = 8,
+    /// Setpoints or a Dwell of another session than the current one (Nak only).
+    Session = 9,
+    /// A setpoint needing more acceleration than the limit from the state before it: it does
+    /// not continue the current motion (latched).
+    Accel = 10,
+    /// The measured joints lag the commanded ones beyond the tolerance (boards that measure;
+    /// latched).
+    Following = 11,
+    /// Setpoints while the arm brakes to rest: wait for Idle (Nak only).
+    Busy = 12,
 }
 
 impl Reason {
@@ -78,7 +99,31 @@ impl Reason {
             5 => Reason::Sequence,
             6 => Reason::Unknown,
             7 => Reason::Underrun,
+            8 => Reason::Version,
+            9 => Reason::Session,
+            10 => Reason::Accel,
+            11 => Reason::Following,
+            12 => Reason::Busy,
             _ => Reason::None,
+        }
+    }
+
+    /// What it means, for people.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Reason::None => "no fault",
+            Reason::Watchdog => "the link went silent while the arm moved (watchdog)",
+            Reason::Limit => "a setpoint outside the joint limits, or one it could not brake from inside them",
+            Reason::Speed => "a setpoint faster than a speed limit",
+            Reason::Overflow => "more setpoints than the queue had room for",
+            Reason::Sequence => "setpoints out of sequence",
+            Reason::Unknown => "a message the firmware does not know",
+            Reason::Underrun => "the setpoint queue ran dry while the arm moved",
+            Reason::Version => "another protocol version",
+            Reason::Session => "setpoints of another session",
+            Reason::Accel => "a setpoint that does not continue the current motion (over an acceleration limit)",
+            Reason::Following => "the measured joints lagged the commanded ones beyond the tolerance",
+            Reason::Busy => "setpoints while the arm was still braking",
         }
     }
 }
@@ -87,14 +132,25 @@ impl Reason {
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Command {
+    /// Starts a new session (`session` ≠ 0, the host's choice): nothing of an earlier stream
+    /// survives it. A Hello repeating the current session is answered again and changes nothing.
     Hello {
         protocol: u8,
+        session: u16,
     },
-    /// Setpoints `first`, `first + 1`, … (their index in the run).
+    /// Setpoints `first`, `first + 1`, … (their tick index in the session's stream).
     Setpoints {
+        session: u16,
         first: u32,
         count: u8,
         points: [Setpoint; MAX_SETPOINTS_PER_FRAME],
+    },
+    /// Stay at the last queued setpoint for `ticks` ticks (indices `first` … `first + ticks − 1`):
+    /// a WAIT, in one queue slot.
+    Dwell {
+        session: u16,
+        first: u32,
+        ticks: u32,
     },
     /// Real-time commands: they bypass the queue.
     Stop,
@@ -113,16 +169,28 @@ pub enum Reply {
         name: [u8; MAX_NAME],
         name_len: u8,
         limits_digest: u32,
+        /// The session now current (the Hello's).
+        session: u16,
+        state: u8,
+        /// The latched fault's cause (0: none): it needs ClearFault.
+        fault: u8,
+        /// Why the previous session's stream ended off the plan, if it did (Watchdog, Underrun):
+        /// reported once, needs no clearing.
+        previous: u8,
+        /// Where the firmware commands the arm now.
+        commanded_mdeg: [i32; 3],
     },
-    /// A command accepted; `free` setpoints fit in the queue now (the host's credit).
+    /// A command accepted; `free` queue slots are free now (the host's credit).
     Ack {
         seq: u8,
         free: u16,
     },
-    /// A command refused, and why.
+    /// A command refused, and why; `detail` is the firmware's protocol version for
+    /// `Reason::Version`, 0 otherwise.
     Nak {
         seq: u8,
         reason: Reason,
+        detail: u8,
     },
     Telemetry(Telemetry),
 }
@@ -130,11 +198,19 @@ pub enum Reply {
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Telemetry {
     pub state: u8,
+    /// The latched fault's cause (0: none).
     pub fault: u8,
+    /// Why this session's stream ended off the plan (Watchdog, Underrun), 0 if it did not.
+    pub ended: u8,
+    pub session: u16,
+    /// Queue slots in use.
     pub queued: u16,
-    /// The index of the setpoint being executed.
+    /// Ticks of the stream played so far (setpoints and dwell ticks).
     pub index: u32,
-    pub joints_mdeg: [i32; 3],
+    /// Where the firmware commands the arm, and where the arm is measured (the commanded joints
+    /// again on boards that measure nothing).
+    pub commanded_mdeg: [i32; 3],
+    pub measured_mdeg: [i32; 3],
     pub millivolts: [i16; 3],
     pub magnet: bool,
 }
@@ -146,6 +222,7 @@ const HOLD: u8 = 0x04;
 const RESUME: u8 = 0x05;
 const CLEAR_FAULT: u8 = 0x06;
 const HEARTBEAT: u8 = 0x07;
+const DWELL: u8 = 0x08;
 const HELLO_ACK: u8 = 0x81;
 const ACK: u8 = 0x82;
 const NAK: u8 = 0x83;
@@ -206,14 +283,23 @@ impl Command {
     pub fn encode(&self, seq: u8, out: &mut [u8]) -> Option<usize> {
         let mut w = W { out, n: 0 };
         match self {
-            Command::Hello { protocol } => {
+            Command::Hello { protocol, session } => {
                 w.u8(HELLO)?;
                 w.u8(seq)?;
                 w.u8(*protocol)?;
+                w.bytes(&session.to_le_bytes())?;
             }
-            Command::Setpoints { first, count, points } => {
+            Command::Dwell { session, first, ticks } => {
+                w.u8(DWELL)?;
+                w.u8(seq)?;
+                w.bytes(&session.to_le_bytes())?;
+                w.bytes(&first.to_le_bytes())?;
+                w.bytes(&ticks.to_le_bytes())?;
+            }
+            Command::Setpoints { session, first, count, points } => {
                 w.u8(SETPOINTS)?;
                 w.u8(seq)?;
+                w.bytes(&session.to_le_bytes())?;
                 w.bytes(&first.to_le_bytes())?;
                 w.u8(*count)?;
                 for p in points.iter().take(*count as usize) {
@@ -253,8 +339,10 @@ impl Command {
         let kind = r.u8()?;
         let seq = r.u8()?;
         let cmd = match kind {
-            HELLO => Command::Hello { protocol: r.u8()? },
+            HELLO => Command::Hello { protocol: r.u8()?, session: r.u16()? },
+            DWELL => Command::Dwell { session: r.u16()?, first: r.u32()?, ticks: r.u32()? },
             SETPOINTS => {
+                let session = r.u16()?;
                 let first = r.u32()?;
                 let count = r.u8()?;
                 if count as usize > MAX_SETPOINTS_PER_FRAME {
@@ -269,7 +357,7 @@ impl Command {
                         _ => return None,
                     };
                 }
-                Command::Setpoints { first, count, points }
+                Command::Setpoints { session, first, count, points }
             }
             STOP => Command::Stop,
             HOLD => Command::Hold,
@@ -282,35 +370,73 @@ impl Command {
     }
 }
 
+/// The protocol version of a Hello in any version (`[type, seq, protocol, …]`).
+pub fn hello_version(data: &[u8]) -> Option<u8> {
+    match data {
+        [HELLO, _, protocol, ..] => Some(*protocol),
+        _ => None,
+    }
+}
+
+/// The protocol and firmware versions of a HelloAck in any version
+/// (`[type, protocol, firmware[3], …]`).
+pub fn hello_ack_versions(data: &[u8]) -> Option<(u8, [u8; 3])> {
+    match data {
+        [HELLO_ACK, protocol, a, b, c, ..] => Some((*protocol, [*a, *b, *c])),
+        _ => None,
+    }
+}
+
 impl Reply {
     pub fn encode(&self, out: &mut [u8]) -> Option<usize> {
         let mut w = W { out, n: 0 };
         match self {
-            Reply::HelloAck { protocol, firmware, name, name_len, limits_digest } => {
+            Reply::HelloAck {
+                protocol,
+                firmware,
+                name,
+                name_len,
+                limits_digest,
+                session,
+                state,
+                fault,
+                previous,
+                commanded_mdeg,
+            } => {
                 w.u8(HELLO_ACK)?;
                 w.u8(*protocol)?;
                 w.bytes(firmware)?;
                 w.u8(*name_len)?;
-                w.bytes(&name[..(*name_len as usize).min(MAX_NAME)])?;
+                w.bytes(name.get(..*name_len as usize)?)?;
                 w.bytes(&limits_digest.to_le_bytes())?;
+                w.bytes(&session.to_le_bytes())?;
+                w.u8(*state)?;
+                w.u8(*fault)?;
+                w.u8(*previous)?;
+                for j in commanded_mdeg {
+                    w.bytes(&j.to_le_bytes())?;
+                }
             }
             Reply::Ack { seq, free } => {
                 w.u8(ACK)?;
                 w.u8(*seq)?;
                 w.bytes(&free.to_le_bytes())?;
             }
-            Reply::Nak { seq, reason } => {
+            Reply::Nak { seq, reason, detail } => {
                 w.u8(NAK)?;
                 w.u8(*seq)?;
                 w.u8(*reason as u8)?;
+                w.u8(*detail)?;
             }
             Reply::Telemetry(t) => {
                 w.u8(TELEMETRY)?;
                 w.u8(t.state)?;
                 w.u8(t.fault)?;
+                w.u8(t.ended)?;
+                w.bytes(&t.session.to_le_bytes())?;
                 w.bytes(&t.queued.to_le_bytes())?;
                 w.bytes(&t.index.to_le_bytes())?;
-                for j in t.joints_mdeg {
+                for j in t.commanded_mdeg.iter().chain(&t.measured_mdeg) {
                     w.bytes(&j.to_le_bytes())?;
                 }
                 for v in t.millivolts {
@@ -336,16 +462,30 @@ impl Reply {
                 for b in name.iter_mut().take(name_len as usize) {
                     *b = r.u8()?;
                 }
-                Reply::HelloAck { protocol, firmware, name, name_len, limits_digest: r.u32()? }
+                Reply::HelloAck {
+                    protocol,
+                    firmware,
+                    name,
+                    name_len,
+                    limits_digest: r.u32()?,
+                    session: r.u16()?,
+                    state: r.u8()?,
+                    fault: r.u8()?,
+                    previous: r.u8()?,
+                    commanded_mdeg: [r.i32()?, r.i32()?, r.i32()?],
+                }
             }
             ACK => Reply::Ack { seq: r.u8()?, free: r.u16()? },
-            NAK => Reply::Nak { seq: r.u8()?, reason: Reason::from_u8(r.u8()?) },
+            NAK => Reply::Nak { seq: r.u8()?, reason: Reason::from_u8(r.u8()?), detail: r.u8()? },
             TELEMETRY => Reply::Telemetry(Telemetry {
                 state: r.u8()?,
                 fault: r.u8()?,
+                ended: r.u8()?,
+                session: r.u16()?,
                 queued: r.u16()?,
                 index: r.u32()?,
-                joints_mdeg: [r.i32()?, r.i32()?, r.i32()?],
+                commanded_mdeg: [r.i32()?, r.i32()?, r.i32()?],
+                measured_mdeg: [r.i32()?, r.i32()?, r.i32()?],
                 millivolts: [r.i16()?, r.i16()?, r.i16()?],
                 magnet: r.u8()? != 0,
             }),
@@ -365,8 +505,9 @@ mod tests {
         points[0] = Setpoint { joints_mdeg: [1, -90_000, 123_456], magnet: true };
         points[1] = Setpoint { joints_mdeg: [i32::MIN, i32::MAX, 0], magnet: false };
         let cmds = [
-            Command::Hello { protocol: PROTOCOL_VERSION },
-            Command::Setpoints { first: 70_000, count: 2, points },
+            Command::Hello { protocol: PROTOCOL_VERSION, session: 0xBEEF },
+            Command::Setpoints { session: 7, first: 70_000, count: 2, points },
+            Command::Dwell { session: 7, first: 12, ticks: 360_000 },
             Command::Stop,
             Command::Hold,
             Command::Resume,
@@ -381,10 +522,10 @@ mod tests {
             // Only the counted setpoints travel.
             match (c, back) {
                 (
-                    Command::Setpoints { first, count, points },
-                    Command::Setpoints { first: f2, count: c2, points: p2 },
+                    Command::Setpoints { session, first, count, points },
+                    Command::Setpoints { session: s2, first: f2, count: c2, points: p2 },
                 ) => {
-                    assert_eq!((*first, *count), (f2, c2));
+                    assert_eq!((*session, *first, *count), (s2, f2, c2));
                     assert_eq!(&points[..*count as usize], &p2[..c2 as usize]);
                 }
                 (a, b) => assert_eq!(*a, b),
@@ -397,15 +538,30 @@ mod tests {
         let mut name = [0u8; MAX_NAME];
         name[..11].copy_from_slice(b"eezybot-mk2");
         let replies = [
-            Reply::HelloAck { protocol: 1, firmware: [0, 1, 0], name, name_len: 11, limits_digest: 0xDEADBEEF },
+            Reply::HelloAck {
+                protocol: 1,
+                firmware: [0, 1, 0],
+                name,
+                name_len: 11,
+                limits_digest: 0xDEADBEEF,
+                session: 0xBEEF,
+                state: 3,
+                fault: 2,
+                previous: 1,
+                commanded_mdeg: [-1, 90_000, -90_000],
+            },
             Reply::Ack { seq: 7, free: 200 },
-            Reply::Nak { seq: 8, reason: Reason::Limit },
+            Reply::Nak { seq: 8, reason: Reason::Limit, detail: 0 },
+            Reply::Nak { seq: 8, reason: Reason::Version, detail: PROTOCOL_VERSION },
             Reply::Telemetry(Telemetry {
                 state: 1,
                 fault: 0,
+                ended: 7,
+                session: 3,
                 queued: 12,
                 index: 99,
-                joints_mdeg: [1, 2, 3],
+                commanded_mdeg: [1, 2, 3],
+                measured_mdeg: [4, 5, 6],
                 millivolts: [-5000, 0, 5000],
                 magnet: true,
             }),
@@ -418,12 +574,25 @@ mod tests {
     }
 
     #[test]
+    fn versions_are_read_from_the_stable_prefix() {
+        let mut buf = [0u8; 64];
+        let n = Command::Hello { protocol: PROTOCOL_VERSION, session: 1 }.encode(0, &mut buf).unwrap();
+        assert_eq!(hello_version(&buf[..n]), Some(PROTOCOL_VERSION));
+        // A version-2 Hello had no session: still readable.
+        assert_eq!(hello_version(&[HELLO, 0, 2]), Some(2));
+        // A version-99 HelloAck of unknown layout names its versions.
+        assert_eq!(hello_ack_versions(&[HELLO_ACK, 99, 1, 2, 3, 0xAA]), Some((99, [1, 2, 3])));
+        assert_eq!(Reply::decode(&[HELLO_ACK, 99, 1, 2, 3, 0xAA]), None);
+    }
+
+    #[test]
     fn malformed_payloads_are_refused() {
         assert_eq!(Command::decode(&[]), None);
         assert_eq!(Command::decode(&[0x42, 0]), None);
-        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 200]), None); // count over the maximum
+        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 0, 0, 200]), None); // count over the maximum
         assert_eq!(Command::decode(&[STOP, 0, 1]), None); // trailing bytes
-        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2]), None);
-        // magnet 2
+                                                          // magnet 2
+        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2]), None);
+        assert_eq!(Command::decode(&[HELLO, 0, PROTOCOL_VERSION]), None); // no session
     }
 }

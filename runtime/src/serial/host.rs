@@ -139,11 +139,16 @@ fn stream(
     let mut seq: u8 = 0;
     let fault = |kind: FaultKind, message: String| Fault { kind, message, at_s: t0.elapsed().as_secs_f64() };
 
+    // TRANSITIONAL (protocol v3 skeleton): a session id from the clock.
+    let session =
+        (std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.subsec_nanos()).unwrap_or(1)
+            as u16)
+            .max(1);
     // Handshake: three tries.
     let mut hello = None;
     let mut telemetry: Option<Telemetry> = None;
     'tries: for _ in 0..3 {
-        let n = Command::Hello { protocol: PROTOCOL_VERSION }.encode(seq, &mut buf).unwrap_or(0);
+        let n = Command::Hello { protocol: PROTOCOL_VERSION, session }.encode(seq, &mut buf).unwrap_or(0);
         send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))?;
         let asked = Instant::now();
         while asked.elapsed() < Duration::from_millis(SILENCE_MS) {
@@ -165,7 +170,7 @@ fn stream(
         }
     }
     seq = seq.wrapping_add(1);
-    let Some(Reply::HelloAck { protocol, name, name_len, limits_digest, firmware }) = hello else {
+    let Some(Reply::HelloAck { protocol, name, name_len, limits_digest, firmware, .. }) = hello else {
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
     };
     if protocol != PROTOCOL_VERSION {
@@ -226,7 +231,7 @@ fn stream(
         return Ok(report);
     }
     let mut link = SerialRun::default();
-    let at_start = first_tel.joints_mdeg.map(|v| v as f64 / 1000.0);
+    let at_start = first_tel.measured_mdeg.map(|v| v as f64 / 1000.0);
     let home = robot.home.joints_deg.to_array();
     let mut streams: Vec<&Plan> = Vec::new();
     let homing;
@@ -271,7 +276,7 @@ fn stream(
             for (i, p) in points[first..first + count].iter().enumerate() {
                 sp[i] = p.0;
             }
-            let n = Command::Setpoints { first: first as u32, count: count as u8, points: sp }
+            let n = Command::Setpoints { session, first: first as u32, count: count as u8, points: sp }
                 .encode(seq, buf)
                 .unwrap_or(0);
             send(port, &buf[..n]).map_err(|e| format!("cannot write to {path}: {e}"))
@@ -338,7 +343,7 @@ fn stream(
                         // Credit counts what is queued now; what is still in flight will take room.
                     }
                 }
-                Some(Reply::Nak { seq: s, reason: Reason::Sequence }) => {
+                Some(Reply::Nak { seq: s, reason: Reason::Sequence, .. }) => {
                     // A frame was lost: go back to the oldest one not acknowledged.
                     if let Some(oldest) = in_flight.iter().find(|f| f.seq == s).or(in_flight.first()) {
                         next_to_send = acked_upto.min(oldest.first as usize);
@@ -355,7 +360,7 @@ fn stream(
                 Some(Reply::Telemetry(t)) => {
                     last_tel = t;
                     let i = t.index as usize;
-                    let meas = t.joints_mdeg.map(|v| v as f64 / 1000.0);
+                    let meas = t.measured_mdeg.map(|v| v as f64 / 1000.0);
                     if i > 0 && i <= points.len() {
                         let cmd = points[i - 1].1;
                         for k in 0..3 {
@@ -397,7 +402,7 @@ fn stream(
                     let finished =
                         next_to_send >= points.len() && in_flight.is_empty() && t.queued == 0 && i >= points.len();
                     if finished && t.state != State::Running as u8 {
-                        report.final_joints_deg = t.joints_mdeg.map(|v| v as f64 / 1000.0).into();
+                        report.final_joints_deg = t.measured_mdeg.map(|v| v as f64 / 1000.0).into();
                         report.duration_s = at();
                         link.dropped = reader.dropped();
                         report.backend = Backend::Serial(link);
@@ -420,7 +425,7 @@ fn stream(
             break;
         }
     }
-    report.final_joints_deg = last_tel.joints_mdeg.map(|v| v as f64 / 1000.0).into();
+    report.final_joints_deg = last_tel.measured_mdeg.map(|v| v as f64 / 1000.0).into();
     report.duration_s = at();
     link.dropped = reader.dropped();
     report.backend = Backend::Serial(link);
@@ -428,7 +433,7 @@ fn stream(
 }
 
 fn where_text(t: &Telemetry) -> String {
-    let j = t.joints_mdeg.map(|v| v as f64 / 1000.0);
+    let j = t.measured_mdeg.map(|v| v as f64 / 1000.0);
     format!("at setpoint {}; the robot was last at JOINTS({:.1}°, {:.1}°, {:.1}°)", t.index, j[0], j[1], j[2])
 }
 
