@@ -105,6 +105,16 @@ impl Backend {
     }
 }
 
+/// How far the twin beside the real arm (`run --port --mirror`) was from it: per joint j1, j2,
+/// j3, the gap twin − measured at each telemetry report, its largest magnitude and its RMS.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct MirrorGap {
+    pub max_deg: [f64; 3],
+    pub rms_deg: [f64; 3],
+    /// Reports compared.
+    pub samples: usize,
+}
+
 /// One run, on either backend.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunReport {
@@ -120,6 +130,8 @@ pub struct RunReport {
     pub fault: Option<Fault>,
     /// The scene's parts (the twin only).
     pub parts: Vec<PartReport>,
+    /// The twin beside the real arm, when the run mirrored it.
+    pub mirror: Option<MirrorGap>,
 }
 
 impl RunReport {

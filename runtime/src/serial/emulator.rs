@@ -1,7 +1,8 @@
 //! `armc emulate`: the firmware's own state machine on this computer, behind a pseudo-terminal
 //! that opens like the robot's serial port. Ideal servos: the arm is where it is commanded.
 
-use armc_fw_core::app::{App, Board, MotorControl};
+use crate::twin::rig::{motor_control, TwinMotors};
+use armc_fw_core::app::{App, Board};
 use armc_robot::{Joints, Robot};
 use serialport::{SerialPort, TTYPort};
 use std::io::{self, Read, Write};
@@ -21,32 +22,6 @@ pub struct Options {
     /// Close the loop through the digital twin instead of ideal servos: the servo commands
     /// drive the twin's controllers and motors, and telemetry reports the twin's joints.
     pub twin: bool,
-}
-
-/// The digital twin as the motors: hardware-in-the-loop without the hardware. The firmware's
-/// own joint controllers (in `App`) read the twin's encoders and set its motor voltages; the
-/// twin's physics keeps pace with the wall clock.
-struct TwinMotors {
-    arm: crate::twin::arm::Arm,
-    volts: [f64; 3],
-    steps: u64,
-    physics_hz: f64,
-}
-
-impl TwinMotors {
-    fn new(robot: &Robot) -> io::Result<TwinMotors> {
-        let arm = crate::twin::arm::Arm::build(robot).map_err(io::Error::other)?;
-        Ok(TwinMotors { arm, volts: [0.0; 3], steps: 0, physics_hz: robot.twin.physics_hz })
-    }
-
-    /// Runs the twin up to `seconds` of wall time.
-    fn advance(&mut self, seconds: f64) {
-        while (self.steps as f64) / self.physics_hz < seconds {
-            self.arm.drive(self.volts);
-            self.arm.step();
-            self.steps += 1;
-        }
-    }
 }
 
 /// A tiny deterministic generator for the link's noise.
@@ -188,14 +163,11 @@ impl Board for PtyBoard {
     fn set_servo_pulse_us(&mut self, _k: usize, _us: f64) {}
     fn set_magnet(&mut self, _on: bool) {}
     fn encoders(&mut self) -> Option<([f64; 3], [f64; 3])> {
-        self.twin.as_ref().map(|t| {
-            let c = t.arm.coordinates();
-            (c.position, c.speed)
-        })
+        self.twin.as_ref().map(TwinMotors::encoders)
     }
     fn set_motor_voltage(&mut self, k: usize, volts: f64) {
         if let Some(t) = self.twin.as_mut() {
-            t.volts[k] = volts;
+            t.set_motor_voltage(k, volts);
         }
     }
 }
@@ -214,7 +186,8 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
     };
     let start = options.start_deg.map(Joints::from).unwrap_or(robot.home.joints_deg);
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
-    let twin = if options.twin { Some(TwinMotors::new(robot)?) } else { None };
+    // The twin's own clock starts with the board's: physics keeps pace with the wall clock.
+    let twin = if options.twin { Some(TwinMotors::new(robot).map_err(io::Error::other)?) } else { None };
     if twin.is_some() && start != robot.home.joints_deg {
         return Err(io::Error::other("the twin starts at HOME: --twin cannot be combined with --start-joints"));
     }
@@ -230,11 +203,7 @@ pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> i
     };
     let mut app = App::new(super::firmware_config(robot, start), 0);
     if options.twin {
-        app = app.with_motor_control(MotorControl {
-            design: crate::servo_loop::pi_design(robot),
-            kp: robot.controller.position_gain_per_s,
-            gear: robot.motor.gear_ratio,
-        });
+        app = app.with_motor_control(motor_control(robot));
     }
     ready(&path);
     loop {

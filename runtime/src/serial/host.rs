@@ -191,6 +191,7 @@ fn stream(
         final_joints_deg: robot.home.joints_deg,
         fault: None,
         parts: Vec::new(),
+        mirror: None,
     };
     if name != robot.name || limits_digest != expected {
         report.fault = Some(fault(

@@ -102,6 +102,7 @@ pub fn run(
         final_joints_deg: robot.home.joints_deg,
         fault: None,
         parts: Vec::new(),
+        mirror: None,
     };
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
