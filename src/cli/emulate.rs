@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 pub fn emulate(
-    robot: &str,
+    robot_spec: &str,
     log: Option<PathBuf>,
     start: Option<Vec<f64>>,
     twin: bool,
@@ -18,10 +18,13 @@ pub fn emulate(
         eprintln!("armc emulate: --flip-bytes and --drop-bytes are probabilities, from 0 to 1");
         return ExitCode::UsageOrIo;
     }
-    let robot = match robot_or_exit(robot) {
+    let robot = match robot_or_exit(robot_spec) {
         Ok(r) => r,
         Err(status) => return status,
     };
+    if spec_is_file(robot_spec) {
+        note_the_limits(robot_spec, &robot);
+    }
     let start_deg = start.map(|v| [v[0], v[1], v[2]]);
     if let Some(q) = start_deg {
         if let Err(b) = robot.check_limits(q) {
@@ -30,6 +33,37 @@ pub fn emulate(
         }
     }
     serve(&robot, start_deg, log, twin, flip, drop)
+}
+
+fn spec_is_file(spec: &str) -> bool {
+    matches!(armc_robot::description::resolve(spec, None), Ok(armc_robot::description::Source::File(_)))
+}
+
+/// The emulated firmware enforces the limits of the `--robot` file, and its twin (with `--twin`)
+/// has that file's physics. A file that changes only physical parameters (motor, masses,
+/// controller) keeps the limits digest of the built-in description of its name, so a host using
+/// that description accepts the arm; one that changes limits, speeds or accelerations does not:
+/// say which, on stderr (stdout's first line is the port).
+fn note_the_limits(spec: &str, robot: &armc_robot::Robot) {
+    use armc_runtime::serial::firmware_config;
+    let digest = |r: &armc_robot::Robot| firmware_config(r, r.home.joints_deg).limits_digest();
+    let Ok(built_in) = armc_robot::Robot::load(&robot.name, None, &armc::files::description_reader()) else {
+        return;
+    };
+    let (ours, theirs) = (digest(robot), digest(&built_in));
+    if ours == theirs {
+        eprintln!(
+            "armc emulate: {spec} enforces the limits of the built-in '{}' (digest {ours:08x}): a host using that \
+             description accepts this arm",
+            robot.name
+        );
+    } else {
+        eprintln!(
+            "armc emulate: warning: {spec} enforces other limits than the built-in '{}' (digest {ours:08x}, not \
+             {theirs:08x}): a host using the built-in description refuses this arm; give it --robot {spec} too",
+            robot.name
+        );
+    }
 }
 
 #[cfg(unix)]

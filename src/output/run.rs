@@ -1,9 +1,11 @@
 //! What `armc run` writes: the summary JSON and the trace CSV (cli.md), for either backend.
 
-use armc_runtime::report::{Backend, RunReport, TraceRow};
+use armc_robot::Joints;
+use armc_runtime::report::{Backend, MirrorGap, RunReport, TraceRow};
 use serde_json::{json, Value};
 
-/// The summary JSON of cli.md. The serial backend adds `brought_home`.
+/// The summary JSON of cli.md. The serial backend adds `brought_home`; `mirror` is null unless
+/// the run mirrored the twin beside the real arm.
 pub fn summary_json(r: &RunReport) -> Value {
     let mut v = json!({
         "ok": r.ok(),
@@ -17,6 +19,9 @@ pub fn summary_json(r: &RunReport) -> Value {
         "parts": r.parts.iter().map(|p| json!({
             "name": p.name, "start_mm": p.start_mm, "end_mm": p.end_mm, "held": p.held,
         })).collect::<Vec<_>>(),
+        "mirror": r.mirror.as_ref().map(|g| json!({
+            "max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples,
+        })),
     });
     match &r.backend {
         Backend::Serial(s) => v["brought_home"] = json!(s.brought_home),
@@ -39,4 +44,95 @@ pub fn trace_line(r: &TraceRow) -> String {
     }
     s.push_str(&format!(",{:.3},{:.3},{:.3},{}", r.tcp_mm[0], r.tcp_mm[1], r.tcp_mm[2], u8::from(r.magnet)));
     s
+}
+
+/// The columns a mirrored run's trace adds after `magnet`: the twin's joints beside the real
+/// arm, and the gap per joint (twin − measured).
+pub const MIRROR_COLUMNS: &str = "j1_twin_deg,j2_twin_deg,j3_twin_deg,j1_gap_deg,j2_gap_deg,j3_gap_deg";
+
+/// The trace CSV's header, with the mirror's columns when the run mirrors the twin.
+pub fn trace_header(mirror: bool) -> String {
+    if mirror {
+        format!("{TRACE_HEADER},{MIRROR_COLUMNS}")
+    } else {
+        TRACE_HEADER.to_string()
+    }
+}
+
+/// One trace row of a mirrored run: the row, then the twin's joints at that report and the gap
+/// (twin − measured); the mirror's columns stay empty where the twin was not compared (`None`,
+/// e.g. while the robot is brought HOME before the program).
+pub fn trace_line_mirrored(r: &TraceRow, twin: Option<Joints>) -> String {
+    let mut s = trace_line(r);
+    match twin {
+        Some(q) => {
+            for k in 0..3 {
+                s.push_str(&format!(",{:.4}", q[k]));
+            }
+            for k in 0..3 {
+                s.push_str(&format!(",{:.4}", q[k] - r.meas_deg[k]));
+            }
+        }
+        None => s.push_str(",,,,,,"),
+    }
+    s
+}
+
+/// The mirror's gap for the progress line and the summary: `twin gap j1 0.41° (rms 0.20°), …`.
+pub fn mirror_text(g: &MirrorGap) -> String {
+    let names = ["j1", "j2", "j3"];
+    let parts: Vec<String> =
+        (0..3).map(|k| format!("{} {:.2}° (rms {:.2}°)", names[k], g.max_deg[k], g.rms_deg[k])).collect();
+    format!("twin gap {}", parts.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row() -> TraceRow {
+        TraceRow {
+            t: 0.5,
+            cmd_deg: Joints::new(1.0, 90.0, -90.0),
+            meas_deg: Joints::new(1.0, 89.0, -91.0),
+            ..TraceRow::default()
+        }
+    }
+
+    #[test]
+    fn a_mirrored_trace_has_the_twin_and_the_gap_after_the_usual_columns() {
+        let header = trace_header(true);
+        let line = trace_line_mirrored(&row(), Some(Joints::new(1.5, 90.0, -90.0)));
+        assert_eq!(header.split(',').count(), line.split(',').count());
+        assert!(header.starts_with(TRACE_HEADER) && line.starts_with(&trace_line(&row())));
+        assert!(line.ends_with(",1.5000,90.0000,-90.0000,0.5000,1.0000,1.0000"), "{line}");
+        let empty = trace_line_mirrored(&row(), None);
+        assert_eq!(empty.split(',').count(), header.split(',').count());
+        assert_eq!(trace_header(false), TRACE_HEADER);
+    }
+
+    #[test]
+    fn the_summary_carries_the_mirrors_gap_or_null() {
+        let mut r = RunReport {
+            backend: Backend::Serial(Default::default()),
+            duration_s: 1.0,
+            motions: 1,
+            max_tracking_error_deg: [0.0; 3],
+            max_tcp_error_mm: None,
+            final_joints_deg: Joints::new(0.0, 90.0, -90.0),
+            fault: None,
+            parts: Vec::new(),
+            mirror: None,
+        };
+        assert!(summary_json(&r)["mirror"].is_null());
+        r.mirror = Some(MirrorGap { max_deg: [1.0, 2.0, 3.0], rms_deg: [0.5, 1.0, 1.5], samples: 40 });
+        let m = &summary_json(&r)["mirror"];
+        assert_eq!(m["max_gap_deg"], json!([1.0, 2.0, 3.0]));
+        assert_eq!(m["rms_gap_deg"], json!([0.5, 1.0, 1.5]));
+        assert_eq!(m["samples"], 40);
+        assert_eq!(
+            mirror_text(&r.mirror.unwrap()),
+            "twin gap j1 1.00° (rms 0.50°), j2 2.00° (rms 1.00°), j3 3.00° (rms 1.50°)"
+        );
+    }
 }

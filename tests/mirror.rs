@@ -1,0 +1,229 @@
+//! A physically different emulated arm and the mirror beside it, over real pseudo-terminals:
+//! `armc emulate --twin --robot tests/fixtures/robots/weak-motor.toml` serves a firmware the
+//! default description's host accepts (same name and limits digest), while its twin's weaker
+//! motors lag; a [`Mirror`] of the default description, fed the same setpoints, measures the gap
+//! to what the emulated arm reports. The host here is a minimal one of the test's own (protocol
+//! v3 frames), so the test does not depend on `armc run --port`.
+#![cfg(unix)]
+
+#[allow(dead_code)] // the helpers this file does not use
+mod common;
+use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+use armc_fw_core::machine::{to_mdeg, Config};
+use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
+use armc_planner::plan::Plan;
+use armc_robot::{Joints, Robot};
+use armc_runtime::mirror::Mirror;
+use armc_runtime::report::MirrorGap;
+use common::root;
+use serialport::TTYPort;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, Command as Process, Stdio};
+use std::time::{Duration, Instant};
+
+const WEAK: &str = "tests/fixtures/robots/weak-motor.toml";
+
+/// An emulator process, killed when dropped.
+struct Emulator {
+    child: Child,
+    port: String,
+}
+
+impl Emulator {
+    fn start(args: &[&str]) -> Emulator {
+        let mut child = Process::new(env!("CARGO_BIN_EXE_armc"))
+            .arg("emulate")
+            .args(args)
+            .current_dir(root())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("armc emulate starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let port = line.trim().strip_prefix("port: ").unwrap_or_else(|| panic!("first line {line:?}")).to_string();
+        Emulator { child, port }
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn load(spec: &str) -> Robot {
+    Robot::load(spec, Some(&root()), &armc::files::description_reader()).unwrap()
+}
+
+fn planned(src: &str) -> Plan {
+    let file = armc_lang::SourceFile::new("swing.arm", src);
+    let c = armc_lang::compile(&file, &armc_lang::RobotChoice::default(), &armc_lang::eval::Options::default());
+    assert!(!c.has_errors(), "{:?}", c.diagnostics);
+    armc_planner::plan::plan(c.motion_program().unwrap())
+}
+
+/// Fast base swings: the weak motors fall behind on j1.
+const SWING: &str =
+    "PROC main()\n  MOVJ JOINTS(40deg, 100deg, -80deg)\n  MOVJ JOINTS(-40deg, 80deg, -100deg)\n  MOVJ HOME\nEND\n";
+
+/// A host of the test's own making on a pseudo-terminal.
+struct Host {
+    port: TTYPort,
+    rx: Receiver,
+    seq: u8,
+}
+
+impl Host {
+    fn open(path: &str) -> Host {
+        let port = serialport::new(path, 115_200).timeout(Duration::from_millis(20)).open_native().unwrap();
+        Host { port, rx: Receiver::default(), seq: 0 }
+    }
+
+    fn send(&mut self, c: &Command) {
+        let mut payload = [0u8; 300];
+        let n = c.encode(self.seq, &mut payload).unwrap();
+        let mut wire = [0u8; MAX_FRAME];
+        let m = encode(&payload[..n], &mut wire).unwrap();
+        self.port.write_all(&wire[..m]).unwrap();
+        self.seq = self.seq.wrapping_add(1);
+    }
+
+    fn replies(&mut self) -> Vec<Reply> {
+        let mut buf = [0u8; 512];
+        let mut out = [0u8; MAX_FRAME];
+        let n = self.port.read(&mut buf).unwrap_or(0);
+        let mut replies = Vec::new();
+        for &b in &buf[..n] {
+            if let Some(len) = self.rx.push(b, &mut out) {
+                replies.extend(Reply::decode(&out[..len]));
+            }
+        }
+        replies
+    }
+
+    /// Hello, then the HelloAck's name and limits digest (within 2 s).
+    fn handshake(&mut self, session: u16) -> (String, u32) {
+        self.send(&Command::Hello { protocol: PROTOCOL_VERSION, session });
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(2) {
+            for r in self.replies() {
+                if let Reply::HelloAck { name, name_len, limits_digest, .. } = r {
+                    return (String::from_utf8_lossy(&name[..name_len as usize]).into_owned(), limits_digest);
+                }
+            }
+        }
+        panic!("no HelloAck within 2 s");
+    }
+}
+
+#[test]
+fn the_weak_motor_fixture_differs_from_the_default_only_physically() {
+    let (weak, default) = (load(WEAK), Robot::default_robot());
+    assert_ne!(weak.motor, default.motor, "the fixture's motors are weaker");
+    // Everything the firmware enforces or the planner uses is the default's.
+    assert_eq!(
+        (&weak.name, &weak.geometry, &weak.limits, &weak.home, &weak.motion, &weak.servos),
+        (&default.name, &default.geometry, &default.limits, &default.home, &default.motion, &default.servos)
+    );
+    // And its twin is the default's but for the model's path (the fixture sits elsewhere).
+    assert_eq!(weak.controller, default.controller);
+    assert_eq!(armc_robot::description::Twin { model: default.twin.model.clone(), ..weak.twin.clone() }, default.twin);
+    let home = default.home.joints_deg;
+    assert_eq!(
+        armc_runtime::serial::firmware_config(&weak, home).limits_digest(),
+        Config::eezybot_mk2().limits_digest()
+    );
+}
+
+#[test]
+fn the_weak_motor_emulator_answers_with_the_default_descriptions_name_and_digest() {
+    let emu = Emulator::start(&["--twin", "--robot", WEAK]);
+    let mut host = Host::open(&emu.port);
+    let (name, digest) = host.handshake(0x3A7);
+    let default = Robot::default_robot();
+    assert_eq!(name, default.name);
+    let expected = armc_runtime::serial::firmware_config(&default, default.home.joints_deg).limits_digest();
+    assert_eq!(digest, expected, "the host's check passes");
+    assert_eq!(digest, Config::eezybot_mk2().limits_digest());
+}
+
+/// What mirroring one emulator gives: the mirror's gap, and the emulated arm's own largest lag
+/// behind what its firmware commands.
+struct Mirrored {
+    gap: MirrorGap,
+    lag_deg: f64,
+    played: usize,
+}
+
+/// Streams `plan` to the emulator started with `args` (credit-free: at most 100 setpoints ahead
+/// of what the firmware reports played, well inside its queue) and mirrors every telemetry
+/// report with the default description's twin. Ends when the arm has played everything and
+/// settled, on a fault, or after 20 s.
+fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
+    let emu = Emulator::start(args);
+    let mut host = Host::open(&emu.port);
+    let session = 0x51;
+    host.handshake(session);
+    let points: Vec<Setpoint> = plan
+        .samples(0.01)
+        .map(|s| Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet })
+        .collect();
+    let robot = Robot::default_robot();
+    let mut mirror = Mirror::new(&robot, plan).unwrap();
+    let (mut sent, mut played, mut lag_deg, mut settled) = (0, 0, 0.0f64, 0);
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(20) && settled < 8 {
+        let mut framed = false;
+        while sent < points.len() && sent < played + 100 {
+            let count = (points.len() - sent).min(MAX_SETPOINTS_PER_FRAME);
+            let mut frame = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+            frame[..count].copy_from_slice(&points[sent..sent + count]);
+            host.send(&Command::Setpoints { session, first: sent as u32, count: count as u8, points: frame });
+            sent += count;
+            framed = true;
+        }
+        for r in host.replies() {
+            let Reply::Telemetry(t) = r else { continue };
+            let mdeg = |q: [i32; 3]| Joints::from(q.map(|v| v as f64 / 1000.0));
+            let (commanded, measured) = (mdeg(t.commanded_mdeg), mdeg(t.measured_mdeg));
+            played = t.index as usize;
+            mirror.observe(played, measured);
+            lag_deg = (0..3).map(|k| (commanded[k] - measured[k]).abs()).fold(lag_deg, f64::max);
+            if t.fault != 0 {
+                settled = usize::MAX; // the firmware stopped the arm: what was measured stands
+            } else if played >= points.len() {
+                settled += 1;
+            }
+            if !framed {
+                host.send(&Command::Heartbeat);
+                framed = true;
+            }
+        }
+    }
+    assert!(settled >= 8, "the run ended in 20 s: {played} of {} played", points.len());
+    Mirrored { gap: mirror.gap(), lag_deg, played }
+}
+
+#[test]
+fn the_mirror_shows_a_weak_arm_far_from_the_twin_and_the_nominal_one_close() {
+    let plan = planned(SWING);
+    let nominal = mirror_against(&["--twin"], &plan);
+    let weak = mirror_against(&["--twin", "--robot", WEAK], &plan);
+    eprintln!(
+        "nominal: gap {:?}, lag {:.1}°; weak: gap {:?}, lag {:.1}° ({} ticks played)",
+        nominal.gap, nominal.lag_deg, weak.gap, weak.lag_deg, weak.played
+    );
+    let worst = |g: &MirrorGap| g.max_deg.iter().copied().fold(0.0, f64::max);
+    assert!(nominal.gap.samples > 40 && weak.gap.samples > 10, "{:?} {:?}", nominal.gap, weak.gap);
+    // The nominal emulator is the mirror's own twin, paced by the wall clock: close.
+    assert!(worst(&nominal.gap) < 4.0, "{:?}", nominal.gap);
+    // The weak arm lags its commands past the description's following-error tolerance, and the
+    // mirror sees it as a gap on j1 several times the nominal one.
+    let tolerance = Robot::default_robot().motion.following_error_deg;
+    assert!(weak.lag_deg > tolerance, "the weak arm lags by {:.1}°", weak.lag_deg);
+    assert!(weak.gap.max_deg[0] > 10.0, "{:?}", weak.gap);
+    assert!(weak.gap.max_deg[0] > 3.0 * nominal.gap.max_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);
+    assert!(weak.gap.rms_deg[0] > 2.0 * nominal.gap.rms_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);
+}
