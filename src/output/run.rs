@@ -4,8 +4,9 @@ use armc_robot::Joints;
 use armc_runtime::report::{Backend, MirrorGap, RunReport, TraceRow};
 use serde_json::{json, Value};
 
-/// The summary JSON of cli.md. The serial backend adds `brought_home`; `mirror` is null unless
-/// the run mirrored the twin beside the real arm.
+/// The summary JSON of cli.md. The serial backend adds `brought_home`; a run that mirrored the
+/// twin beside the real arm (`run --port --mirror`) adds `mirror` (absent otherwise: cli.md's
+/// `null`, and the keys of every other run unchanged).
 pub fn summary_json(r: &RunReport) -> Value {
     let mut v = json!({
         "ok": r.ok(),
@@ -19,13 +20,15 @@ pub fn summary_json(r: &RunReport) -> Value {
         "parts": r.parts.iter().map(|p| json!({
             "name": p.name, "start_mm": p.start_mm, "end_mm": p.end_mm, "held": p.held,
         })).collect::<Vec<_>>(),
-        "mirror": r.mirror.as_ref().map(|g| json!({
-            "max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples,
-        })),
     });
     match &r.backend {
-        Backend::Serial(s) => v["brought_home"] = json!(s.brought_home),
+        Backend::Serial(s) => {
+            v["brought_home"] = json!(s.brought_home);
+        }
         Backend::Sim(_) => {}
+    }
+    if let Some(g) = &r.mirror {
+        v["mirror"] = json!({"max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples});
     }
     v
 }
@@ -112,7 +115,7 @@ mod tests {
     }
 
     #[test]
-    fn the_summary_carries_the_mirrors_gap_or_null() {
+    fn the_summary_carries_the_mirrors_gap_when_mirrored() {
         let mut r = RunReport {
             backend: Backend::Serial(Default::default()),
             duration_s: 1.0,
@@ -124,7 +127,7 @@ mod tests {
             parts: Vec::new(),
             mirror: None,
         };
-        assert!(summary_json(&r)["mirror"].is_null());
+        assert!(!summary_json(&r).as_object().unwrap().contains_key("mirror"), "a run without --mirror is unchanged");
         r.mirror = Some(MirrorGap { max_deg: [1.0, 2.0, 3.0], rms_deg: [0.5, 1.0, 1.5], samples: 40 });
         let m = &summary_json(&r)["mirror"];
         assert_eq!(m["max_gap_deg"], json!([1.0, 2.0, 3.0]));

@@ -94,9 +94,9 @@ fn against_the_nominal_twins_own_run_the_gap_is_zero_and_against_a_shifted_one_t
         assert!(close(gap, Joints::from(shift.map(|s| -s)), 1e-9), "tick {k}: gap {gap:?}");
     }
     let g = m.gap();
-    for j in 0..3 {
-        assert!((g.max_deg[j] - shift[j].abs()).abs() < 1e-9, "{g:?}");
-        assert!((g.rms_deg[j] - shift[j].abs()).abs() < 1e-9, "{g:?}");
+    for (j, s) in shift.iter().enumerate() {
+        assert!((g.max_deg[j] - s.abs()).abs() < 1e-9, "{g:?}");
+        assert!((g.rms_deg[j] - s.abs()).abs() < 1e-9, "{g:?}");
     }
 }
 
