@@ -88,7 +88,7 @@ pub enum Command {
     },
     /// Run a program: on the digital twin (--sim), or on the robot over serial (--port).
     #[command(
-        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: a following error on the twin (the arm could not follow the plan); on the\nrobot, a refusal, a firmware fault, a lost link or Ctrl-C."
+        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: a following error on the twin (the arm could not follow the plan); on the\nrobot, a refusal (another robot or protocol version, a latched fault without --clear-fault), a\nfirmware fault, the arm off the plan or outside its limits, no progress for 500 ms, a lost link\nor Ctrl-C; the robot is told to stop first."
     )]
     Run {
         /// The .arm file to run.
@@ -103,6 +103,11 @@ pub enum Command {
         /// The serial port's speed (with --port).
         #[arg(long, default_value_t = 115_200)]
         baud: u32,
+        /// Clear a fault the robot's firmware has latched (a limit, a following error, a refused
+        /// stream), after saying what it was, and run (with --port). Without it such a robot is
+        /// refused with exit status 3.
+        #[arg(long, requires = "port")]
+        clear_fault: bool,
         /// The twin's scene: fixtures and parts (TOML; with --sim).
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,

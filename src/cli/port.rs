@@ -9,7 +9,14 @@ use armc_runtime::serial::host::{self, Event};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-pub fn run_port(path: &Path, port: &str, baud: u32, outputs: &RunOutputs, program: &ProgramOpts) -> ExitCode {
+pub fn run_port(
+    path: &Path,
+    port: &str,
+    baud: u32,
+    clear_fault: bool,
+    outputs: &RunOutputs,
+    program: &ProgramOpts,
+) -> ExitCode {
     if outputs.plot.is_some() {
         eprintln!("armc run: --plot belongs to --sim for now; --trace and --summary work with --port");
         return ExitCode::UsageOrIo;
@@ -28,17 +35,18 @@ pub fn run_port(path: &Path, port: &str, baud: u32, outputs: &RunOutputs, progra
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     let bar = progress_bar("robot", 1);
-    let result = host::run(port, baud, &plan, &STOP, &mut |e| match e {
+    let opts = host::RunOptions { clear_fault };
+    let result = host::run(port, baud, &plan, &opts, &STOP, &mut |e| match e {
         Event::Note(t) => say(&bar, &format!("armc run: {t}")),
         Event::Print(t) => say(&bar, t),
         Event::Progress { done, total, tracking_deg } => {
             if let Some(b) = &bar {
                 b.set_length(total as u64);
                 b.set_position(done as u64);
-                b.set_message(format!("{done}/{total} setpoints, tracking error {tracking_deg:.2}°"));
+                b.set_message(format!("{done}/{total} ticks, tracking error {tracking_deg:.2}°"));
             }
         }
-        Event::Telemetry(row) => {
+        Event::Telemetry { row, .. } => {
             if let Some(t) = trace.as_mut() {
                 t.row(&row);
             }
@@ -66,7 +74,7 @@ pub fn run_port(path: &Path, port: &str, baud: u32, outputs: &RunOutputs, progra
     let j = report.final_joints_deg;
     let e = report.max_tracking_error_deg;
     let link = report.serial().cloned().unwrap_or_default();
-    println!("{} on the robot at {port}: {:.2} s, {} setpoints", path.display(), report.duration_s, link.setpoints);
+    println!("{} on the robot at {port}: {:.2} s, {} ticks", path.display(), report.duration_s, link.setpoints);
     println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}°", e[0], e[1], e[2]);
     println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
     if link.retransmitted > 0 || link.dropped > 0 {

@@ -1,0 +1,348 @@
+//! `armc run --port`: a plan streamed to the robot's firmware over serial, with the protocol of
+//! docs/protocol.md. Each run is a session of its own:
+//!
+//! - `handshake`: Hello with a fresh session id (three tries), the answer checked (protocol
+//!   version, name, limits), the previous run's end reported, a latched fault refused or cleared
+//!   (`--clear-fault`), and a wait until the arm is at rest and Idle;
+//! - a move to HOME from where the firmware commands the arm, if it stands elsewhere;
+//! - `stream`: setpoints made lazily from the plans as credit allows, a WAIT as one Dwell,
+//!   retransmission (go-back-N) from a window of the unacknowledged ones only;
+//! - `watch`: the robot checked against the plan on every telemetry report (following error,
+//!   limits, progress, the end), and a Stop on any fault, refusal, stall, silence or Ctrl-C.
+
+mod handshake;
+pub mod stream;
+mod watch;
+
+pub use handshake::{new_session, IDLE_WAIT_MS};
+pub use watch::{ARRIVAL_FRACTION, RESEND_BOUND, SETTLE_MS, STALL_MS};
+
+use crate::report::{motion_count, Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
+use crate::serial::link::Link;
+use armc_fw_core::machine::to_mdeg;
+use armc_fw_core::protocol::{Command, Reason, Reply, MAX_NAME};
+use armc_lang::ast::MoveKind;
+use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
+use armc_planner::plan::{plan as make_plan, Plan};
+use armc_robot::Robot;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use stream::{Outbox, Stream, TICK_S};
+use watch::{Verdict, Watch};
+
+/// A link silent for this long is lost; a handshake try waits this long for its answer.
+pub const SILENCE_MS: u64 = 500;
+/// An unacknowledged frame is sent again after this long.
+const RETRANSMIT_MS: u64 = 100;
+/// Frames in flight at once.
+const WINDOW: usize = 8;
+/// Heartbeats keep the firmware's watchdog fed while there is nothing else to send.
+const HEARTBEAT_MS: u64 = 50;
+
+/// How a run starts.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Clear a fault the firmware has latched (after saying what it was) instead of refusing.
+    pub clear_fault: bool,
+}
+
+/// Events for the person watching.
+pub enum Event<'a> {
+    Note(&'a str),
+    Print(&'a str),
+    Progress {
+        done: usize,
+        total: usize,
+        tracking_deg: f64,
+    },
+    /// A telemetry report: as a trace row (time since the run started, the plan's joints at the
+    /// tick the robot last played, what the robot reports, and the TCP of its measured joints);
+    /// `index`, the ticks the robot reports having played (the move to HOME included); and
+    /// `program_tick`, the tick of the program's own plan it last played (None while moving to
+    /// HOME, or before it has played anything).
+    Telemetry {
+        row: TraceRow,
+        index: usize,
+        program_tick: Option<usize>,
+    },
+}
+
+/// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
+/// `from` is within the limits.
+pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
+    if let Err(b) = robot.check_limits(from) {
+        return Err(format!(
+            "the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}",
+            from[0],
+            from[1],
+            from[2],
+            b.describe()
+        ));
+    }
+    let home = robot.home.joints_deg;
+    let cmd = MoveCmd {
+        kind: MoveKind::Joint,
+        start: robot.fk(from),
+        start_joints: from.into(),
+        via: None,
+        target: robot.fk(home),
+        target_joints: home,
+        tcp_speed: 100.0,
+        joint_speed: JointSpeed::Fraction(0.25),
+        acc: 1.0,
+        zone: None,
+    };
+    let mp = MotionProgram {
+        robot: robot.clone(),
+        motions: vec![Motion { kind: MotionKind::Move(Box::new(cmd)), span: Default::default(), line: 1, context: 0 }],
+        contexts: vec![ContextNode { parent: 0, frame: Frame::Root }],
+    };
+    Ok(make_plan(&mp))
+}
+
+/// Why a run could not even start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartError {
+    /// The port cannot be opened (an I/O error: exit status 2).
+    Open(String),
+    /// The port opened, but the robot does not answer as it should (exit status 3).
+    Link(String),
+}
+
+impl std::fmt::Display for StartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartError::Open(m) | StartError::Link(m) => f.write_str(m),
+        }
+    }
+}
+
+/// Streams a plan to the robot at `path`. `stop` is checked continually (Ctrl-C).
+pub fn run(
+    path: &str,
+    baud: u32,
+    plan: &Plan,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+) -> Result<RunReport, StartError> {
+    let robot = &plan.robot;
+    if robot.name.len() > MAX_NAME {
+        return Err(StartError::Link(format!(
+            "the robot description's name '{}' is {} bytes long; the serial protocol carries at most {MAX_NAME}, \
+             so no firmware can answer to it: shorten the name in the description (and the board's)",
+            robot.name,
+            robot.name.len()
+        )));
+    }
+    let mut port = serialport::new(path, baud)
+        .timeout(Duration::from_millis(2))
+        .open()
+        .map_err(|e| StartError::Open(format!("cannot open {path}: {e}")))?;
+    let mut link = Link::new(path, &mut *port);
+    session(&mut link, plan, opts, stop, events).map_err(StartError::Link)
+}
+
+fn session(
+    link: &mut Link,
+    plan: &Plan,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+) -> Result<RunReport, String> {
+    let robot = &plan.robot;
+    let t0 = Instant::now();
+    let session = new_session();
+    let mut report = RunReport {
+        backend: Backend::Serial(SerialRun::default()),
+        duration_s: 0.0,
+        motions: motion_count(plan),
+        max_tracking_error_deg: [0.0; 3],
+        max_tcp_error_mm: None,
+        final_joints_deg: robot.home.joints_deg,
+        fault: None,
+        parts: Vec::new(),
+    };
+    let ready = match handshake::connect(link, session, robot, opts, events)? {
+        handshake::Outcome::Ready(r) => r,
+        handshake::Outcome::Refused(kind, message) => {
+            report.fault = Some(Fault { kind, message, at_s: t0.elapsed().as_secs_f64() });
+            report.duration_s = t0.elapsed().as_secs_f64();
+            return Ok(report);
+        }
+    };
+    let from = ready.commanded_deg;
+    report.final_joints_deg = from.into();
+    let mut serial = SerialRun::default();
+    let homing = if from.map(to_mdeg) != robot.home.joints_deg.to_array().map(to_mdeg) {
+        let h = homing_plan(robot, from).map_err(|e| format!("cannot bring the robot to HOME: {e}"))?;
+        events(Event::Note(&format!(
+            "the robot stands at JOINTS({:.1}°, {:.1}°, {:.1}°): moving it to HOME first (MOVJ, VJ=25%)",
+            from[0], from[1], from[2]
+        )));
+        serial.brought_home = true;
+        Some(h)
+    } else {
+        None
+    };
+    let stream = Stream::new(homing.as_ref(), plan);
+    serial.setpoints = stream.total() as usize;
+    let result = play(link, session, &stream, plan, stop, events, &mut serial, t0);
+    report.max_tracking_error_deg = result.max_tracking_deg;
+    report.final_joints_deg = result.final_deg.into();
+    report.fault = result.fault.map(|(kind, message)| Fault { kind, message, at_s: result.at_s });
+    report.duration_s = t0.elapsed().as_secs_f64();
+    serial.dropped = link.dropped();
+    report.backend = Backend::Serial(serial);
+    Ok(report)
+}
+
+struct Played {
+    max_tracking_deg: [f64; 3],
+    final_deg: [f64; 3],
+    fault: Option<(FaultKind, String)>,
+    at_s: f64,
+}
+
+/// Streams `stream` and watches the robot play it, until it ends where the plan does or fails.
+#[allow(clippy::too_many_arguments)]
+fn play(
+    link: &mut Link,
+    session: u16,
+    stream: &Stream,
+    plan: &Plan,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+    serial: &mut SerialRun,
+    t0: Instant,
+) -> Played {
+    let robot = &plan.robot;
+    let mut outbox = Outbox::new(stream, session);
+    let mut watch = Watch::new(robot, stream);
+    let program_first = stream.program_first() as usize;
+    let mut prints = plan.prints().map(|(t, text)| (program_first + (t / TICK_S).round() as usize, text)).peekable();
+    let mut credit = 0usize;
+    let mut last_heard = Instant::now();
+    let mut last_sent = Instant::now();
+    let mut final_deg = stream.at(0).joints.to_array();
+    let total = stream.total() as usize;
+    let fault: Option<(FaultKind, String)> = 'run: {
+        // Ask for the credit first: a heartbeat's acknowledgement carries it.
+        if let Err(e) = link.send(&Command::Heartbeat) {
+            break 'run Some((FaultKind::LinkLost, e));
+        }
+        loop {
+            if stop.load(Ordering::SeqCst) {
+                break 'run Some((
+                    FaultKind::StopRequested,
+                    format!("stopped by Ctrl-C: the robot was told to stop {}", watch.where_text()),
+                ));
+            }
+            // Send what the credit allows.
+            let mut short_of_credit = false;
+            while outbox.frames_in_flight() < WINDOW {
+                let free = credit.saturating_sub(outbox.slots_in_flight());
+                let Some(message) = outbox.next(free) else {
+                    short_of_credit = !outbox.done();
+                    break;
+                };
+                match link.send(&message.command) {
+                    Ok(seq) => outbox.sent(seq, &message),
+                    Err(e) => break 'run Some((FaultKind::LinkLost, format!("{e} {}", watch.where_text()))),
+                }
+                last_sent = Instant::now();
+            }
+            // Go back: resend from the oldest frame not acknowledged in time.
+            if outbox.oldest_sent().is_some_and(|t| t.elapsed() > Duration::from_millis(RETRANSMIT_MS)) {
+                outbox.go_back();
+                serial.retransmitted += 1;
+                watch.resent();
+                continue;
+            }
+            if last_sent.elapsed() > Duration::from_millis(HEARTBEAT_MS) {
+                if let Err(e) = link.send(&Command::Heartbeat) {
+                    break 'run Some((FaultKind::LinkLost, format!("{e} {}", watch.where_text())));
+                }
+                last_sent = Instant::now();
+            }
+            // A read error means the far end closed: the silence check below decides.
+            for p in link.poll().unwrap_or_default() {
+                last_heard = Instant::now();
+                match Reply::decode(&p) {
+                    Some(Reply::Ack { seq, free }) => {
+                        credit = free as usize;
+                        if outbox.acked(seq) {
+                            watch.acked();
+                        }
+                    }
+                    Some(Reply::Nak { seq, reason: Reason::Sequence, .. }) => {
+                        // A frame was lost: go back to the oldest one not acknowledged (once for
+                        // the frames in flight; refusals of frames already given up are old news).
+                        if outbox.in_flight(seq) {
+                            outbox.go_back();
+                            serial.retransmitted += 1;
+                            watch.resent();
+                        }
+                    }
+                    Some(Reply::Nak { reason, .. }) => {
+                        break 'run Some((
+                            FaultKind::Refused,
+                            format!("the robot refused the stream: {} {}", reason.describe(), watch.where_text()),
+                        ));
+                    }
+                    Some(Reply::Telemetry(t)) if t.session == session => {
+                        let index = t.index as usize;
+                        let at = stream.at(t.index.saturating_sub(1));
+                        let meas = t.measured_mdeg.map(|v| v as f64 / 1000.0);
+                        final_deg = meas;
+                        let verdict = watch.telemetry(&t);
+                        let program_tick = if index > program_first { at.program_tick } else { None };
+                        events(Event::Telemetry {
+                            row: TraceRow {
+                                t: t0.elapsed().as_secs_f64(),
+                                cmd_deg: at.joints,
+                                meas_deg: meas.into(),
+                                volts: t.millivolts.map(|v| v as f64 / 1000.0),
+                                amps: None,
+                                tcp_mm: robot.fk(meas),
+                                magnet: t.magnet,
+                            },
+                            index,
+                            program_tick,
+                        });
+                        while let Some((_, text)) = prints.next_if(|(tick, _)| *tick < index.max(1)) {
+                            events(Event::Print(text));
+                        }
+                        let tracking = watch.max_tracking_deg.iter().copied().fold(0.0, f64::max);
+                        events(Event::Progress { done: index.min(total), total, tracking_deg: tracking });
+                        match verdict {
+                            Verdict::Going => {}
+                            Verdict::Done => break 'run None,
+                            Verdict::Stop(kind, message) => break 'run Some((kind, message)),
+                        }
+                    }
+                    // Another session's telemetry (sent before this Hello), a stray HelloAck, or
+                    // a frame that does not decode: nothing to act on.
+                    Some(Reply::Telemetry(_) | Reply::HelloAck { .. }) | None => {}
+                }
+            }
+            if let Some(f) = watch.check(outbox.frames_in_flight() > 0, short_of_credit) {
+                break 'run Some(f);
+            }
+            if last_heard.elapsed() > Duration::from_millis(SILENCE_MS) {
+                break 'run Some((
+                    FaultKind::LinkLost,
+                    format!("the robot at {} has been silent for {SILENCE_MS} ms {}", link.path, watch.where_text()),
+                ));
+            }
+        }
+    };
+    let at_s = t0.elapsed().as_secs_f64();
+    if fault.is_some() {
+        // Twice: a Stop lost on a noisy link would leave it to the firmware's watchdog.
+        for _ in 0..2 {
+            let _ = link.send(&Command::Stop);
+        }
+    }
+    Played { max_tracking_deg: watch.max_tracking_deg, final_deg, fault, at_s }
+}
