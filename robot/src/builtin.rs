@@ -17,6 +17,8 @@ pub struct BuiltIn {
     /// Limits of the actuated coordinates, per second and per second squared.
     pub max_speed_deg_s: Actuated,
     pub max_accel_deg_s2: Actuated,
+    /// How far a measured actuated coordinate may lag the commanded one (`motion.following_error_deg`).
+    pub following_error_deg: f64,
     /// Servos 1–3: j1, j2, φ.
     pub servos: [Servo; 3],
 }
@@ -29,6 +31,7 @@ pub const EEZYBOT_MK2: BuiltIn = BuiltIn {
     home: Joints::new(0.0, 90.0, -90.0),
     max_speed_deg_s: Actuated::new(90.0, 150.0, 150.0),
     max_accel_deg_s2: Actuated::new(360.0, 600.0, 600.0),
+    following_error_deg: 15.0,
     servos: [
         Servo { coordinate: Coordinate::J1, offset_deg: 90.0, gain: 2.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
         Servo { coordinate: Coordinate::J2, offset_deg: 0.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },

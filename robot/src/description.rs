@@ -461,6 +461,7 @@ mod tests {
         assert_eq!(b.home, r.home.joints_deg);
         assert_eq!(b.max_speed_deg_s, r.motion.max_speed_deg_s);
         assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
+        assert_eq!(b.following_error_deg, r.motion.following_error_deg);
         assert_eq!(b.servos.as_slice(), r.servos.as_slice());
     }
 

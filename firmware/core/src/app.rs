@@ -48,6 +48,8 @@ pub struct App {
     next_tick: u32,
     next_telemetry: u32,
     host_seen: bool,
+    /// The first poll has run (boards that measure adopt the measured position then).
+    powered: bool,
     payload: [u8; MAX_FRAME],
 }
 
@@ -74,6 +76,7 @@ impl App {
             next_tick: now_ms.wrapping_add(SETPOINT_PERIOD_MS),
             next_telemetry: now_ms.wrapping_add(TELEMETRY_MS),
             host_seen: false,
+            powered: false,
             payload: [0; MAX_FRAME],
         }
     }
@@ -92,6 +95,14 @@ impl App {
 
     /// One pass of the main loop; call it as often as the board allows.
     pub fn poll(&mut self, board: &mut impl Board) {
+        if !self.powered {
+            self.powered = true;
+            // Boards that measure command the arm where it is at power-on, so that their motors
+            // hold it there rather than pull it anywhere.
+            if let Some(measured) = measured(board) {
+                self.machine.adopt_measured(measured.joints());
+            }
+        }
         while let Some(b) = board.read_byte() {
             if let Some(len) = self.receiver.push(b, &mut self.payload) {
                 // A reply echoed back by a terminal is not a command.
@@ -99,6 +110,13 @@ impl App {
                     continue;
                 }
                 self.host_seen = true;
+                // Until the first session, boards that measure follow where the arm is: the
+                // session starts from the measured position.
+                if !self.machine.started() {
+                    if let Some(measured) = measured(board) {
+                        self.machine.adopt_measured(measured.joints());
+                    }
+                }
                 let now = board.now_ms();
                 if let Some(reply) = self.machine.on_payload(&self.payload[..len], now) {
                     send(board, &reply);
@@ -109,11 +127,20 @@ impl App {
         while (now.wrapping_sub(self.next_tick) as i32) >= 0 {
             self.machine.tick(self.next_tick);
             self.next_tick = self.next_tick.wrapping_add(SETPOINT_PERIOD_MS);
-            let q = self.machine.joints_deg().actuated();
+            // No pulse and no magnet output before the first session: a hobby servo jumps at full
+            // speed to its first pulse's angle, and the first session is where the host learns
+            // where the firmware will command it (docs/protocol.md, the safety contract).
+            if !self.machine.started() {
+                continue;
+            }
+            let q = self.machine.commanded().position;
             for (k, (servo, angle)) in self.servos.iter().zip(q.to_array()).enumerate() {
                 board.set_servo_pulse_us(k, servo.pulse_us(angle));
             }
             board.set_magnet(self.machine.magnet());
+            if let Some(measured) = measured(board) {
+                self.machine.check_following(measured);
+            }
         }
         if let Some((ctl, period)) = self.motors.as_mut() {
             if (now.wrapping_sub(self.next_control) as i32) >= 0 {
@@ -131,14 +158,16 @@ impl App {
         }
         if self.host_seen && (now.wrapping_sub(self.next_telemetry) as i32) >= 0 {
             self.next_telemetry = now.wrapping_add(TELEMETRY_MS);
-            let measured = match board.encoders() {
-                Some((pos, _)) => Actuated::from(pos.map(f64::to_degrees)).joints(),
-                None => self.machine.joints_deg(),
-            };
+            let measured = measured(board).map(Actuated::joints).unwrap_or_else(|| self.machine.joints_deg());
             let mv = self.volts.map(|v| (v * 1000.0) as i16);
             send(board, &Reply::Telemetry(self.machine.telemetry(measured, mv)));
         }
     }
+}
+
+/// The actuated coordinates a board measures, in degrees (None: hobby servos).
+fn measured(board: &mut impl Board) -> Option<Actuated> {
+    board.encoders().map(|(pos, _)| Actuated::from(pos.map(f64::to_degrees)))
 }
 
 #[cfg(test)]

@@ -20,6 +20,7 @@ pub fn firmware_config(robot: &Robot, start_deg: Joints) -> Config {
         limits: robot.limits,
         max_speed_deg_s: Actuated::from(robot.motion.max_speed_deg_s),
         max_accel_deg_s2: Actuated::from(robot.motion.max_accel_deg_s2),
+        following_error_deg: robot.motion.following_error_deg,
         servos: [0, 1, 2].map(|k| robot.servos[k]),
         name,
         name_len: n as u8,

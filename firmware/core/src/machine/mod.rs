@@ -1,0 +1,476 @@
+//! The firmware's state machine: it takes commands from frames, admits setpoints only if playing
+//! them keeps the motion invariant whatever the host sends, plays them every 10 ms, watches the
+//! link, and says what it does. docs/protocol.md, "The firmware's safety contract", is what it
+//! promises.
+//!
+//! States (protocol.rs): Idle (at rest, nothing queued) → Running (playing the queue) ⇄ Dwell
+//! (holding in place for a WAIT); Hold decelerates along the queued path and Resume accelerates
+//! back onto it; Braking (Stop, a silent host, an underrun, a new session while moving) brakes
+//! to rest, then Idle; Fault (a latched refusal or following error) brakes to rest and refuses
+//! setpoints until ClearFault. A session (Hello) starts a new stream: nothing of the old one
+//! survives it.
+//!
+//! The invariant, at every tick: the commanded positions of j1, j2, j3 and φ = j2 + j3 within
+//! the limits (by [`LIMIT_TOLERANCE_DEG`]), or — from a start outside them — no further outside;
+//! the commanded speed and acceleration of j1, j2, φ within their limits (by the tolerances of
+//! [`admission`]).
+
+pub mod admission;
+mod config;
+mod motion;
+#[cfg(test)]
+mod tests;
+
+pub use config::{to_mdeg, Config};
+pub use motion::Motion;
+
+use crate::protocol::{
+    hello_version, Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
+    SETPOINT_PERIOD_MS,
+};
+use armc_robot::{Actuated, Joints};
+use config::mdeg;
+use motion::{accel_within, bounds, brake_step, clamp, moved, next_scale, within, Cursor, Slot};
+
+/// The firmware's version, reported in the handshake.
+pub const FIRMWARE_VERSION: [u8; 3] = [0, 2, 0];
+/// Queue slots: 2.56 s of setpoints at 100 Hz (a dwell takes one slot, however long).
+pub const QUEUE: usize = 256;
+/// No valid frame for this long while the stream plays or the arm moves: the arm brakes.
+pub const WATCHDOG_MS: u32 = 200;
+
+/// Millidegrees round: a commanded position may pass a limit by one of them.
+pub const LIMIT_TOLERANCE_DEG: f64 = 0.001;
+
+pub struct Machine {
+    cfg: Config,
+    state: State,
+    /// The latched fault (None unless `state` is Fault).
+    fault: Reason,
+    /// Why this session's stream ended off the plan (Watchdog, Underrun), None if it did not.
+    ended: Reason,
+    /// The previous session's `ended`, reported by this session's HelloAck.
+    previous: Reason,
+    /// The current session (0: none yet; no output is driven before the first).
+    session: u16,
+    queue: [Slot; QUEUE],
+    cursor: Cursor,
+    /// The tick index the next setpoint or dwell must have.
+    next_index: u64,
+    /// The state the next queued setpoint follows while the queue is not empty.
+    tail: Motion,
+    /// The commanded state, and the position one tick before (for interpolation).
+    motion: Motion,
+    before: Actuated,
+    tick_ms: u32,
+    last_frame_ms: u32,
+    /// Hold requested, and the path's time scale (ticks of path per tick).
+    hold: bool,
+    scale: f64,
+}
+
+impl Machine {
+    pub fn new(cfg: Config) -> Machine {
+        let start = cfg.start_deg.actuated();
+        Machine {
+            cfg,
+            state: State::Idle,
+            fault: Reason::None,
+            ended: Reason::None,
+            previous: Reason::None,
+            session: 0,
+            queue: [Slot::Dwell { ticks: 1 }; QUEUE],
+            cursor: Cursor::new(start, false),
+            next_index: 0,
+            tail: Motion { position: start, speed: Actuated::default() },
+            motion: Motion { position: start, speed: Actuated::default() },
+            before: start,
+            tick_ms: 0,
+            last_frame_ms: 0,
+            hold: false,
+            scale: 1.0,
+        }
+    }
+
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The latched fault (Reason::None when none is).
+    pub fn fault(&self) -> Reason {
+        self.fault
+    }
+
+    /// Why this session's stream ended off the plan (Watchdog, Underrun), or None.
+    pub fn ended(&self) -> Reason {
+        self.ended
+    }
+
+    /// The current session, 0 before the first Hello.
+    pub fn session(&self) -> u16 {
+        self.session
+    }
+
+    /// Whether a session has started: before it, a board drives no output.
+    pub fn started(&self) -> bool {
+        self.session != 0
+    }
+
+    /// Ticks of this session's stream played (setpoints and dwell ticks).
+    pub fn index(&self) -> u64 {
+        self.cursor.played
+    }
+
+    /// The commanded state of the actuated coordinates (j1, j2, φ), degrees and degrees/second.
+    pub fn commanded(&self) -> Motion {
+        self.motion
+    }
+
+    /// The commanded joints j1, j2, j3 in degrees.
+    pub fn joints_deg(&self) -> Joints {
+        self.motion.position.joints()
+    }
+
+    pub fn magnet(&self) -> bool {
+        self.cursor.magnet
+    }
+
+    /// Queue slots free: the host's credit.
+    fn free(&self) -> u16 {
+        (QUEUE - self.cursor.len) as u16
+    }
+
+    /// The commanded actuated coordinates (j1, j2, φ) at `now_ms`, interpolated between the last
+    /// two ticks — for outputs that update faster than setpoints arrive (a DC motor's controller)
+    /// — and their speed, in degrees and degrees per second.
+    pub fn actuated_at(&self, now_ms: u32) -> (Actuated, Actuated) {
+        let dt = SETPOINT_PERIOD_MS as f64;
+        let f = (now_ms.wrapping_sub(self.tick_ms) as i32 as f64 / dt).clamp(0.0, 1.0);
+        let (b, p) = (self.before, self.motion.position);
+        (Actuated::from([0, 1, 2].map(|k| b[k] + (p[k] - b[k]) * f)), self.motion.speed)
+    }
+
+    /// Boards that measure: before the first session, the arm is commanded where it is measured
+    /// (it may have slumped while unpowered). Returns false, changing nothing, once a session has
+    /// started.
+    pub fn adopt_measured(&mut self, measured: Joints) -> bool {
+        if self.started() {
+            return false;
+        }
+        let p = measured.actuated();
+        self.motion = Motion { position: p, speed: Actuated::default() };
+        self.before = p;
+        self.cursor.reset(p);
+        true
+    }
+
+    /// Boards that measure: latches `Following` if a measured actuated coordinate is further than
+    /// the tolerance from the commanded one (in a session, unless a fault is latched already).
+    pub fn check_following(&mut self, measured: Actuated) {
+        if !self.started() || self.state == State::Fault {
+            return;
+        }
+        let tolerance = self.cfg.following_error_deg;
+        // NaN from a broken encoder is a following error too.
+        if (0..3).any(|k| !((measured[k] - self.motion.position[k]).abs() <= tolerance)) {
+            self.latch(Reason::Following);
+        }
+    }
+
+    /// The state the next queued setpoint follows.
+    fn tail(&self) -> Motion {
+        if self.cursor.len > 0 {
+            self.tail
+        } else {
+            self.motion
+        }
+    }
+
+    fn drop_queue(&mut self) {
+        self.cursor.reset(self.motion.position);
+        self.hold = false;
+        self.scale = 1.0;
+    }
+
+    fn latch(&mut self, reason: Reason) {
+        self.state = State::Fault;
+        self.fault = reason;
+        self.drop_queue();
+    }
+
+    /// Braking if the arm moves, else Idle (a latched fault stays).
+    fn come_to_rest(&mut self) {
+        if self.state != State::Fault {
+            self.state = if self.motion.at_rest() { State::Idle } else { State::Braking };
+        }
+    }
+
+    /// What playback is doing: Hold if requested, Dwell in a dwell, Running while setpoints
+    /// play or the arm still moves, else Idle.
+    fn playing_state(&self) -> State {
+        if self.hold {
+            return State::Hold;
+        }
+        match self.cursor.head_slot(&self.queue) {
+            Some(Slot::Dwell { .. }) => State::Dwell,
+            Some(Slot::Point { .. }) => State::Running,
+            None if self.motion.at_rest() => State::Idle,
+            None => State::Running,
+        }
+    }
+
+    fn start_session(&mut self, session: u16) {
+        self.previous = if self.started() { self.ended } else { Reason::None };
+        self.ended = Reason::None;
+        self.session = session;
+        self.next_index = 0;
+        self.cursor.played = 0;
+        self.drop_queue();
+        self.come_to_rest();
+    }
+
+    fn hello_ack(&self) -> Reply {
+        Reply::HelloAck {
+            protocol: PROTOCOL_VERSION,
+            firmware: FIRMWARE_VERSION,
+            name: self.cfg.name,
+            name_len: self.cfg.name_len,
+            limits_digest: self.cfg.limits_digest(),
+            session: self.session,
+            state: self.state as u8,
+            fault: self.fault as u8,
+            previous: self.previous as u8,
+            commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
+        }
+    }
+
+    /// Handles one frame's payload at time `now_ms`; returns the reply to send.
+    pub fn on_payload(&mut self, payload: &[u8], now_ms: u32) -> Option<Reply> {
+        let Some((seq, cmd)) = Command::decode(payload) else {
+            let seq = payload.get(1).copied().unwrap_or(0);
+            // A Hello of another version has another layout: name ours.
+            if hello_version(payload).is_some_and(|v| v != PROTOCOL_VERSION) {
+                return Some(Reply::Nak { seq, reason: Reason::Version, detail: PROTOCOL_VERSION });
+            }
+            // Undecodable but with a good CRC: a host speaking another protocol.
+            return Some(Reply::Nak { seq, reason: Reason::Unknown, detail: 0 });
+        };
+        self.last_frame_ms = now_ms;
+        let nak = |reason| Some(Reply::Nak { seq, reason, detail: 0 });
+        match cmd {
+            Command::Hello { protocol, session } => {
+                if protocol != PROTOCOL_VERSION {
+                    return Some(Reply::Nak { seq, reason: Reason::Version, detail: PROTOCOL_VERSION });
+                }
+                if session == 0 {
+                    return nak(Reason::Session);
+                }
+                if session != self.session {
+                    self.start_session(session);
+                }
+                return Some(self.hello_ack());
+            }
+            Command::Heartbeat => {}
+            Command::Stop => {
+                self.drop_queue();
+                self.come_to_rest();
+            }
+            Command::Hold => {
+                if matches!(self.state, State::Idle | State::Running | State::Dwell) {
+                    self.hold = true;
+                    self.state = State::Hold;
+                }
+            }
+            Command::Resume => {
+                if self.state == State::Hold {
+                    self.hold = false;
+                    self.state = self.playing_state();
+                }
+            }
+            Command::ClearFault => {
+                if self.state == State::Fault {
+                    self.fault = Reason::None;
+                    self.state = State::Idle;
+                    self.come_to_rest();
+                    // The host starts its stream again from index 0.
+                    self.next_index = 0;
+                    self.cursor.played = 0;
+                }
+            }
+            Command::Setpoints { session, first, count, points } => {
+                if let Err(reason) = self.take_setpoints(session, first, count, &points) {
+                    return nak(reason);
+                }
+            }
+            Command::Dwell { session, first, ticks } => {
+                if let Err(reason) = self.take_dwell(session, first, ticks) {
+                    return nak(reason);
+                }
+            }
+        }
+        Some(Reply::Ack { seq, free: self.free() })
+    }
+
+    /// Whether a frame for ticks `first..end` may be queued now: Ok(true) to queue it, Ok(false)
+    /// for a retransmission of what is queued already (acknowledged, ignored), or the refusal.
+    fn may_queue(&mut self, session: u16, first: u32, end: u64, slots: usize) -> Result<bool, Reason> {
+        if !self.started() || session != self.session {
+            return Err(Reason::Session);
+        }
+        match self.state {
+            State::Fault => return Err(self.fault),
+            State::Braking => return Err(Reason::Busy),
+            State::Idle | State::Running | State::Hold | State::Dwell => {}
+        }
+        let first = u64::from(first);
+        if end <= self.next_index && first < self.next_index {
+            return Ok(false);
+        }
+        if first != self.next_index {
+            return Err(Reason::Sequence);
+        }
+        if slots > usize::from(self.free()) {
+            self.latch(Reason::Overflow);
+            return Err(Reason::Overflow);
+        }
+        Ok(true)
+    }
+
+    fn refuse(&mut self, reason: Reason) -> Result<(), Reason> {
+        self.latch(reason);
+        Err(reason)
+    }
+
+    fn push(&mut self, slot: Slot) {
+        self.queue[(self.cursor.head + self.cursor.len) % QUEUE] = slot;
+        self.cursor.len += 1;
+    }
+
+    /// The queue is no longer empty: an Idle machine plays.
+    fn queued(&mut self, tail: Motion, end: u64) {
+        self.tail = tail;
+        self.next_index = end;
+        if self.state == State::Idle {
+            self.state = self.playing_state();
+        }
+    }
+
+    fn take_setpoints(
+        &mut self,
+        session: u16,
+        first: u32,
+        count: u8,
+        points: &[Setpoint; MAX_SETPOINTS_PER_FRAME],
+    ) -> Result<(), Reason> {
+        let count = usize::from(count).min(MAX_SETPOINTS_PER_FRAME);
+        let end = u64::from(first) + count as u64;
+        if count == 0 || !self.may_queue(session, first, end, count)? {
+            return Ok(());
+        }
+        // Check the whole frame before queueing any of it.
+        let mut tail = self.tail();
+        for p in &points[..count] {
+            match admission::admit_point(&self.cfg, tail, mdeg(p.joints_mdeg).actuated()) {
+                Ok(next) => tail = next,
+                Err(reason) => return self.refuse(reason),
+            }
+        }
+        for p in &points[..count] {
+            self.push(Slot::Point { position: mdeg(p.joints_mdeg).actuated(), magnet: p.magnet });
+        }
+        self.queued(tail, end);
+        Ok(())
+    }
+
+    fn take_dwell(&mut self, session: u16, first: u32, ticks: u32) -> Result<(), Reason> {
+        let end = u64::from(first) + u64::from(ticks);
+        if ticks == 0 || !self.may_queue(session, first, end, 1)? {
+            return Ok(());
+        }
+        match admission::admit_dwell(&self.cfg, self.tail()) {
+            Ok(tail) => {
+                self.push(Slot::Dwell { ticks });
+                self.queued(tail, end);
+                Ok(())
+            }
+            Err(reason) => self.refuse(reason),
+        }
+    }
+
+    /// Advances by one setpoint period (10 ms) at time `now_ms`.
+    pub fn tick(&mut self, now_ms: u32) {
+        // Signed difference: a frame stamped a little after this tick's nominal time is fresh,
+        // and the millisecond clock may wrap.
+        let silent = now_ms.wrapping_sub(self.last_frame_ms) as i32;
+        let watched = matches!(self.state, State::Running | State::Dwell)
+            || (!self.motion.at_rest() && !matches!(self.state, State::Fault | State::Braking));
+        if watched && silent > WATCHDOG_MS as i32 {
+            self.ended = Reason::Watchdog;
+            self.drop_queue();
+            self.state = State::Braking;
+        }
+        self.before = self.motion.position;
+        self.tick_ms = now_ms;
+        match self.state {
+            State::Fault | State::Braking => self.brake(),
+            State::Idle | State::Running | State::Hold | State::Dwell => self.play(),
+        }
+    }
+
+    /// One tick of braking off the path; Braking ends in Idle at rest.
+    fn brake(&mut self) {
+        let b = bounds(&self.cfg.limits, self.motion.position);
+        let next = brake_step(self.motion, self.cfg.max_accel_deg_s2);
+        self.motion = if within(&b, next.position) { next } else { moved(self.motion, clamp(&b, next.position)) };
+        self.cursor.reset(self.motion.position);
+        if self.state == State::Braking && self.motion.at_rest() {
+            self.state = State::Idle;
+        }
+    }
+
+    /// One tick along the queued path at the time scale (1 when playing, lowered toward 0 by
+    /// Hold and raised back by Resume as fast as the acceleration limits allow).
+    fn play(&mut self) {
+        let amax = self.cfg.max_accel_deg_s2;
+        let target = if self.hold { 0.0 } else { 1.0 };
+        let s = next_scale(self.cursor, &self.queue, self.motion, amax, self.scale, target);
+        let w = self.cursor.walk(&self.queue, s);
+        if w.ran_out && !accel_within(self.motion, w.position, amax) {
+            // The path ended while the arm moved faster than one tick of braking stops it: an
+            // underrun. Brake off the path from the commanded state.
+            self.ended = Reason::Underrun;
+            self.drop_queue();
+            self.state = State::Braking;
+            self.brake();
+            return;
+        }
+        let b = bounds(&self.cfg.limits, self.motion.position);
+        let position = if within(&b, w.position) { w.position } else { clamp(&b, w.position) };
+        self.motion = moved(self.motion, position);
+        self.cursor = w.cursor;
+        self.scale = s;
+        if self.cursor.len == 0 {
+            self.cursor.from = self.motion.position;
+        }
+        self.state = self.playing_state();
+    }
+
+    pub fn telemetry(&self, measured_deg: Joints, millivolts: [i16; 3]) -> Telemetry {
+        Telemetry {
+            state: self.state as u8,
+            fault: self.fault as u8,
+            ended: self.ended as u8,
+            session: self.session,
+            queued: self.cursor.len as u16,
+            index: u32::try_from(self.cursor.played).unwrap_or(u32::MAX),
+            commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
+            measured_mdeg: measured_deg.to_array().map(to_mdeg),
+            millivolts,
+            magnet: self.magnet(),
+        }
+    }
+}
