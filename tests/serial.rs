@@ -1,6 +1,8 @@
 //! The real-robot path without a robot: `armc run --port` against `armc emulate`, over real
-//! pseudo-terminals — every example, homing, a killed emulator, a noisy link, a hostile host.
-//! Unix only: the emulator serves a pseudo-terminal.
+//! pseudo-terminals — every example, runs back to back on one board, homing, Ctrl-C, latched
+//! faults and --clear-fault, a killed emulator, noisy links, a hostile host, and fake firmwares
+//! of the test's making (another protocol version, an arm that never moves, impossible joints,
+//! credits that stop). Unix only: the emulator serves a pseudo-terminal.
 #![cfg(unix)]
 
 mod common;
@@ -42,8 +44,12 @@ impl Drop for Emulator {
 
 /// `armc run --port PORT FILE` as a child process, for tests that interrupt it.
 fn run_in_background(port: &str, file: &str) -> Child {
+    run_args_in_background(&["run", "--port", port, file])
+}
+
+fn run_args_in_background(args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_armc"))
-        .args(["run", "--port", port, file])
+        .args(args)
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -201,8 +207,8 @@ fn a_hostile_host_is_refused_by_the_firmware() {
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(20)).open_native().unwrap();
     let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
     points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false }; // j1 = 80°: past its 45°
-    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION }, 0);
-    send_raw(&mut port, Cmd::Setpoints { first: 0, count: 1, points }, 1);
+    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 77 }, 0);
+    send_raw(&mut port, Cmd::Setpoints { session: 77, first: 0, count: 1, points }, 1);
     let mut rx = Receiver::default();
     let mut buf = [0u8; 256];
     let mut out = [0u8; MAX_FRAME];
@@ -212,7 +218,7 @@ fn a_hostile_host_is_refused_by_the_firmware() {
         let n = port.read(&mut buf).unwrap_or(0);
         for &b in &buf[..n] {
             if let Some(len) = rx.push(b, &mut out) {
-                if let Some(Reply::Nak { seq: 1, reason }) = Reply::decode(&out[..len]) {
+                if let Some(Reply::Nak { seq: 1, reason, .. }) = Reply::decode(&out[..len]) {
                     refused = Some(reason);
                 }
             }
@@ -246,86 +252,420 @@ fn ctrl_c_stops_the_robot_and_exits_3() {
     assert!(err.contains("Ctrl-C") && err.contains("told to stop"), "{err}");
 }
 
-/// A host that sends a few setpoints and then stalls: the firmware holds and latches a
-/// watchdog fault within its 200 ms.
-#[test]
-fn a_stalled_host_trips_the_firmware_watchdog() {
+/// Reads replies from `port` for up to `within`, until `done` says so; returns whether it did.
+fn read_replies(
+    port: &mut serialport::TTYPort,
+    within: Duration,
+    mut done: impl FnMut(armc_fw_core::protocol::Reply) -> bool,
+) -> bool {
     use armc_fw_core::frame::{Receiver, MAX_FRAME};
-    use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME};
-    let emu = Emulator::start(&[]);
-    let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
-    let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
-    for (i, p) in points.iter_mut().enumerate() {
-        p.joints_mdeg = [800 * (i as i32 + 1), 90_000, -90_000]; // j1 at 80°/s
-    }
-    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION }, 0);
-    send_raw(&mut port, Cmd::Setpoints { first: 0, count: 16, points }, 1);
-    let stalled = Instant::now();
     let mut rx = Receiver::default();
     let (mut buf, mut out) = ([0u8; 256], [0u8; MAX_FRAME]);
-    let mut faulted = None;
-    while stalled.elapsed() < Duration::from_secs(2) && faulted.is_none() {
+    let started = Instant::now();
+    while started.elapsed() < within {
         let n = port.read(&mut buf).unwrap_or(0);
         for &b in &buf[..n] {
             if let Some(len) = rx.push(b, &mut out) {
-                if let Some(Reply::Telemetry(t)) = Reply::decode(&out[..len]) {
-                    if t.state == State::Fault as u8 {
-                        faulted = Some((stalled.elapsed(), Reason::from_u8(t.fault)));
-                    }
+                if armc_fw_core::protocol::Reply::decode(&out[..len]).is_some_and(&mut done) {
+                    return true;
                 }
             }
         }
     }
-    let (after, reason) = faulted.expect("the firmware faults when the host stalls");
-    assert_eq!(reason, Reason::Watchdog);
-    // 160 ms of setpoints, then 200 ms of silence; telemetry comes every 50 ms.
-    assert!(after < Duration::from_millis(160 + 200 + 150), "{after:?}");
+    false
 }
 
-/// A robot whose firmware answers the handshake in another protocol version is refused, with
-/// both versions named, before anything is sent to it.
+/// A host that sends setpoints and then stalls while the arm moves: the firmware's watchdog
+/// brakes the arm to rest within its 200 ms (not latched), and the next run hears of it and
+/// completes.
 #[test]
-fn a_robot_speaking_another_protocol_version_is_refused() {
+fn a_stalled_host_trips_the_firmware_watchdog_and_the_next_run_hears_of_it() {
+    use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME};
+    let emu = Emulator::start(&[]);
+    let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
+    // j1 accelerating at 300°/s² from rest (within its 360°/s²): 32 ticks, 320 ms of stream.
+    let ramp = |first: usize| {
+        let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+        for (i, p) in points.iter_mut().enumerate() {
+            let k = (first + i + 1) as i32;
+            p.joints_mdeg = [15 * k * k, 90_000, -90_000];
+        }
+        points
+    };
+    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 9 }, 0);
+    send_raw(&mut port, Cmd::Setpoints { session: 9, first: 0, count: 16, points: ramp(0) }, 1);
+    send_raw(&mut port, Cmd::Setpoints { session: 9, first: 16, count: 16, points: ramp(16) }, 2);
+    let stalled = Instant::now();
+    let mut braked = None;
+    let mut refused = None;
+    read_replies(&mut port, Duration::from_secs(2), |r| {
+        match r {
+            Reply::Nak { reason, .. } => refused = Some(reason),
+            Reply::Telemetry(t) if t.ended != 0 => {
+                braked = Some((stalled.elapsed(), Reason::from_u8(t.ended), t.state, t.fault));
+                return true;
+            }
+            _ => {}
+        }
+        false
+    });
+    assert_eq!(refused, None, "the ramp is admissible");
+    let (after, reason, state, fault) = braked.expect("the firmware brakes when the host stalls");
+    assert_eq!(reason, Reason::Watchdog);
+    assert!(state == State::Braking as u8 || state == State::Idle as u8, "{state}");
+    assert_eq!(fault, 0, "a watchdog trip is not latched");
+    // 200 ms of silence; telemetry comes every 50 ms.
+    assert!(after < Duration::from_millis(200 + 150), "{after:?}");
+    drop(port);
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the previous run ended: the link went silent while the arm moved"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("moving it to HOME first"), "it starts where the arm braked to: {}", stderr(&o));
+}
+
+/// Answers the first Hello that `robot_side` receives with `reply` (raw payload bytes).
+fn answer_hello_with(robot_side: &mut serialport::TTYPort, reply: &dyn Fn(u8) -> Vec<u8>) -> bool {
     use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
-    use armc_fw_core::protocol::{Command, Reply, MAX_NAME, PROTOCOL_VERSION};
-    let (mut robot_side, host_side) = serialport::TTYPort::pair().unwrap();
-    let path = host_side.name().unwrap();
-    let file = root().join("examples/units_demo.arm");
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_armc"))
-        .args(["run", "--port", &path, file.to_str().unwrap()])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    use armc_fw_core::protocol::Command;
     robot_side.set_timeout(Duration::from_millis(20)).unwrap();
     let (mut rx, mut buf, mut payload) = (Receiver::default(), [0u8; 256], [0u8; MAX_FRAME]);
     let started = Instant::now();
-    let mut answered = false;
-    while !answered && started.elapsed() < Duration::from_secs(5) {
+    while started.elapsed() < Duration::from_secs(5) {
         let n = robot_side.read(&mut buf).unwrap_or(0);
         for &b in &buf[..n] {
             if let Some(len) = rx.push(b, &mut payload) {
                 if let Some((seq, Command::Hello { .. })) = Command::decode(&payload[..len]) {
-                    let mut name = [0u8; MAX_NAME];
-                    name[..11].copy_from_slice(b"eezybot-mk2");
-                    let reply =
-                        Reply::HelloAck { protocol: 99, firmware: [9, 9, 9], name, name_len: 11, limits_digest: 0 };
-                    let mut out = [0u8; 300];
-                    let _ = seq;
-                    let m = reply.encode(&mut out).unwrap();
+                    let out = reply(seq);
                     let mut wire = [0u8; MAX_FRAME];
-                    let w = encode(&out[..m], &mut wire).unwrap();
+                    let w = encode(&out, &mut wire).unwrap();
                     robot_side.write_all(&wire[..w]).unwrap();
-                    answered = true;
+                    return true;
                 }
             }
         }
     }
-    assert!(answered, "armc sent no Hello");
+    false
+}
+
+/// `armc run --port` on the host side of a fresh pseudo-terminal pair, and the robot's side.
+fn run_against_fake(file: &str, extra: &[&str]) -> (serialport::TTYPort, Child) {
+    let (robot_side, host_side) = serialport::TTYPort::pair().unwrap();
+    let path = host_side.name().unwrap();
+    let file = root().join(file);
+    let mut args = vec!["run", "--port", &path, file.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let child = run_args_in_background(&args);
+    // The host side stays open in this process too, so that the port survives either end.
+    std::mem::forget(host_side);
+    (robot_side, child)
+}
+
+/// A robot whose firmware answers the handshake in another protocol version — in a layout
+/// armc cannot decode — is refused, with both versions named, before anything is sent to it.
+#[test]
+fn a_robot_speaking_another_protocol_version_is_refused() {
+    use armc_fw_core::protocol::PROTOCOL_VERSION;
+    let (mut robot_side, child) = run_against_fake("examples/units_demo.arm", &[]);
+    // A version-99 HelloAck: the version-stable prefix [0x81, protocol, firmware[3]], then bytes
+    // of a layout to come.
+    assert!(answer_hello_with(&mut robot_side, &|_| vec![0x81, 99, 9, 9, 9, 0xAA, 0xBB]), "armc sent no Hello");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(err.contains("protocol version 99") && err.contains(&format!("version {PROTOCOL_VERSION}")), "{err}");
+}
+
+/// A firmware of another version refuses armc's Hello, naming its own version in the Nak.
+#[test]
+fn a_firmware_refusing_the_hello_names_its_version() {
+    use armc_fw_core::protocol::{Reason, Reply, PROTOCOL_VERSION};
+    let (mut robot_side, child) = run_against_fake("examples/units_demo.arm", &[]);
+    let nak = |seq| {
+        let mut out = [0u8; 16];
+        let n = Reply::Nak { seq, reason: Reason::Version, detail: 7 }.encode(&mut out).unwrap();
+        out[..n].to_vec()
+    };
+    assert!(answer_hello_with(&mut robot_side, &nak), "armc sent no Hello");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("protocol version 7") && err.contains(&format!("version {PROTOCOL_VERSION}")), "{err}");
+}
+
+/// How a fake firmware misbehaves.
+#[derive(Clone, Copy, PartialEq)]
+enum Fake {
+    /// Plays the stream (its index advances) but the arm never moves: measured stays at HOME.
+    NeverMoves,
+    /// Plays the stream and reports joints no arm can have.
+    ImpossibleJoints,
+    /// Gives 32 slots of credit, then never frees any: its queue stays full.
+    StopsCrediting,
+}
+
+/// A firmware of the test's making, speaking protocol v3 as the default robot: it answers the
+/// handshake, acknowledges frames in order, plays a tick every 10 ms and reports telemetry every
+/// 50 ms — misbehaving as `fake` says. Returns when `armc` has gone (or after 30 s).
+fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
+    use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
+    use armc_fw_core::protocol::{Command, Reply, State, Telemetry, PROTOCOL_VERSION};
+    let robot = armc_robot::Robot::default_robot();
+    let cfg = armc_runtime::serial::firmware_config(&robot, robot.home.joints_deg);
+    let home = robot.home.joints_deg.to_array().map(|v| (v * 1000.0).round() as i32);
+    port.set_timeout(Duration::from_millis(5)).unwrap();
+    let (mut rx, mut buf, mut payload) = (Receiver::default(), [0u8; 512], [0u8; MAX_FRAME]);
+    let reply = |port: &mut serialport::TTYPort, r: Reply| {
+        let mut out = [0u8; 300];
+        let n = r.encode(&mut out).unwrap();
+        let mut wire = [0u8; MAX_FRAME];
+        let w = encode(&out[..n], &mut wire).unwrap();
+        let _ = port.write_all(&wire[..w]);
+    };
+    let (mut session, mut accepted, mut played) = (0u16, 0u32, 0u32);
+    let (mut last_tick, mut last_tel, mut last_heard) = (Instant::now(), Instant::now(), Instant::now());
+    let mut credit_stopped = None;
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(30) && last_heard.elapsed() < Duration::from_secs(2) {
+        let n = port.read(&mut buf).unwrap_or(0);
+        for &b in &buf[..n] {
+            let Some(len) = rx.push(b, &mut payload) else { continue };
+            let Some((seq, cmd)) = Command::decode(&payload[..len]) else { continue };
+            last_heard = Instant::now();
+            let free = |accepted: u32, played: u32| match fake {
+                Fake::StopsCrediting => 32u32.saturating_sub(accepted) as u16,
+                Fake::NeverMoves | Fake::ImpossibleJoints => (256 - (accepted - played).min(256)) as u16,
+            };
+            match cmd {
+                Command::Hello { session: s, .. } => {
+                    session = s;
+                    reply(
+                        &mut port,
+                        Reply::HelloAck {
+                            protocol: PROTOCOL_VERSION,
+                            firmware: [9, 9, 9],
+                            name: cfg.name,
+                            name_len: cfg.name_len,
+                            limits_digest: cfg.limits_digest(),
+                            session,
+                            state: State::Idle as u8,
+                            fault: 0,
+                            previous: 0,
+                            commanded_mdeg: home,
+                        },
+                    );
+                    continue;
+                }
+                Command::Setpoints { first, count, .. } if first == accepted => accepted += count as u32,
+                Command::Dwell { first, ticks, .. } if first == accepted => accepted += ticks,
+                _ => {}
+            }
+            if fake == Fake::StopsCrediting && accepted >= 32 {
+                credit_stopped.get_or_insert_with(Instant::now);
+            }
+            reply(&mut port, Reply::Ack { seq, free: free(accepted, played) });
+        }
+        while last_tick.elapsed() >= Duration::from_millis(10) {
+            last_tick += Duration::from_millis(10);
+            played = (played + 1).min(accepted);
+        }
+        if session != 0 && last_tel.elapsed() >= Duration::from_millis(50) {
+            last_tel = Instant::now();
+            let measured = match fake {
+                Fake::ImpossibleJoints => [170_000, -30_000, 200_000],
+                Fake::NeverMoves | Fake::StopsCrediting => home,
+            };
+            let state = if played < accepted { State::Running } else { State::Idle };
+            let t = Telemetry {
+                state: state as u8,
+                session,
+                queued: (accepted - played) as u16,
+                index: played,
+                commanded_mdeg: measured,
+                measured_mdeg: measured,
+                ..Telemetry::default()
+            };
+            reply(&mut port, Reply::Telemetry(t));
+        }
+    }
+    credit_stopped
+}
+
+/// A program that turns the base 40° away from HOME and back.
+fn base_turn() -> std::path::PathBuf {
+    let p = tmp("base_turn.arm");
+    std::fs::write(&p, "PROC main()\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n  MOVJ HOME\nEND\n").unwrap();
+    p
+}
+
+/// Runs `armc run --port` against a fake firmware; returns its exit status, stderr, how long the
+/// run took, and when the fake stopped crediting.
+fn against(fake: Fake) -> (Option<i32>, String, Duration, Option<Duration>) {
+    let file = base_turn();
+    let (robot_side, child) = run_against_fake(file.to_str().unwrap(), &[]);
+    let started = Instant::now();
+    let firmware = std::thread::spawn(move || fake_firmware(robot_side, fake));
+    let out = child.wait_with_output().unwrap();
+    let ended = Instant::now();
+    let took = ended - started;
+    // How long the run went on after the fake stopped crediting.
+    let after_credit = firmware.join().unwrap().map(|stopped| ended - stopped);
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), took, after_credit)
+}
+
+#[test]
+fn a_robot_that_never_moves_trips_the_following_error_check() {
+    let (code, err, took, _) = against(Fake::NeverMoves);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("following error") && err.contains("j1 is") && err.contains("tolerance 15°"), "{err}");
+    assert!(err.contains("at line 2 of the program"), "{err}");
+    assert!(took < Duration::from_secs(5), "{took:?}");
+}
+
+#[test]
+fn a_robot_reporting_impossible_joints_is_stopped() {
+    let (code, err, _, _) = against(Fake::ImpossibleJoints);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("outside its limits") && err.contains("j1 = 170.00°"), "{err}");
+}
+
+#[test]
+fn a_robot_that_stops_crediting_ends_the_run_within_a_second() {
+    let (code, err, _, after) = against(Fake::StopsCrediting);
+    let after = after.expect("the fake gave its 32 slots");
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("no progress for 500 ms") && err.contains("no credit returned"), "{err}");
+    // The last credit was 320 ms of ticks before the fake's queue ran dry; the run ends 500 ms
+    // after that.
+    assert!(after < Duration::from_millis(1500), "{after:?}");
+}
+
+/// Three programs back to back on one emulator, each complete: the plan's duration (within
+/// 1.5 s of handshake and settling, more when the arm was brought home first) and its final
+/// joints.
+#[test]
+fn three_programs_run_back_to_back_on_one_emulator() {
+    let emu = Emulator::start(&[]);
+    for f in ["examples/units_demo.arm", "examples/draw_shapes.arm", "examples/pick_and_place.arm"] {
+        let summary = tmp(&format!("b2b_{}.json", f.replace('/', "_")));
+        let o = armc(&["run", "--port", &emu.port, f, "--summary", summary.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{f}: {}{}", stdout(&o), stderr(&o));
+        let s = summary_of(&summary);
+        let o = armc(&["plan", "--format", "json", f]);
+        let plan: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let (planned, took) = (plan["duration_s"].as_f64().unwrap(), s["duration_s"].as_f64().unwrap());
+        let bound = planned + 1.5 + if s["brought_home"] == true { 10.0 } else { 0.0 };
+        let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        eprintln!("{f}: planned {planned:.2} s, ran {took:.2} s, ended at {end:?}");
+        assert!(took >= planned - 0.05 && took <= bound, "{f}: planned {planned} s, ran {took} s");
+        for (a, b) in end.iter().zip(plan_end(f)) {
+            assert!((a - b).abs() <= 0.001, "{f}: ended at {end:?}");
+        }
+    }
+}
+
+#[test]
+fn after_ctrl_c_the_next_run_on_the_same_emulator_completes() {
+    let emu = Emulator::start(&[]);
+    let child = run_in_background(&emu.port, "examples/palletize.arm");
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = tmp("after_ctrl_c.json");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary_of(&summary);
+    assert_eq!(s["brought_home"], true, "palletize had left HOME by 1.5 s");
+    let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    for (a, b) in end.iter().zip(plan_end("examples/units_demo.arm")) {
+        assert!((a - b).abs() <= 0.001, "ended at {end:?}");
+    }
+}
+
+/// A fault the firmware latched (a hostile host's setpoint past a limit) is refused by the next
+/// run, saying how to clear it; `--clear-fault` clears it and the run completes.
+#[test]
+fn a_latched_fault_is_refused_then_cleared_with_clear_fault() {
+    use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
+    let emu = Emulator::start(&[]);
+    let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
+    let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
+    points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false };
+    send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 5 }, 0);
+    send_raw(&mut port, Cmd::Setpoints { session: 5, first: 0, count: 1, points }, 1);
+    assert!(read_replies(&mut port, Duration::from_secs(2), |r| matches!(r, Reply::Nak { reason: Reason::Limit, .. })));
+    drop(port);
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("latched fault") && stderr(&o).contains("run again with --clear-fault"),
+        "{}",
+        stderr(&o)
+    );
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--clear-fault"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("clearing it (--clear-fault)") && stderr(&o).contains("joint limits"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn clear_fault_needs_a_port_and_is_documented() {
+    let o = armc(&["run", "--sim", "examples/units_demo.arm", "--clear-fault"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = armc(&["run", "--help"]);
+    assert!(stdout(&o).contains("--clear-fault"), "{}", stdout(&o));
+}
+
+/// A 1% noisy link (bytes flipped or dropped, both ways) completes, or fails with exit 3 — in
+/// bounded time: three times the plan's duration and 5 s.
+#[test]
+fn a_one_percent_noisy_link_completes_or_fails_in_bounded_time() {
+    let planned = 4.34; // examples/units_demo.arm
+    for noise in [["--flip-bytes", "0.01"], ["--drop-bytes", "0.01"]] {
+        let emu = Emulator::start(&noise);
+        let summary = tmp(&format!("noisy_{}.json", noise[0].trim_start_matches('-')));
+        let mut child = run_args_in_background(&[
+            "run",
+            "--port",
+            &emu.port,
+            "examples/units_demo.arm",
+            "--summary",
+            summary.to_str().unwrap(),
+        ]);
+        let started = Instant::now();
+        let bound = Duration::from_secs_f64(3.0 * planned + 5.0);
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break Some(s);
+            }
+            if started.elapsed() > bound {
+                let _ = child.kill();
+                break None;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let out = child.wait_with_output().unwrap();
+        let status = status.unwrap_or_else(|| panic!("{noise:?}: still running after {bound:?}"));
+        let s = summary_of(&summary);
+        eprintln!(
+            "{noise:?}: exit {:?} after {:?}: {}",
+            status.code(),
+            started.elapsed(),
+            String::from_utf8_lossy(&out.stdout)
+        );
+        match status.code() {
+            Some(0) => {
+                let end: Vec<f64> =
+                    s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+                assert!(end.iter().zip([0.0, 90.0, -90.0]).all(|(a, b)| (a - b).abs() < 0.001), "{end:?}");
+            }
+            Some(3) => assert!(s["fault"]["message"].is_string()),
+            other => panic!("{other:?}: {}", String::from_utf8_lossy(&out.stderr)),
+        }
+    }
 }
 
 /// A description whose name the protocol cannot carry is refused before the handshake, saying why.

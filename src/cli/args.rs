@@ -106,7 +106,7 @@ pub enum Command {
         /// Clear a fault the robot's firmware has latched (a limit, a following error, a refused
         /// stream), after saying what it was, and run (with --port). Without it such a robot is
         /// refused with exit status 3.
-        #[arg(long, requires = "port")]
+        #[arg(long, requires = "port", conflicts_with = "sim")]
         clear_fault: bool,
         /// The twin's scene: fixtures and parts (TOML; with --sim).
         #[arg(long, value_name = "FILE")]

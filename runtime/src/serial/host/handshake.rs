@@ -162,7 +162,10 @@ pub fn connect(
                 ),
             ));
         }
-        events(Event::Note(&format!("the robot had a latched fault: {}; clearing it (--clear-fault)", fault.describe())));
+        events(Event::Note(&format!(
+            "the robot had a latched fault: {}; clearing it (--clear-fault)",
+            fault.describe()
+        )));
         clear_fault(link)?;
     }
     let mut commanded = mdeg(commanded_mdeg);

@@ -113,7 +113,8 @@ impl<'a> Stream<'a> {
         let t = leg.time(k);
         let s = leg.plan.sample(t);
         let segs = &leg.plan.segments;
-        let line = leg.program.then(|| leg.segment_at(t).and_then(|i| segs.get(i)).or(segs.first()).map_or(0, |s| s.line));
+        let line =
+            leg.program.then(|| leg.segment_at(t).and_then(|i| segs.get(i)).or(segs.first()).map_or(0, |s| s.line));
         At { joints: s.joints, magnet: s.magnet, line, program_tick: leg.program.then_some(k as usize) }
     }
 
@@ -340,7 +341,8 @@ mod tests {
         assert_eq!(ticks, stream.total());
         assert_eq!(stream.total(), ticks_of(&plan));
         assert_eq!(plan.samples(TICK_S).count() as u32, ticks_of(&plan));
-        let dwells: Vec<u32> = items.iter().filter_map(|(_, i)| if let Item::Dwell(n) = i { Some(*n) } else { None }).collect();
+        let dwells: Vec<u32> =
+            items.iter().filter_map(|(_, i)| if let Item::Dwell(n) = i { Some(*n) } else { None }).collect();
         assert_eq!(dwells.len(), 1);
         // 2 s of WAIT: its first tick is a setpoint at rest, the rest one Dwell.
         assert!((198..=200).contains(&dwells[0]), "{dwells:?}");

@@ -109,7 +109,10 @@ impl<'s, 'a> Watch<'s, 'a> {
         if t.index > total {
             return stop(
                 FaultKind::Refused,
-                format!("the robot reports {} ticks played of the {total} streamed: its telemetry is not to be trusted", t.index),
+                format!(
+                    "the robot reports {} ticks played of the {total} streamed: its telemetry is not to be trusted",
+                    t.index
+                ),
             );
         }
         if t.index != self.index {
@@ -136,7 +139,10 @@ impl<'s, 'a> Watch<'s, 'a> {
                 )
             }
             Some(State::Braking) => {
-                return stop(FaultKind::FirmwareFault, format!("the robot is braking off the plan {}", self.where_text()))
+                return stop(
+                    FaultKind::FirmwareFault,
+                    format!("the robot is braking off the plan {}", self.where_text()),
+                )
             }
             None => return stop(FaultKind::Refused, format!("the robot reports an unknown state {}", t.state)),
             Some(State::Idle | State::Running | State::Hold | State::Dwell) => {}
@@ -201,14 +207,21 @@ impl<'s, 'a> Watch<'s, 'a> {
         if self.resends > RESEND_BOUND {
             return Some((
                 FaultKind::LinkLost,
-                format!("{} resends in a row, none acknowledged: the link or the robot is lost {}", self.resends, self.where_text()),
+                format!(
+                    "{} resends in a row, none acknowledged: the link or the robot is lost {}",
+                    self.resends,
+                    self.where_text()
+                ),
             ));
         }
         if let Some(reached) = self.reached_end {
             if reached.elapsed() > Duration::from_millis(SETTLE_MS) {
                 return Some((
                     FaultKind::LinkLost,
-                    format!("the robot did not report coming to rest within {SETTLE_MS} ms of its last tick {}", self.where_text()),
+                    format!(
+                        "the robot did not report coming to rest within {SETTLE_MS} ms of its last tick {}",
+                        self.where_text()
+                    ),
                 ));
             }
             return None;
