@@ -401,6 +401,22 @@ enum Fake {
     ImpossibleJoints,
     /// Gives 32 slots of credit, then never frees any: its queue stays full.
     StopsCrediting,
+    /// Reports Hold after 20 ticks and plays no further.
+    Holds,
+    /// Refuses every frame of setpoints as out of sequence.
+    RefusesTheOrder,
+}
+
+impl Fake {
+    fn describe(self) -> &'static str {
+        match self {
+            Fake::NeverMoves => "never moves",
+            Fake::ImpossibleJoints => "reports impossible joints",
+            Fake::StopsCrediting => "stops crediting",
+            Fake::Holds => "holds",
+            Fake::RefusesTheOrder => "refuses every frame's order",
+        }
+    }
 }
 
 /// A firmware of the test's making, speaking protocol v3 as the default robot: it answers the
@@ -433,7 +449,9 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             last_heard = Instant::now();
             let free = |accepted: u32, played: u32| match fake {
                 Fake::StopsCrediting => 32u32.saturating_sub(accepted) as u16,
-                Fake::NeverMoves | Fake::ImpossibleJoints => (256 - (accepted - played).min(256)) as u16,
+                Fake::NeverMoves | Fake::ImpossibleJoints | Fake::Holds | Fake::RefusesTheOrder => {
+                    (256 - (accepted - played).min(256)) as u16
+                }
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -455,6 +473,10 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                     );
                     continue;
                 }
+                Command::Setpoints { .. } if fake == Fake::RefusesTheOrder => {
+                    reply(&mut port, Reply::Nak { seq, reason: armc_fw_core::protocol::Reason::Sequence, detail: 0 });
+                    continue;
+                }
                 Command::Setpoints { first, count, .. } if first == accepted => accepted += count as u32,
                 Command::Dwell { first, ticks, .. } if first == accepted => accepted += ticks,
                 _ => {}
@@ -466,21 +488,26 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
         }
         while last_tick.elapsed() >= Duration::from_millis(10) {
             last_tick += Duration::from_millis(10);
-            played = (played + 1).min(accepted);
+            let cap = if fake == Fake::Holds { 20 } else { accepted };
+            played = (played + 1).min(accepted).min(cap);
         }
         if session != 0 && last_tel.elapsed() >= Duration::from_millis(50) {
             last_tel = Instant::now();
             let measured = match fake {
                 Fake::ImpossibleJoints => [170_000, -30_000, 200_000],
-                Fake::NeverMoves | Fake::StopsCrediting => home,
+                Fake::NeverMoves | Fake::StopsCrediting | Fake::Holds | Fake::RefusesTheOrder => home,
             };
-            let state = if played < accepted { State::Running } else { State::Idle };
+            let state = match fake {
+                Fake::Holds if played >= 20 => State::Hold,
+                _ if played < accepted => State::Running,
+                _ => State::Idle,
+            };
             let t = Telemetry {
                 state: state as u8,
                 session,
                 queued: (accepted - played) as u16,
                 index: played,
-                commanded_mdeg: measured,
+                commanded_mdeg: home,
                 measured_mdeg: measured,
                 ..Telemetry::default()
             };
@@ -509,6 +536,12 @@ fn against(fake: Fake) -> (Option<i32>, String, Duration, Option<Duration>) {
     let took = ended - started;
     // How long the run went on after the fake stopped crediting.
     let after_credit = firmware.join().unwrap().map(|stopped| ended - stopped);
+    eprintln!(
+        "against a fake firmware that {}: exit {:?} after {took:?}\n{}",
+        fake.describe(),
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), took, after_credit)
 }
 
@@ -537,6 +570,22 @@ fn a_robot_that_stops_crediting_ends_the_run_within_a_second() {
     // The last credit was 320 ms of ticks before the fake's queue ran dry; the run ends 500 ms
     // after that.
     assert!(after < Duration::from_millis(1500), "{after:?}");
+}
+
+#[test]
+fn a_robot_reporting_hold_ends_the_run() {
+    let (code, err, took, _) = against(Fake::Holds);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("no progress for 500 ms") && err.contains("the robot reports Hold"), "{err}");
+    assert!(took < Duration::from_secs(3), "{took:?}");
+}
+
+#[test]
+fn a_resend_storm_ends_the_run() {
+    let (code, err, took, _) = against(Fake::RefusesTheOrder);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("resends in a row"), "{err}");
+    assert!(took < Duration::from_secs(3), "{took:?}");
 }
 
 /// Three programs back to back on one emulator, each complete: the plan's duration (within

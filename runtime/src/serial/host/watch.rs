@@ -80,7 +80,9 @@ impl<'s, 'a> Watch<'s, 'a> {
 
     /// "at tick 120 of 560, at line 12 of the program; the robot was last at JOINTS(…)".
     pub fn where_text(&self) -> String {
-        let t = self.last.unwrap_or_default();
+        let Some(t) = self.last else {
+            return format!("before any telemetry of this run ({} ticks to play)", self.stream.total());
+        };
         let j = deg(t.measured_mdeg);
         format!(
             "at tick {} of {}, {}; the robot was last at JOINTS({:.1}°, {:.1}°, {:.1}°)",
@@ -151,7 +153,7 @@ impl<'s, 'a> Watch<'s, 'a> {
         if let Err(b) = self.robot.check_limits(measured) {
             return stop(
                 FaultKind::FollowingError,
-                format!("the robot reports {b}: outside its limits {}", self.where_text()),
+                format!("the robot reports measured joints outside its limits ({b}) {}", self.where_text()),
             );
         }
         let plan = self.stream.at(t.index.saturating_sub(1)).joints;
