@@ -4,23 +4,38 @@
 //! (`Robot::check_limits`, what the evaluator and the planner use).
 
 use armc_fw_core::machine::{to_mdeg, Config, Machine, LIMIT_TOLERANCE_DEG};
-use armc_fw_core::protocol::{Command, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
+use armc_fw_core::protocol::{Command, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
 use armc_robot::{Joints, Robot};
 use proptest::prelude::*;
 
-/// The firmware's verdict on one setpoint at `q`, starting at rest there (so no speed limit
-/// applies): whether it is taken.
+/// The firmware's verdict on one setpoint at `q`: whether it is taken. The arm starts at rest at
+/// `q` moved into the limits (a few millidegrees away at most when `q` is near them, so no speed
+/// or acceleration limit applies; from inside the limits, a setpoint outside them is refused
+/// however near it is).
 fn firmware_takes(q: Joints) -> bool {
     let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
     points[0].joints_mdeg = q.to_array().map(to_mdeg);
     let mut buf = [0u8; 256];
-    let n = Command::Setpoints { first: 0, count: 1, points }.encode(0, &mut buf).unwrap();
-    let mut m = Machine::new(Config { start_deg: q, ..Config::eezybot_mk2() });
+    let mut m = Machine::new(Config { start_deg: inside(q), ..Config::eezybot_mk2() });
+    let n = Command::Hello { protocol: PROTOCOL_VERSION, session: 1 }.encode(0, &mut buf).unwrap();
+    assert!(matches!(m.on_payload(&buf[..n], 0), Some(Reply::HelloAck { .. })));
+    let n = Command::Setpoints { session: 1, first: 0, count: 1, points }.encode(1, &mut buf).unwrap();
     match m.on_payload(&buf[..n], 0) {
         Some(Reply::Ack { .. }) => true,
         Some(Reply::Nak { reason: Reason::Limit, .. }) => false,
         other => panic!("{q:?}: {other:?}"),
     }
+}
+
+/// `q` moved into the limits: j1 and j2 clamped, then j3 clamped to what its limits and φ's
+/// allow beside j2.
+fn inside(q: Joints) -> Joints {
+    let l = Robot::default_robot().limits;
+    let j1 = q.j1.clamp(l.j1_deg[0], l.j1_deg[1]);
+    let j2 = q.j2.clamp(l.j2_deg[0], l.j2_deg[1]);
+    let lo = l.j3_deg[0].max(l.phi_deg[0] - j2);
+    let hi = l.j3_deg[1].min(l.phi_deg[1] - j2);
+    Joints::new(j1, j2, q.j3.clamp(lo, hi))
 }
 
 /// Joints on the firmware's millidegree grid, over and beyond every limit.

@@ -437,7 +437,8 @@ impl Machine {
     fn play(&mut self) {
         let amax = self.cfg.max_accel_deg_s2;
         let target = if self.hold { 0.0 } else { 1.0 };
-        let s = next_scale(self.cursor, &self.queue, self.motion, amax, self.scale, target);
+        let tolerant = Actuated::from([0, 1, 2].map(|k| admission::accel_allowed(&self.cfg, k)));
+        let s = next_scale(self.cursor, &self.queue, self.motion, [amax, tolerant], self.scale, target);
         let w = self.cursor.walk(&self.queue, s);
         if w.ran_out && !accel_within(self.motion, w.position, amax) {
             // The path ended while the arm moved faster than one tick of braking stops it: an
@@ -454,7 +455,10 @@ impl Machine {
         self.cursor = w.cursor;
         self.scale = s;
         if self.cursor.len == 0 {
+            // The path is played out: what comes next is admitted against the commanded state,
+            // and so plays at full scale from it.
             self.cursor.from = self.motion.position;
+            self.scale = 1.0;
         }
         self.state = self.playing_state();
     }

@@ -204,35 +204,43 @@ pub(super) fn moved(m: Motion, next: Actuated) -> Motion {
 }
 
 /// The time scale for the next tick: from `s` toward `target` (0 for Hold, 1 for Resume) as far
-/// as the acceleration limits allow along the path, found by bisection. A scale that would run
-/// the path out is not taken; if no step toward the target is possible, `s` stays.
+/// as the acceleration limits (`strict`) allow along the path, found by bisection. A scale that
+/// would run the path out is not taken. Where no scale meets the strict limits (the path itself
+/// may use the tolerance of admission), the same search runs with the `tolerant` ones; if even
+/// `s` breaks those, `s` stays.
 pub(super) fn next_scale(
     cursor: Cursor,
     queue: &[Slot; QUEUE],
     m: Motion,
-    max_accel: Actuated,
+    [strict, tolerant]: [Actuated; 2],
     s: f64,
     target: f64,
 ) -> f64 {
-    let ok = |x: f64| {
-        let w = cursor.walk(queue, x);
-        !w.ran_out && accel_within(m, w.position, max_accel)
-    };
-    if s == target || ok(target) {
+    if s == target {
         return target;
     }
-    if !ok(s) {
-        return s;
-    }
-    // `good` is feasible, `bad` is not; halve the gap between them.
-    let (mut good, mut bad) = (s, target);
-    for _ in 0..14 {
-        let mid = 0.5 * (good + bad);
-        if ok(mid) {
-            good = mid;
-        } else {
-            bad = mid;
+    for allowed in [strict, tolerant] {
+        let ok = |x: f64| {
+            let w = cursor.walk(queue, x);
+            !w.ran_out && accel_within(m, w.position, allowed)
+        };
+        if ok(target) {
+            return target;
         }
+        if !ok(s) {
+            continue;
+        }
+        // `good` is feasible, `bad` is not; halve the gap between them.
+        let (mut good, mut bad) = (s, target);
+        for _ in 0..14 {
+            let mid = 0.5 * (good + bad);
+            if ok(mid) {
+                good = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        return good;
     }
-    good
+    s
 }
