@@ -176,7 +176,8 @@ impl Machine {
         }
         let tolerance = self.cfg.following_error_deg;
         // NaN from a broken encoder is a following error too.
-        if (0..3).any(|k| !((measured[k] - self.motion.position[k]).abs() <= tolerance)) {
+        let error = |k: usize| (measured[k] - self.motion.position[k]).abs();
+        if (0..3).any(|k| error(k).is_nan() || error(k) > tolerance) {
             self.latch(Reason::Following);
         }
     }
