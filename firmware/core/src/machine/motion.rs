@@ -81,8 +81,49 @@ pub(super) fn clamp(b: &[[f64; 2]; 4], a: Actuated) -> Actuated {
     Actuated::new(j1, j2, phi)
 }
 
-/// Whether braking from `m` reaches rest within `b`, tick by tick.
+/// Where braking from speed `v` (°/s) at `max_accel` with [`brake_step`] comes to rest,
+/// relative to where it starts, in closed form: the speeds after each step are |v| − k·a·dt for
+/// k = 1 … ⌊|v| / (a·dt)⌋, then 0. None if that takes more than [`MAX_BRAKING_TICKS`].
+fn stopping_distance(v: f64, max_accel: f64) -> Option<f64> {
+    let dv = max_accel * DT;
+    let s = v.abs();
+    if s == 0.0 {
+        return Some(0.0);
+    }
+    // Written so that NaN fails too.
+    if !(dv > 0.0 && s / dv < MAX_BRAKING_TICKS as f64) {
+        return None;
+    }
+    let n = (s / dv) as u32 as f64;
+    Some(DT * (n * s - dv * n * (n + 1.0) * 0.5) * v.signum())
+}
+
+/// Whether braking from `m` with [`brake_step`] reaches rest within `b` at every tick. Each of
+/// j1, j2, φ brakes monotonically to its stopping point, so when the box they sweep (and the range
+/// of j3 = φ − j2 over it) is inside `b` by a margin far above rounding, that is the answer without
+/// stepping (a board has ~1 ms of soft floating point per frame to spare, not tens); otherwise the
+/// braking is simulated tick by tick.
 pub(super) fn brakes_within(m: Motion, max_accel: Actuated, b: &[[f64; 2]; 4]) -> bool {
+    const MARGIN: f64 = 1e-6;
+    let mut sweep = [[0.0; 2]; 3];
+    let mut closed = true;
+    for (k, range) in sweep.iter_mut().enumerate() {
+        match stopping_distance(m.speed[k], max_accel[k]) {
+            Some(d) => {
+                let (p, q) = (m.position[k], m.position[k] + d);
+                *range = [p.min(q), p.max(q)];
+            }
+            None => closed = false,
+        }
+    }
+    if closed {
+        let [j1, j2, phi] = sweep;
+        let j3 = [phi[0] - j2[1], phi[1] - j2[0]];
+        let inside = |r: [f64; 2], bound: [f64; 2]| r[0] >= bound[0] + MARGIN && r[1] <= bound[1] - MARGIN;
+        if inside(j1, b[0]) && inside(j2, b[1]) && inside(j3, b[2]) && inside(phi, b[3]) {
+            return true;
+        }
+    }
     let mut s = m;
     for _ in 0..MAX_BRAKING_TICKS {
         if s.at_rest() {
@@ -243,4 +284,29 @@ pub(super) fn next_scale(
         return good;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_closed_form_stopping_distance_is_what_braking_steps_travel() {
+        let a = Actuated::new(360.0, 600.0, 600.0);
+        for v in [0.0, 1.0, 3.6, 3.7, 36.0, 80.0, -89.99, 150.0, -157.5, 7.2000001] {
+            let mut m = Motion { position: Actuated::default(), speed: Actuated::new(v, v, -v) };
+            let mut ticks = 0;
+            while !m.at_rest() {
+                m = brake_step(m, a);
+                ticks += 1;
+                assert!(ticks < 100);
+            }
+            for (k, sign) in [(0, 1.0), (1, 1.0), (2, -1.0)] {
+                let d = stopping_distance(sign * v, a[k]).unwrap();
+                assert!((d - m.position[k]).abs() < 1e-9, "v {v}, coordinate {k}: {d} vs {}", m.position[k]);
+            }
+        }
+        assert_eq!(stopping_distance(1.0, 0.0), None);
+        assert_eq!(stopping_distance(f64::NAN, 360.0), None);
+    }
 }
