@@ -16,7 +16,7 @@ fn main() {
         p.joints_mdeg = [12_345 + i as i32, 87_654, -95_432];
     }
     let mut payload = [0u8; 300];
-    let n = Command::Setpoints { first: 123_456, count: 16, points }.encode(7, &mut payload).unwrap();
+    let n = Command::Setpoints { session: 1, first: 123_456, count: 16, points }.encode(7, &mut payload).unwrap();
     let mut wire = [0u8; MAX_FRAME];
     let m = encode(&payload[..n], &mut wire).unwrap();
     let per = m as f64 / 16.0;
