@@ -108,6 +108,11 @@ pub enum Command {
         /// refused with exit status 3.
         #[arg(long, requires = "port", conflicts_with = "sim")]
         clear_fault: bool,
+        /// Run the digital twin in lockstep beside the robot, fed the same setpoints, and report
+        /// the gap between them per joint (largest and RMS: on the progress line, in the summary,
+        /// and as twin and gap columns in the trace) — how far to trust the twin (with --port).
+        #[arg(long, requires = "port", conflicts_with = "sim")]
+        mirror: bool,
         /// The twin's scene: fixtures and parts (TOML; with --sim).
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,

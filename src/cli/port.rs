@@ -5,15 +5,24 @@ use super::exit::ExitCode;
 use super::program::load_plan;
 use super::render::{progress_bar, say};
 use super::run::RunOutputs;
+use armc::output::run::mirror_text;
+use armc_runtime::mirror::Mirror;
 use armc_runtime::serial::host::{self, Event};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How `run --port` runs: clearing a latched fault first, mirroring the twin.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PortOpts {
+    pub clear_fault: bool,
+    pub mirror: bool,
+}
 
 pub fn run_port(
     path: &Path,
     port: &str,
     baud: u32,
-    clear_fault: bool,
+    opts: PortOpts,
     outputs: &RunOutputs,
     program: &ProgramOpts,
 ) -> ExitCode {
@@ -28,27 +37,50 @@ pub fn run_port(
         Ok(p) => p,
         Err(status) => return status,
     };
-    let (mut trace, summary) = match outputs.open() {
+    let mut mirror = match opts.mirror.then(|| Mirror::new(&plan.robot, &plan)).transpose() {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("armc run: cannot build the twin for --mirror: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    };
+    let (mut trace, summary) = match outputs.open(mirror.is_some()) {
         Ok(o) => o,
         Err(status) => return status,
     };
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     let bar = progress_bar("robot", 1);
-    let opts = host::RunOptions { clear_fault };
-    let result = host::run(port, baud, &plan, &opts, &STOP, &mut |e| match e {
+    let host_opts = host::RunOptions { clear_fault: opts.clear_fault };
+    let mut trouble_told = false;
+    let result = host::run(port, baud, &plan, &host_opts, &STOP, &mut |e| match e {
         Event::Note(t) => say(&bar, &format!("armc run: {t}")),
         Event::Print(t) => say(&bar, t),
         Event::Progress { done, total, tracking_deg } => {
             if let Some(b) = &bar {
                 b.set_length(total as u64);
                 b.set_position(done as u64);
-                b.set_message(format!("{done}/{total} ticks, tracking error {tracking_deg:.2}°"));
+                let twin = mirror.as_ref().map(|m| format!(", {}", mirror_text(&m.gap()))).unwrap_or_default();
+                b.set_message(format!("{done}/{total} ticks, tracking error {tracking_deg:.2}°{twin}"));
             }
         }
-        Event::Telemetry { row, .. } => {
+        Event::Telemetry { row, program_tick, .. } => {
+            let twin = match (mirror.as_mut(), program_tick) {
+                (Some(m), Some(tick)) => {
+                    m.observe(tick, row.meas_deg);
+                    if let (Some(why), false) = (m.trouble(), trouble_told) {
+                        say(&bar, &format!("armc run: the mirrored twin stopped following the plan: {why}"));
+                        trouble_told = true;
+                    }
+                    Some(m.twin_joints())
+                }
+                _ => None,
+            };
             if let Some(t) = trace.as_mut() {
-                t.row(&row);
+                match mirror {
+                    Some(_) => t.row_mirrored(&row, twin),
+                    None => t.row(&row),
+                }
             }
         }
     });
@@ -58,7 +90,7 @@ pub fn run_port(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let report = match result {
+    let mut report = match result {
         Ok(r) => r,
         Err(e) => {
             eprintln!("armc run: {e}");
@@ -68,6 +100,7 @@ pub fn run_port(
             };
         }
     };
+    report.mirror = mirror.as_ref().map(Mirror::gap);
     if let Some(Err(status)) = summary.map(|s| s.write(&report)) {
         return status;
     }
@@ -77,6 +110,9 @@ pub fn run_port(
     println!("{} on the robot at {port}: {:.2} s, {} ticks", path.display(), report.duration_s, link.setpoints);
     println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}°", e[0], e[1], e[2]);
     println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
+    if let Some(g) = &report.mirror {
+        println!("  mirror             {} over {} reports", mirror_text(g), g.samples);
+    }
     if link.retransmitted > 0 || link.dropped > 0 {
         println!("  link               {} corrupted frames dropped, {} resends", link.dropped, link.retransmitted);
     }

@@ -5,7 +5,8 @@ use super::args::ProgramOpts;
 use super::exit::ExitCode;
 use super::program::{check_outputs, robot_file};
 use super::render::print_io;
-use armc::output::run::{summary_json, trace_line, TRACE_HEADER};
+use armc::output::run::{summary_json, trace_header, trace_line, trace_line_mirrored};
+use armc_robot::Joints;
 use armc_runtime::report::{RunReport, TraceRow};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -28,7 +29,16 @@ pub struct Trace {
 
 impl Trace {
     pub fn row(&mut self, r: &TraceRow) {
-        if let Err(e) = writeln!(self.file, "{}", trace_line(r)) {
+        self.line(&trace_line(r));
+    }
+
+    /// A row of a mirrored run: the twin's joints beside it (`None` while nothing is compared).
+    pub fn row_mirrored(&mut self, r: &TraceRow, twin: Option<Joints>) {
+        self.line(&trace_line_mirrored(r, twin));
+    }
+
+    fn line(&mut self, text: &str) {
+        if let Err(e) = writeln!(self.file, "{text}") {
             self.error.get_or_insert(e.to_string());
         }
     }
@@ -77,15 +87,15 @@ impl RunOutputs {
         check_outputs("run", &inputs, &outputs)
     }
 
-    /// Opens the trace (with its header) and the summary before a run, so that a bad path
-    /// fails now rather than after it.
-    pub fn open(&self) -> Result<(Option<Trace>, Option<Summary>), ExitCode> {
+    /// Opens the trace (with its header, and the mirror's columns for a mirrored run) and the
+    /// summary before a run, so that a bad path fails now rather than after it.
+    pub fn open(&self, mirror: bool) -> Result<(Option<Trace>, Option<Summary>), ExitCode> {
         let mut trace = match &self.trace {
             Some(p) => Some(Trace { path: p.clone(), file: create(p)?, error: None }),
             None => None,
         };
         if let Some(t) = trace.as_mut() {
-            if let Err(e) = writeln!(t.file, "{TRACE_HEADER}") {
+            if let Err(e) = writeln!(t.file, "{}", trace_header(mirror)) {
                 t.error = Some(e.to_string());
             }
         }

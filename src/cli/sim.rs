@@ -44,7 +44,7 @@ pub fn run_sim(
         Ok(s) => s,
         Err(status) => return status,
     };
-    let (mut trace, summary) = match outputs.open() {
+    let (mut trace, summary) = match outputs.open(false) {
         Ok(o) => o,
         Err(status) => return status,
     };

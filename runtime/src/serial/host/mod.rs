@@ -162,6 +162,7 @@ fn session(
         final_joints_deg: robot.home.joints_deg,
         fault: None,
         parts: Vec::new(),
+        mirror: None,
     };
     let ready = match handshake::connect(link, session, robot, opts, events)? {
         handshake::Outcome::Ready(r) => r,
