@@ -42,6 +42,11 @@ pub const WATCHDOG_MS: u32 = 200;
 /// Millidegrees round: a commanded position may pass a limit by one of them.
 pub const LIMIT_TOLERANCE_DEG: f64 = 0.001;
 
+/// The state machine. Its whole interface: [`Machine::on_payload`] for each frame,
+/// [`Machine::tick`] every 10 ms, the commanded state to drive outputs from
+/// ([`Machine::commanded`], [`Machine::actuated_at`], [`Machine::magnet`], [`Machine::started`]),
+/// [`Machine::telemetry`], and for boards that measure [`Machine::adopt_measured`] and
+/// [`Machine::check_following`].
 pub struct Machine {
     cfg: Config,
     state: State,
@@ -70,6 +75,7 @@ pub struct Machine {
 }
 
 impl Machine {
+    /// A machine at rest at `cfg.start_deg`, Idle, no session yet.
     pub fn new(cfg: Config) -> Machine {
         let start = cfg.start_deg.actuated();
         Machine {
@@ -92,10 +98,12 @@ impl Machine {
         }
     }
 
+    /// What it enforces.
     pub fn config(&self) -> &Config {
         &self.cfg
     }
 
+    /// What it is doing (protocol.rs, [`State`]).
     pub fn state(&self) -> State {
         self.state
     }
@@ -135,6 +143,7 @@ impl Machine {
         self.motion.position.joints()
     }
 
+    /// The magnet as the program last set it (kept through everything else).
     pub fn magnet(&self) -> bool {
         self.cursor.magnet
     }
@@ -464,6 +473,8 @@ impl Machine {
         self.state = self.playing_state();
     }
 
+    /// The telemetry to send, with what the board measures (the commanded joints again on boards
+    /// that measure nothing) and its motor voltages.
     pub fn telemetry(&self, measured_deg: Joints, millivolts: [i16; 3]) -> Telemetry {
         Telemetry {
             state: self.state as u8,

@@ -27,6 +27,7 @@ pub struct Motion {
 }
 
 impl Motion {
+    /// Whether every speed is zero (braking ends at exactly zero).
     pub fn at_rest(&self) -> bool {
         self.speed.to_array().iter().all(|v| *v == 0.0)
     }
