@@ -18,8 +18,6 @@
 pub mod admission;
 mod config;
 mod motion;
-#[cfg(test)]
-mod tests;
 
 pub use config::{to_mdeg, Config};
 pub use motion::Motion;

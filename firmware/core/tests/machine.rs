@@ -1,13 +1,14 @@
-//! The state machine's behaviour, one promise at a time. (A reply other than the one expected
-//! is a failure, whichever it is: hence the wildcard arms.)
+//! The state machine's behaviour, one promise at a time, through its public interface. (A reply
+//! other than the one expected is a failure, whichever it is: hence the wildcard arms.)
 #![allow(clippy::wildcard_enum_match_arm)]
 
-extern crate std;
-use super::motion::DT;
-use super::*;
-use crate::protocol::MAX_SETPOINTS_PER_FRAME;
-use std::vec::Vec;
+use armc_fw_core::machine::{to_mdeg, Config, Machine, QUEUE};
+use armc_fw_core::protocol::{
+    Command, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
+};
+use armc_robot::{Actuated, Joints};
 
+const DT: f64 = SETPOINT_PERIOD_MS as f64 / 1000.0;
 const HOME: [f64; 3] = [0.0, 90.0, -90.0];
 
 /// A host on the bench: a machine, a clock, and the session it talks in.
