@@ -227,3 +227,74 @@ fn the_mirror_shows_a_weak_arm_far_from_the_twin_and_the_nominal_one_close() {
     assert!(weak.gap.max_deg[0] > 3.0 * nominal.gap.max_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);
     assert!(weak.gap.rms_deg[0] > 2.0 * nominal.gap.rms_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);
 }
+
+/// The swing program as a file for `armc run --port`.
+fn swing_file() -> std::path::PathBuf {
+    let path = common::tmp("mirror", "swing.arm");
+    std::fs::write(&path, SWING).unwrap();
+    path
+}
+
+/// `armc run --port` on an emulator started with `emulator_args`, with `extra` arguments;
+/// the exit status, stdout+stderr and the summary JSON.
+fn run_on(emulator_args: &[&str], extra: &[&str], name: &str) -> (Option<i32>, String, serde_json::Value) {
+    let emu = Emulator::start(emulator_args);
+    let summary = common::tmp("mirror", &format!("{name}.json"));
+    let _ = std::fs::remove_file(&summary);
+    let file = swing_file();
+    let mut args = vec!["run", "--port", &emu.port, file.to_str().unwrap(), "--summary", summary.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let started = Instant::now();
+    let out = Process::new(env!("CARGO_BIN_EXE_armc")).args(&args).current_dir(root()).output().unwrap();
+    // A run of a few seconds that fails ends within a bounded time: never a hang.
+    assert!(started.elapsed() < Duration::from_secs(30), "{:?}", started.elapsed());
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let json = std::fs::read_to_string(&summary).map(|s| serde_json::from_str(&s).unwrap()).unwrap_or_default();
+    (out.status.code(), text, json)
+}
+
+#[test]
+fn a_weak_motor_arm_trips_the_following_error_check_with_exit_3() {
+    let (code, text, summary) = run_on(&["--twin", "--robot", WEAK], &[], "weak");
+    assert_eq!(code, Some(3), "{text}");
+    // Either the host sees the measured joints lag the plan, or the firmware (which measures on
+    // this build) latches its own following error: both name it.
+    assert!(text.contains("following") || text.contains("off the plan") || text.contains("lag"), "{text}");
+    assert!(!text.contains("  ok"), "{text}");
+    assert!(summary["fault"].is_object(), "{summary}");
+}
+
+#[test]
+fn run_port_mirror_reports_a_larger_gap_against_a_weak_arm_than_against_the_nominal_twin() {
+    let (code, text, nominal) = run_on(&["--twin"], &["--mirror"], "nominal-mirror");
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("mirror") && text.contains("twin gap j1"), "{text}");
+    let (code, text, weak) = run_on(&["--twin", "--robot", WEAK], &["--mirror"], "weak-mirror");
+    assert_eq!(code, Some(3), "{text}");
+    let max_j1 = |s: &serde_json::Value| s["mirror"]["max_gap_deg"][0].as_f64().unwrap();
+    assert!(nominal["mirror"]["samples"].as_u64().unwrap() > 20, "{nominal}");
+    assert!(weak["mirror"]["samples"].as_u64().unwrap() > 5, "{weak}");
+    eprintln!("mirror gap j1: nominal {:.2}°, weak {:.2}°", max_j1(&nominal), max_j1(&weak));
+    assert!(max_j1(&weak) > 2.0 * max_j1(&nominal), "nominal {nominal}\nweak {weak}");
+}
+
+#[test]
+fn a_mirrored_trace_has_the_twin_and_gap_columns() {
+    let emu = Emulator::start(&["--twin"]);
+    let trace = common::tmp("mirror", "mirrored.csv");
+    let file = swing_file();
+    let out = Process::new(env!("CARGO_BIN_EXE_armc"))
+        .args(["run", "--port", &emu.port, file.to_str().unwrap(), "--mirror", "--trace", trace.to_str().unwrap()])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(header.ends_with(&["j1_gap_deg", "j2_gap_deg", "j3_gap_deg"]), "{header:?}");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()), "ragged rows");
+    let filled = rows.iter().filter(|r| !r[header.len() - 1].is_empty()).count();
+    assert!(filled > rows.len() / 2, "{filled} of {} rows compared", rows.len());
+}

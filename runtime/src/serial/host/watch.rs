@@ -4,7 +4,8 @@
 //! - Following: the plan's joints at the tick the robot reports having played, against its
 //!   measured joints: an actuated coordinate (j1, j2, φ) off by more than the description's
 //!   `motion.following_error_deg` ends the run, naming the coordinate, the error and the line.
-//! - Limits: measured joints outside the description's limits end the run.
+//! - Limits: measured joints outside the description's limits, by more than the arrival
+//!   tolerance below (a servo overshooting a target at a limit is not a breach), end the run.
 //! - Progress: the robot's index must advance (a Dwell it plays advances it too): standing
 //!   still for [`STALL_MS`] before the end — no credit, no acknowledgement, no telemetry, a Hold —
 //!   ends the run; so do more than [`RESEND_BOUND`] resends in a row without an acknowledgement.
@@ -150,7 +151,8 @@ impl<'s, 'a> Watch<'s, 'a> {
             Some(State::Idle | State::Running | State::Hold | State::Dwell) => {}
         }
         let measured = deg(t.measured_mdeg);
-        if let Err(b) = self.robot.check_limits(measured) {
+        let tolerance = self.robot.motion.following_error_deg;
+        if let Err(b) = self.robot.limits.check(measured, tolerance * ARRIVAL_FRACTION) {
             return stop(
                 FaultKind::FollowingError,
                 format!("the robot reports measured joints outside its limits ({b}) {}", self.where_text()),
@@ -162,7 +164,6 @@ impl<'s, 'a> Watch<'s, 'a> {
             self.max_tracking_deg[k] = self.max_tracking_deg[k].max((p[k] - m[k]).abs());
         }
         let (pa, ma) = (plan.actuated(), measured.actuated());
-        let tolerance = self.robot.motion.following_error_deg;
         for (k, name) in COORDINATES.iter().enumerate() {
             let off = (ma[k] - pa[k]).abs();
             if off > tolerance {
