@@ -155,6 +155,8 @@ struct Mirrored {
     gap: MirrorGap,
     lag_deg: f64,
     played: usize,
+    /// The fault the emulated arm's firmware latched, if it did.
+    fault: u8,
 }
 
 /// Streams `plan` to the emulator started with `args` (credit-free: at most 100 setpoints ahead
@@ -172,7 +174,7 @@ fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
         .collect();
     let robot = Robot::default_robot();
     let mut mirror = Mirror::new(&robot, plan).unwrap();
-    let (mut sent, mut played, mut lag_deg, mut settled) = (0, 0, 0.0f64, 0);
+    let (mut sent, mut played, mut lag_deg, mut settled, mut fault) = (0, 0, 0.0f64, 0, 0);
     let started = Instant::now();
     while started.elapsed() < Duration::from_secs(20) && settled < 8 {
         let mut framed = false;
@@ -192,6 +194,7 @@ fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
             mirror.observe(played, measured);
             lag_deg = (0..3).map(|k| (commanded[k] - measured[k]).abs()).fold(lag_deg, f64::max);
             if t.fault != 0 {
+                fault = t.fault;
                 settled = usize::MAX; // the firmware stopped the arm: what was measured stands
             } else if played >= points.len() {
                 settled += 1;
@@ -203,7 +206,7 @@ fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
         }
     }
     assert!(settled >= 8, "the run ended in 20 s: {played} of {} played", points.len());
-    Mirrored { gap: mirror.gap(), lag_deg, played }
+    Mirrored { gap: mirror.gap(), lag_deg, played, fault }
 }
 
 #[test]
@@ -222,7 +225,10 @@ fn the_mirror_shows_a_weak_arm_far_from_the_twin_and_the_nominal_one_close() {
     // The weak arm lags its commands past the description's following-error tolerance, and the
     // mirror sees it as a gap on j1 several times the nominal one.
     let tolerance = Robot::default_robot().motion.following_error_deg;
-    assert!(weak.lag_deg > tolerance, "the weak arm lags by {:.1}°", weak.lag_deg);
+    // (The emulated board measures, so its firmware latches its own following error once the lag
+    // passes the tolerance: the lag seen in telemetry may stop just short of it.)
+    let latched = armc_fw_core::protocol::Reason::from_u8(weak.fault) == armc_fw_core::protocol::Reason::Following;
+    assert!(weak.lag_deg > tolerance || latched, "the weak arm lags by {:.1}°, fault {}", weak.lag_deg, weak.fault);
     assert!(weak.gap.max_deg[0] > 10.0, "{:?}", weak.gap);
     assert!(weak.gap.max_deg[0] > 3.0 * nominal.gap.max_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);
     assert!(weak.gap.rms_deg[0] > 2.0 * nominal.gap.rms_deg[0], "{:?} vs {:?}", weak.gap, nominal.gap);

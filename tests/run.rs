@@ -39,6 +39,7 @@ fn pick_and_place_on_the_twin_moves_the_parts() {
             "final_joints_deg",
             "max_tcp_error_mm",
             "max_tracking_error_deg",
+            "mirror",
             "motions",
             "ok",
             "parts"

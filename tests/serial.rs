@@ -109,6 +109,7 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
                 "final_joints_deg",
                 "max_tcp_error_mm",
                 "max_tracking_error_deg",
+                "mirror",
                 "motions",
                 "ok",
                 "parts"

@@ -4,9 +4,8 @@ use armc_robot::Joints;
 use armc_runtime::report::{Backend, MirrorGap, RunReport, TraceRow};
 use serde_json::{json, Value};
 
-/// The summary JSON of cli.md. The serial backend adds `brought_home`; a run that mirrored the
-/// twin beside the real arm (`run --port --mirror`) adds `mirror` (absent otherwise: cli.md's
-/// `null`, and the keys of every other run unchanged).
+/// The summary JSON of cli.md. The serial backend adds `brought_home`; `mirror` is the gap to
+/// the twin beside the real arm (`run --port --mirror`), null for every other run.
 pub fn summary_json(r: &RunReport) -> Value {
     let mut v = json!({
         "ok": r.ok(),
@@ -27,9 +26,10 @@ pub fn summary_json(r: &RunReport) -> Value {
         }
         Backend::Sim(_) => {}
     }
-    if let Some(g) = &r.mirror {
-        v["mirror"] = json!({"max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples});
-    }
+    v["mirror"] = r
+        .mirror
+        .as_ref()
+        .map_or(Value::Null, |g| json!({"max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples}));
     v
 }
 
@@ -127,7 +127,7 @@ mod tests {
             parts: Vec::new(),
             mirror: None,
         };
-        assert!(!summary_json(&r).as_object().unwrap().contains_key("mirror"), "a run without --mirror is unchanged");
+        assert_eq!(summary_json(&r)["mirror"], Value::Null, "cli.md: null without --mirror");
         r.mirror = Some(MirrorGap { max_deg: [1.0, 2.0, 3.0], rms_deg: [0.5, 1.0, 1.5], samples: 40 });
         let m = &summary_json(&r)["mirror"];
         assert_eq!(m["max_gap_deg"], json!([1.0, 2.0, 3.0]));

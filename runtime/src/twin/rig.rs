@@ -188,7 +188,9 @@ mod tests {
         rig.send(&Command::Hello { protocol: PROTOCOL_VERSION, session: 1 });
         let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
         for (i, p) in points.iter_mut().enumerate() {
-            p.joints_mdeg = [200 * (i as i32 + 1), 90_000, -90_000]; // j1 at 20°/s
+            // j1 accelerating from rest at 300°/s² (the firmware refuses a jump in speed).
+            let t = (i + 1) as f64 * 0.01;
+            p.joints_mdeg = [(150_000.0 * t * t).round() as i32, 90_000, -90_000];
         }
         rig.send(&Command::Setpoints { session: 1, first: 0, count: 16, points });
         rig.poll();
@@ -210,9 +212,9 @@ mod tests {
             assert_eq!(tel.index, t / 10, "at {t} ms");
             assert_eq!(tel.state, State::Running as u8);
         }
-        // The twin moves toward the ramp (1.2° commanded at 60 ms, 2.8° at 140 ms), behind it.
+        // The twin moves toward the ramp (0.54° commanded at 60 ms, 2.94° at 140 ms), behind it.
         let j1 = rig.motors().joints_deg()[0];
-        assert!(j1 > 0.3 && j1 < 2.8, "j1 = {j1}");
+        assert!(j1 > 0.1 && j1 < 2.94, "j1 = {j1}");
     }
 
     #[test]
