@@ -37,6 +37,8 @@ fn pick_and_place_on_the_twin_moves_the_parts() {
             "duration_s",
             "fault",
             "final_joints_deg",
+            "goals",
+            "incidents",
             "max_tcp_error_mm",
             "max_tracking_error_deg",
             "mirror",

@@ -107,6 +107,8 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
                 "duration_s",
                 "fault",
                 "final_joints_deg",
+                "goals",
+                "incidents",
                 "max_tcp_error_mm",
                 "max_tracking_error_deg",
                 "mirror",

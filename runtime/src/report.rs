@@ -1,6 +1,5 @@
 //! What a run reports, whichever backend ran it: the twin or the robot over serial. Plain data:
-//! the command line writes it as the summary JSON and the trace CSV. (cli.md's `incidents` and
-//! `goals` join [`RunReport`] when the twin reports them.)
+//! the command line writes it as the summary JSON and the trace CSV.
 
 use armc_robot::Joints;
 
@@ -58,6 +57,59 @@ pub struct TraceRow {
     pub amps: Option<[f64; 3]>,
     pub tcp_mm: [f64; 3],
     pub magnet: bool,
+}
+
+/// Something that happened to the arm or a part that a real cell would not forgive: a collision
+/// stops the run at once (it is also the run's fault); the others let the run finish, which then
+/// ends with exit status 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IncidentKind {
+    /// The arm, or the part it carries, touched something other than a pick or a place.
+    Collision,
+    /// The magnet was switched on and picked nothing within its reach time.
+    NothingPicked,
+    /// A part was released more than a few millimetres above its support.
+    Dropped,
+    /// A part fell away from the magnet while it moved, or left the cell.
+    Lost,
+    /// A part moved by another part.
+    Pushed,
+    /// A part that ended on a side other than the one it stood on.
+    KnockedOver,
+    /// A part slid on the magnet's face: the motion asked for more than the holding force.
+    Slipped,
+}
+
+impl IncidentKind {
+    /// The `kind` of the summary JSON: `collision`, `nothing_picked`, ….
+    pub fn as_str(self) -> &'static str {
+        match self {
+            IncidentKind::Collision => "collision",
+            IncidentKind::NothingPicked => "nothing_picked",
+            IncidentKind::Dropped => "dropped",
+            IncidentKind::Lost => "lost",
+            IncidentKind::Pushed => "pushed",
+            IncidentKind::KnockedOver => "knocked_over",
+            IncidentKind::Slipped => "slipped",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Incident {
+    pub kind: IncidentKind,
+    /// Time since the run started (s).
+    pub t_s: f64,
+    /// The program line running then, where known.
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+/// How many of a scene's goals the run met.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Goals {
+    pub met: usize,
+    pub total: usize,
 }
 
 /// Where a part of the scene started and ended.
@@ -132,11 +184,16 @@ pub struct RunReport {
     pub parts: Vec<PartReport>,
     /// The twin beside the real arm, when the run mirrored it.
     pub mirror: Option<MirrorGap>,
+    /// What happened to the arm and the parts, in time order (the twin).
+    pub incidents: Vec<Incident>,
+    /// The scene's goals, if it states any (the twin).
+    pub goals: Option<Goals>,
 }
 
 impl RunReport {
+    /// No fault, no incident, every goal met: what `ok` (exit status 0) means.
     pub fn ok(&self) -> bool {
-        self.fault.is_none()
+        self.fault.is_none() && self.incidents.is_empty() && self.goals.is_none_or(|g| g.met == g.total)
     }
 
     /// Parts that ended at least 5 mm from where they started.

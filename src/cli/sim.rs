@@ -101,12 +101,14 @@ pub fn run_sim(
         }
     }
     print_summary(path, &report, wall, plan.robot.motion.following_error_deg);
-    match &report.fault {
-        None => ExitCode::Success,
-        Some(f) => {
-            eprintln!("armc run: fault at t = {:.2} s: {}", f.at_s, f.message);
-            ExitCode::ExecutionFault
-        }
+    if let Some(f) = &report.fault {
+        eprintln!("armc run: fault at t = {:.2} s: {}", f.at_s, f.message);
+    }
+    // Incidents and unmet goals were printed with the summary; they fail the run as a fault does.
+    if report.ok() {
+        ExitCode::Success
+    } else {
+        ExitCode::ExecutionFault
     }
 }
 
@@ -138,6 +140,13 @@ fn print_summary(path: &Path, r: &RunReport, wall: f64, tolerance: f64) {
                 if p.held { " (still held)" } else { "" }
             );
         }
+    }
+    for i in &r.incidents {
+        let line = i.line.map(|l| format!(", line {l}")).unwrap_or_default();
+        println!("  {:<18} t = {:.2} s{line}: {}", i.kind.as_str().replace('_', " "), i.t_s, i.message);
+    }
+    if let Some(g) = r.goals {
+        println!("  goals met          {} of {}", g.met, g.total);
     }
     println!("  {}", if r.ok() { "ok" } else { "FAULT" });
 }

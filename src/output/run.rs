@@ -26,6 +26,12 @@ pub fn summary_json(r: &RunReport) -> Value {
         }
         Backend::Sim(_) => {}
     }
+    v["incidents"] = r
+        .incidents
+        .iter()
+        .map(|i| json!({"kind": i.kind.as_str(), "t_s": i.t_s, "line": i.line, "message": i.message}))
+        .collect();
+    v["goals"] = r.goals.map_or(Value::Null, |g| json!({"met": g.met, "total": g.total}));
     v["mirror"] = r
         .mirror
         .as_ref()
@@ -126,6 +132,8 @@ mod tests {
             fault: None,
             parts: Vec::new(),
             mirror: None,
+            incidents: Vec::new(),
+            goals: None,
         };
         assert_eq!(summary_json(&r)["mirror"], Value::Null, "cli.md: null without --mirror");
         r.mirror = Some(MirrorGap { max_deg: [1.0, 2.0, 3.0], rms_deg: [0.5, 1.0, 1.5], samples: 40 });

@@ -103,6 +103,8 @@ pub fn run(
         fault: None,
         parts: Vec::new(),
         mirror: None,
+        incidents: Vec::new(),
+        goals: None,
     };
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;

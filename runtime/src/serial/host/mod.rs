@@ -163,6 +163,8 @@ fn session(
         fault: None,
         parts: Vec::new(),
         mirror: None,
+        incidents: Vec::new(),
+        goals: None,
     };
     let ready = match handshake::connect(link, session, robot, opts, events)? {
         handshake::Outcome::Ready(r) => r,
