@@ -734,4 +734,9 @@ fn a_robot_name_longer_than_the_protocol_carries_is_refused_up_front() {
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(err.contains(long) && err.contains("at most 32"), "{err}");
+    // The firmware side: an emulator for that description refuses to start, saying why.
+    let out = armc(&["emulate", "--robot", robot.to_str().unwrap()]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(long) && err.contains("at most 32"), "{err}");
 }

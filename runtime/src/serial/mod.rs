@@ -8,7 +8,8 @@ pub mod host;
 pub mod link;
 
 use armc_fw_core::machine::Config;
-use armc_fw_core::protocol::MAX_NAME;
+/// The longest robot name the protocol carries (bytes).
+pub use armc_fw_core::protocol::MAX_NAME;
 use armc_robot::{Actuated, Joints, Robot};
 
 /// What the firmware enforces for a robot description (its limits, speeds, servos and name).

@@ -2,6 +2,9 @@
 
 use crate::protocol::MAX_NAME;
 use armc_robot::builtin::EEZYBOT_MK2;
+
+// A board built for the default description must be able to say its name in a HelloAck.
+const _: () = assert!(EEZYBOT_MK2.name.len() <= crate::protocol::MAX_NAME);
 use armc_robot::{Actuated, Joints, Limits, Servo};
 
 /// What the firmware enforces and drives: the robot's limits, speeds and accelerations, its
