@@ -46,3 +46,38 @@ pub fn tmp(group: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
+
+/// An `armc emulate` process (run from the workspace root) and the port it serves, killed when
+/// dropped.
+#[allow(dead_code)]
+pub struct Emulator {
+    pub child: std::process::Child,
+    pub port: String,
+}
+
+#[allow(dead_code)]
+impl Emulator {
+    pub fn start(args: &[&str]) -> Emulator {
+        use std::io::BufRead;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_armc"))
+            .arg("emulate")
+            .args(args)
+            .current_dir(root())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("armc emulate starts");
+        let mut line = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let port = line.trim().strip_prefix("port: ").unwrap_or_else(|| panic!("first line {line:?}")).to_string();
+        assert!(port.starts_with("/dev/"), "{port}");
+        Emulator { child, port }
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

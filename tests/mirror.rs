@@ -15,43 +15,13 @@ use armc_planner::plan::Plan;
 use armc_robot::{Joints, Robot};
 use armc_runtime::mirror::Mirror;
 use armc_runtime::report::MirrorGap;
-use common::root;
+use common::{root, Emulator};
 use serialport::TTYPort;
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, Command as Process, Stdio};
+use std::io::{Read, Write};
+use std::process::Command as Process;
 use std::time::{Duration, Instant};
 
 const WEAK: &str = "tests/fixtures/robots/weak-motor.toml";
-
-/// An emulator process, killed when dropped.
-struct Emulator {
-    child: Child,
-    port: String,
-}
-
-impl Emulator {
-    fn start(args: &[&str]) -> Emulator {
-        let mut child = Process::new(env!("CARGO_BIN_EXE_armc"))
-            .arg("emulate")
-            .args(args)
-            .current_dir(root())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("armc emulate starts");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-        let port = line.trim().strip_prefix("port: ").unwrap_or_else(|| panic!("first line {line:?}")).to_string();
-        Emulator { child, port }
-    }
-}
-
-impl Drop for Emulator {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 fn load(spec: &str) -> Robot {
     Robot::load(spec, Some(&root()), &armc::files::description_reader()).unwrap()
