@@ -531,7 +531,12 @@ fn a_robot_that_never_moves_trips_the_following_error_check() {
 fn a_robot_reporting_impossible_joints_is_stopped() {
     let (code, err, _, _) = against(Fake::ImpossibleJoints);
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("outside its limits") && err.contains("j1 = 170.00°"), "{err}");
+    assert!(
+        err.contains("armc run: outside limits at t = ")
+            && err.contains("outside its limits")
+            && err.contains("j1 = 170.00°"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -539,7 +544,12 @@ fn a_robot_that_stops_crediting_ends_the_run_within_a_second() {
     let (code, err, _, after) = against(Fake::StopsCrediting);
     let after = after.expect("the fake gave its 32 slots");
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("no progress for 500 ms") && err.contains("no credit returned"), "{err}");
+    assert!(
+        err.contains("armc run: no progress at t = ")
+            && err.contains("no progress for 500 ms")
+            && err.contains("no credit returned"),
+        "{err}"
+    );
     // The last credit was 320 ms of ticks before the fake's queue ran dry; the run ends 500 ms
     // after that.
     assert!(after < Duration::from_millis(1500), "{after:?}");

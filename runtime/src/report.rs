@@ -16,6 +16,11 @@ pub enum FaultKind {
     FirmwareFault,
     /// Ctrl-C: the robot was told to stop.
     StopRequested,
+    /// The robot: measured joints outside the limits.
+    OutsideLimits,
+    /// The robot: no progress (an index standing still, no credit, no acknowledgement, a Hold,
+    /// a resend storm) though the link answers.
+    NoProgress,
 }
 
 impl FaultKind {
@@ -27,6 +32,8 @@ impl FaultKind {
             FaultKind::Refused => "refused",
             FaultKind::FirmwareFault => "firmware_fault",
             FaultKind::StopRequested => "stop_requested",
+            FaultKind::OutsideLimits => "outside_limits",
+            FaultKind::NoProgress => "no_progress",
         }
     }
 

@@ -154,7 +154,7 @@ impl<'s, 'a> Watch<'s, 'a> {
         let tolerance = self.robot.motion.following_error_deg;
         if let Err(b) = self.robot.limits.check(measured, tolerance * ARRIVAL_FRACTION) {
             return stop(
-                FaultKind::FollowingError,
+                FaultKind::OutsideLimits,
                 format!("the robot reports measured joints outside its limits ({b}) {}", self.where_text()),
             );
         }
@@ -209,7 +209,7 @@ impl<'s, 'a> Watch<'s, 'a> {
     pub fn check(&self, waiting_ack: bool, short_of_credit: bool) -> Option<(FaultKind, String)> {
         if self.resends > RESEND_BOUND {
             return Some((
-                FaultKind::LinkLost,
+                FaultKind::NoProgress,
                 format!(
                     "{} resends in a row, none acknowledged: the link or the robot is lost {}",
                     self.resends,
@@ -220,7 +220,7 @@ impl<'s, 'a> Watch<'s, 'a> {
         if let Some(reached) = self.reached_end {
             if reached.elapsed() > Duration::from_millis(SETTLE_MS) {
                 return Some((
-                    FaultKind::LinkLost,
+                    FaultKind::NoProgress,
                     format!(
                         "the robot did not report coming to rest within {SETTLE_MS} ms of its last tick {}",
                         self.where_text()
@@ -239,6 +239,6 @@ impl<'s, 'a> Watch<'s, 'a> {
             Some(_) if short_of_credit => "no credit returned (its queue stays full)".to_string(),
             Some(t) => format!("its index stands at {}", t.index),
         };
-        Some((FaultKind::LinkLost, format!("no progress for {STALL_MS} ms: {why} {}", self.where_text())))
+        Some((FaultKind::NoProgress, format!("no progress for {STALL_MS} ms: {why} {}", self.where_text())))
     }
 }
