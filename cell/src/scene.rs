@@ -1,7 +1,10 @@
-//! Scenes: fixtures (tables, pedestals, pallets) and ferromagnetic parts, from a TOML file.
+//! Scenes: the table, fixtures (pedestals, feeders, pallets), parts and goals, from a TOML file.
 //!
 //! ```toml
 //! name = "pick and place cell"
+//! [table]                      # the surface everything stands on; without it parts that
+//! size_mm = [600, 600, 10]     # fall below z = 0 are lost
+//! center_mm = [150, 0, -5]
 //! [[fixtures]]
 //! name = "feeder"
 //! size_mm = [60, 140, 70]      # x, y, z
@@ -9,21 +12,47 @@
 //! [[parts]]
 //! name = "cube 1"
 //! size_mm = [20, 20, 20]
-//! mass_g = 8
+//! mass_g = 63                  # 20 mm of steel (7.85 g/cm³)
 //! center_mm = [240, -60, 80]
+//! [[goals]]
+//! part = "cube 1"
+//! center_mm = [200, 100, 80]   # where its centre must end
+//! tolerance_mm = 5
 //! ```
 
 use serde::Deserialize;
+
+/// A scene larger than this is refused (a typo, or hostile input), so the twin stays fast.
+pub const MAX_PARTS: usize = 1000;
+pub const MAX_FIXTURES: usize = 1000;
+/// No size or coordinate is larger than this (mm): 100 m.
+pub const MAX_MM: f64 = 100_000.0;
+/// No part weighs more than this (g): 1 t.
+pub const MAX_MASS_G: f64 = 1.0e6;
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     #[serde(default)]
     pub name: String,
+    /// The surface the cell stands on, if the scene states one.
+    #[serde(default)]
+    pub table: Option<Table>,
     #[serde(default)]
     pub fixtures: Vec<Fixture>,
     #[serde(default)]
     pub parts: Vec<Part>,
+    /// Where parts must end: the twin reports how many of these a run met.
+    #[serde(default)]
+    pub goals: Vec<Goal>,
+}
+
+/// The table: a fixed box like a fixture, whose top is the cell's floor.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table {
+    pub size_mm: [f64; 3],
+    pub center_mm: [f64; 3],
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -41,30 +70,139 @@ pub struct Part {
     pub size_mm: [f64; 3],
     pub mass_g: f64,
     pub center_mm: [f64; 3],
+    /// Steel (the magnet pulls it) or not (it only blocks the magnet's pull); steel by default.
+    #[serde(default = "yes")]
+    pub magnetic: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A part's place at the end of a run: its centre within `tolerance_mm` of `center_mm`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Goal {
+    pub part: String,
+    pub center_mm: [f64; 3],
+    pub tolerance_mm: f64,
+}
+
+impl Table {
+    /// The height of its top (mm).
+    pub fn top_mm(&self) -> f64 {
+        self.center_mm[2] + self.size_mm[2] / 2.0
+    }
 }
 
 impl Scene {
     /// Parses and checks a scene; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Scene, String> {
         let scene: Scene = toml::from_str(text).map_err(|e| format!("scene {source}: {}", e.to_string().trim()))?;
-        for (kind, name, size) in scene
-            .fixtures
-            .iter()
-            .map(|f| ("fixture", &f.name, f.size_mm))
-            .chain(scene.parts.iter().map(|p| ("part", &p.name, p.size_mm)))
-        {
-            if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-                return Err(format!("scene {source}: {kind} '{name}': size_mm must be positive"));
-            }
-        }
-        for p in &scene.parts {
-            if !(p.mass_g.is_finite() && p.mass_g > 0.0) {
-                return Err(format!("scene {source}: part '{}': mass_g must be positive", p.name));
-            }
-            if p.center_mm.iter().any(|c| !c.is_finite()) {
-                return Err(format!("scene {source}: part '{}': center_mm must be finite", p.name));
-            }
-        }
+        scene.validate().map_err(|e| format!("scene {source}: {e}"))?;
         Ok(scene)
+    }
+
+    /// Every fixed box of the cell: the table (named "table") and the fixtures.
+    pub fn solids(&self) -> impl Iterator<Item = Fixture> + '_ {
+        let table =
+            self.table.iter().map(|t| Fixture { name: "table".into(), size_mm: t.size_mm, center_mm: t.center_mm });
+        table.chain(self.fixtures.iter().cloned())
+    }
+
+    /// The floor: a part whose centre falls below it has left the cell (the table's top, or
+    /// z = 0 without a table).
+    pub fn floor_mm(&self) -> f64 {
+        self.table.as_ref().map_or(0.0, |t| t.top_mm().min(0.0))
+    }
+
+    /// Checks sizes, masses, positions, names and goals, naming what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.parts.len() > MAX_PARTS {
+            return Err(format!("{} parts, more than the {MAX_PARTS} a scene may have", self.parts.len()));
+        }
+        if self.fixtures.len() > MAX_FIXTURES {
+            return Err(format!("{} fixtures, more than the {MAX_FIXTURES} a scene may have", self.fixtures.len()));
+        }
+        if self.goals.len() > MAX_PARTS {
+            return Err(format!("{} goals, more than the {MAX_PARTS} a scene may have", self.goals.len()));
+        }
+        let boxes = self
+            .solids()
+            .map(|f| ("fixture", f.name, f.size_mm, f.center_mm))
+            .chain(self.parts.iter().map(|p| ("part", p.name.clone(), p.size_mm, p.center_mm)));
+        for (kind, name, size, center) in boxes {
+            if size.iter().any(|s| !(s.is_finite() && *s > 0.0 && *s <= MAX_MM)) {
+                return Err(format!("{kind} '{name}': size_mm must be positive and at most {MAX_MM} mm"));
+            }
+            if center.iter().any(|c| !(c.is_finite() && c.abs() <= MAX_MM)) {
+                return Err(format!("{kind} '{name}': center_mm must be finite and within {MAX_MM} mm"));
+            }
+        }
+        for (i, p) in self.parts.iter().enumerate() {
+            if !(p.mass_g.is_finite() && p.mass_g > 0.0 && p.mass_g <= MAX_MASS_G) {
+                return Err(format!("part '{}': mass_g must be positive and at most {MAX_MASS_G} g", p.name));
+            }
+            if p.name.trim().is_empty() {
+                return Err(format!("part {}: name must not be empty", i + 1));
+            }
+        }
+        let mut names: Vec<&str> = self.parts.iter().map(|p| p.name.as_str()).collect();
+        names.sort_unstable();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("two parts are named '{}': goals name parts, so names must differ", w[0]));
+        }
+        for g in &self.goals {
+            if names.binary_search(&g.part.as_str()).is_err() {
+                return Err(format!("goal for '{}': the scene has no part of that name", g.part));
+            }
+            if g.center_mm.iter().any(|c| !(c.is_finite() && c.abs() <= MAX_MM)) {
+                return Err(format!("goal for '{}': center_mm must be finite and within {MAX_MM} mm", g.part));
+            }
+            if !(g.tolerance_mm.is_finite() && g.tolerance_mm > 0.0) {
+                return Err(format!("goal for '{}': tolerance_mm must be positive", g.part));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PART: &str = "[[parts]]\nname='a'\nsize_mm=[20,20,20]\nmass_g=63\ncenter_mm=[0,0,10]\n";
+
+    #[test]
+    fn a_scene_with_a_table_and_goals_parses() {
+        let text = format!(
+            "[table]\nsize_mm=[600,600,10]\ncenter_mm=[150,0,-5]\n{PART}[[goals]]\npart='a'\ncenter_mm=[1,2,10]\ntolerance_mm=3\n"
+        );
+        let s = Scene::from_toml(&text, "s").unwrap();
+        assert_eq!(s.floor_mm(), 0.0);
+        assert_eq!(s.solids().next().unwrap().name, "table");
+        assert!(s.parts[0].magnetic);
+        assert_eq!(s.goals[0].tolerance_mm, 3.0);
+        assert_eq!(Scene::default().floor_mm(), 0.0);
+    }
+
+    #[test]
+    fn nonsense_is_refused_with_its_name() {
+        let bad = |text: &str, word: &str| {
+            let e = Scene::from_toml(text, "cell.toml").unwrap_err();
+            assert!(e.contains(word) && e.contains("cell.toml"), "{e}");
+        };
+        bad(&PART.replace("[20,20,20]", "[0,20,20]"), "size_mm");
+        bad(&PART.replace("[20,20,20]", "[1e300,20,20]"), "size_mm");
+        bad(&PART.replace("mass_g=63", "mass_g=nan"), "mass_g");
+        bad(&PART.replace("[0,0,10]", "[0,inf,10]"), "center_mm");
+        bad(&format!("{PART}{PART}"), "two parts");
+        bad(&format!("{PART}[[goals]]\npart='b'\ncenter_mm=[0,0,0]\ntolerance_mm=1\n"), "'b'");
+        bad(&format!("{PART}[[goals]]\npart='a'\ncenter_mm=[0,0,0]\ntolerance_mm=0\n"), "tolerance_mm");
+        bad("[table]\nsize_mm=[1,1,-1]\ncenter_mm=[0,0,0]\n", "table");
+        let many: String = (0..=MAX_PARTS)
+            .map(|i| format!("[[parts]]\nname='{i}'\nsize_mm=[1,1,1]\nmass_g=1\ncenter_mm=[0,0,0]\n"))
+            .collect();
+        bad(&many, "parts");
     }
 }

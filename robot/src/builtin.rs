@@ -38,3 +38,18 @@ pub const EEZYBOT_MK2: BuiltIn = BuiltIn {
         Servo { coordinate: Coordinate::Phi, offset_deg: 90.0, gain: 1.0, pulse_min_us: 500.0, pulse_max_us: 2500.0 },
     ],
 };
+
+/// The electromagnet's numbers: what `[magnet]` of `robots/eezybot-mk2.toml` says, and the default
+/// of a description without that section.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MagnetNumbers {
+    pub holding_force_n: f64,
+    pub face_mm: f64,
+    pub falloff_mm: f64,
+    pub reach_mm: f64,
+    pub friction: f64,
+}
+
+/// The Grove electromagnet of the dissertation's gripper (robot.md: about 1 kg, 10 N, at contact).
+pub const MAGNET: MagnetNumbers =
+    MagnetNumbers { holding_force_n: 10.0, face_mm: 20.0, falloff_mm: 1.0, reach_mm: 10.0, friction: 0.4 };

@@ -44,6 +44,9 @@ pub struct Robot {
     pub motor: Motor,
     pub controller: Controller,
     pub twin: Twin,
+    /// The electromagnet at the tool (defaults: the built-in arm's, [`crate::builtin::MAGNET`]).
+    #[serde(default)]
+    pub magnet: Magnet,
     /// Where the description's file is and how it was read, for the files it names; `None`
     /// when built in.
     #[serde(skip)]
@@ -87,7 +90,40 @@ pub struct Twin {
     pub physics_hz: f64,
     pub tool_level_stiffness: f64,
     pub tool_level_damping: f64,
-    pub magnet_reach_mm: f64,
+}
+
+/// The electromagnet at the tool, as the twin models it: its face (a square, facing down from
+/// the TCP) pulls the first steel part in front of it with
+/// `holding_force_n · overlap / (1 + gap / falloff_mm)²` up to `reach_mm` away, where overlap is
+/// the share of the face over the part; a part on the face stays while the motion asks for less
+/// than that pull (along the face's normal) and less than `friction` times what is left of it
+/// (along the face).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Magnet {
+    /// The pull on a steel part covering the whole face, at contact (N).
+    pub holding_force_n: f64,
+    /// The side of the face (mm).
+    pub face_mm: f64,
+    /// The gap at which the pull falls to a quarter (mm).
+    pub falloff_mm: f64,
+    /// Beyond this gap the magnet pulls nothing (mm).
+    pub reach_mm: f64,
+    /// Friction coefficient of a steel part on the face.
+    pub friction: f64,
+}
+
+impl Default for Magnet {
+    fn default() -> Magnet {
+        let m = crate::builtin::MAGNET;
+        Magnet {
+            holding_force_n: m.holding_force_n,
+            face_mm: m.face_mm,
+            falloff_mm: m.falloff_mm,
+            reach_mm: m.reach_mm,
+            friction: m.friction,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -399,7 +435,6 @@ impl Robot {
         positive("twin.physics_hz", t.physics_hz)?;
         positive("twin.tool_level_stiffness", t.tool_level_stiffness)?;
         finite("twin.tool_level_damping", t.tool_level_damping)?;
-        positive("twin.magnet_reach_mm", t.magnet_reach_mm)?;
         finite("twin.model_turn_deg", t.model_turn_deg)?;
         for (f, v) in [
             ("twin.turntable", &t.turntable),
@@ -410,6 +445,19 @@ impl Robot {
             if v.is_empty() {
                 return Err(format!("{f} must name at least one solid of the model"));
             }
+        }
+        let mg = &self.magnet;
+        for (f, v) in [
+            ("magnet.holding_force_n", mg.holding_force_n),
+            ("magnet.face_mm", mg.face_mm),
+            ("magnet.falloff_mm", mg.falloff_mm),
+            ("magnet.reach_mm", mg.reach_mm),
+        ] {
+            positive(f, v)?;
+        }
+        finite("magnet.friction", mg.friction)?;
+        if mg.friction < 0.0 {
+            return Err(format!("magnet.friction must not be negative, but is {}", mg.friction));
         }
         if t.physics_hz < self.controller.rate_hz {
             return Err("twin.physics_hz must be at least controller.rate_hz".into());
@@ -463,6 +511,12 @@ mod tests {
         assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
         assert_eq!(b.following_error_deg, r.motion.following_error_deg);
         assert_eq!(b.servos.as_slice(), r.servos.as_slice());
+        let m = crate::builtin::MAGNET;
+        assert_eq!(
+            [m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
+            [r.magnet.holding_force_n, r.magnet.face_mm, r.magnet.falloff_mm, r.magnet.reach_mm, r.magnet.friction]
+        );
+        assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");
     }
 
     fn with(change: impl Fn(&mut Robot)) -> String {
@@ -479,6 +533,8 @@ mod tests {
         assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
         assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
         assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
+        assert!(with(|r| r.magnet.holding_force_n = 0.0).contains("magnet.holding_force_n"));
+        assert!(with(|r| r.magnet.friction = -0.1).contains("magnet.friction"));
     }
 
     #[test]

@@ -4,5 +4,7 @@
 //! the mirror).
 
 pub mod arm;
+pub mod incidents;
+pub mod magnet;
 pub mod rig;
 pub mod sim;

@@ -4,6 +4,8 @@
 //! description's tolerance ends the run with a fault.
 
 use super::arm::{Arm, FIXTURES, PARTS};
+use super::incidents::{self, Watch};
+use super::magnet::{Magnet, PartBody};
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::pi_design;
 use armc_cell::scene::Scene;
@@ -18,14 +20,6 @@ pub const SETTLE_S: f64 = 0.3;
 pub struct Options {
     /// Pace the simulation to the wall clock.
     pub realtime: bool,
-}
-
-struct SimPart {
-    name: String,
-    body: RigidBodyHandle,
-    half_mm: [f64; 3],
-    start_mm: [f64; 3],
-    hold: Option<ImpulseJointHandle>,
 }
 
 fn mm(v: Vector) -> [f64; 3] {
@@ -47,7 +41,7 @@ pub fn run(
 ) -> Result<RunReport, String> {
     let robot = &plan.robot;
     let mut arm = Arm::build(robot)?;
-    for f in &scene.fixtures {
+    for f in scene.solids() {
         let c = ColliderBuilder::cuboid(
             (f.size_mm[0] / 2000.0) as f32,
             (f.size_mm[1] / 2000.0) as f32,
@@ -58,7 +52,7 @@ pub fn run(
         .collision_groups(InteractionGroups::new(FIXTURES, PARTS, InteractionTestMode::And));
         arm.world.insert_collider(c, None);
     }
-    let mut parts: Vec<SimPart> = Vec::new();
+    let mut parts: Vec<PartBody> = Vec::new();
     for p in &scene.parts {
         // A part may sleep while it rests: the magnet's joint wakes it.
         let body = arm.world.insert_body(RigidBodyBuilder::dynamic().translation(metres(p.center_mm)));
@@ -70,13 +64,15 @@ pub fn run(
         .mass((p.mass_g / 1000.0) as f32)
         .friction(0.8)
         .collision_groups(InteractionGroups::new(PARTS, PARTS | FIXTURES, InteractionTestMode::And));
-        arm.world.insert_collider(c, Some(body));
-        parts.push(SimPart {
+        let collider = arm.world.insert_collider(c, Some(body));
+        parts.push(PartBody {
             name: p.name.clone(),
             body,
+            collider,
             half_mm: p.size_mm.map(|s| s / 2.0),
             start_mm: p.center_mm,
-            hold: None,
+            magnetic: p.magnetic,
+            mass_kg: p.mass_g / 1000.0,
         });
     }
 
@@ -89,10 +85,10 @@ pub fn run(
     let end = plan.duration + SETTLE_S;
     let steps = (end * physics_hz).ceil() as u64;
     let tolerance = robot.motion.following_error_deg;
-    let reach = robot.twin.magnet_reach_mm;
+    let mut magnet = Magnet::new(robot.magnet, &arm, &parts);
+    let mut watch = Watch::new(scene, &parts);
 
     let mut volts = [0.0; 3];
-    let mut magnet = false;
     let mut report = RunReport {
         backend: Backend::Sim(SimRun { physics_steps: 0 }),
         duration_s: 0.0,
@@ -140,10 +136,8 @@ pub fn run(
             }
             let tcp = arm.tcp_mm();
             max_tcp_error_mm = max_tcp_error_mm.max(armc_robot::geometry::dist(tcp, robot.fk(s.joints)));
-            if s.magnet != magnet {
-                magnet = s.magnet;
-                switch_magnet(&mut arm, &mut parts, magnet, tcp, reach);
-            }
+            magnet.switch(s.magnet, &mut arm, t);
+            watch.observe(&mut arm, &mut magnet, &parts, plan, t);
             on_row(&TraceRow {
                 t,
                 cmd_deg: s.joints,
@@ -151,7 +145,7 @@ pub fn run(
                 volts,
                 amps: Some(last_amps),
                 tcp_mm: tcp,
-                magnet,
+                magnet: magnet.is_on(),
             });
             progress(t, end);
             if report.fault.is_some() {
@@ -167,6 +161,7 @@ pub fn run(
         }
         let out = arm.drive(volts);
         last_amps = out.map(|o| o.i);
+        magnet.step(&mut arm, &parts, t);
         arm.step();
         physics_steps += 1;
         report.duration_s = t + dt;
@@ -174,45 +169,20 @@ pub fn run(
     report.backend = Backend::Sim(SimRun { physics_steps });
     report.max_tcp_error_mm = Some(max_tcp_error_mm);
     report.final_joints_deg = arm.coordinates().joints_deg();
+    watch.finish(&mut arm, &mut magnet, &parts, plan, report.duration_s);
+    let end_mm: Vec<[f64; 3]> = parts.iter().map(|p| mm(arm.world.bodies[p.body].translation())).collect();
+    report.goals = incidents::grade(scene, &parts, &end_mm, magnet.held(), &watch);
+    report.incidents = watch.incidents;
     report.parts = parts
         .iter()
-        .map(|p| PartReport {
+        .zip(end_mm)
+        .enumerate()
+        .map(|(i, (p, end_mm))| PartReport {
             name: p.name.clone(),
             start_mm: p.start_mm,
-            end_mm: mm(arm.world.bodies[p.body].translation()),
-            held: p.hold.is_some(),
+            end_mm,
+            held: magnet.held() == Some(i),
         })
         .collect();
     Ok(report)
-}
-
-/// Switches the magnet: on, it holds the part whose top is within `reach` of the magnet face
-/// (above or below: the arm's links pass through parts, and a loaded arm sags a little) and
-/// under it; off, it lets go.
-fn switch_magnet(arm: &mut Arm, parts: &mut [SimPart], on: bool, tcp: [f64; 3], reach: f64) {
-    if !on {
-        for p in parts.iter_mut() {
-            if let Some(j) = p.hold.take() {
-                arm.world.remove_impulse_joint(j);
-            }
-        }
-        return;
-    }
-    let tool_pose = *arm.world.bodies[arm.tool].position();
-    let candidate = parts
-        .iter_mut()
-        .filter(|p| p.hold.is_none())
-        .filter_map(|p| {
-            let c = mm(arm.world.bodies[p.body].translation());
-            let top = c[2] + p.half_mm[2];
-            let gap = tcp[2] - top;
-            let off = (c[0] - tcp[0]).hypot(c[1] - tcp[1]);
-            (gap.abs() <= reach && off <= p.half_mm[0].max(p.half_mm[1])).then_some((gap.abs() + off, p))
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    if let Some((_, part)) = candidate {
-        let part_pose = *arm.world.bodies[part.body].position();
-        let joint = FixedJointBuilder::new().local_frame1(tool_pose.inverse() * part_pose).local_frame2(Pose::IDENTITY);
-        part.hold = Some(arm.world.insert_impulse_joint(arm.tool, part.body, joint));
-    }
 }

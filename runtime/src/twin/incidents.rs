@@ -1,0 +1,256 @@
+//! The incident watch: what happens to the parts that a real cell would not forgive, each
+//! reported when it happens (time, the program line running, the part), and the scene's goals
+//! graded at the end. What counts (the thresholds below are the grader's, not the arm's):
+//! - **nothing picked**: the magnet was switched on and went off again (or the run ended) without
+//!   a part ever coming onto its face;
+//! - **dropped**: a part let go of more than [`DROP_MM`] above whatever is under it;
+//! - **lost**: a part fell from the magnet while it was on (the motion or the part's weight asked
+//!   for more than the holding force), or left the cell (its centre below the table's top, or
+//!   below z = 0 without a table: it is then taken out of the run);
+//! - **slipped**: a part slid more than [`SLIP_MM`] along the magnet's face;
+//! - **pushed**: a part at rest, not on the magnet, moved more than [`PUSH_MM`] (a part dropped
+//!   onto it, or carried into it);
+//! - **knocked over**: a part came to rest tilted by more than [`TILT_DEG`].
+//!
+//! A scene without parts and fixtures is the arm alone: no part incidents then.
+
+use super::arm::Arm;
+use super::magnet::{Event, Magnet, PartBody};
+use crate::report::{Goals, Incident, IncidentKind};
+use armc_cell::scene::Scene;
+use armc_planner::plan::{Plan, SegmentKind};
+use rapier3d::parry::query::ShapeCastOptions;
+use rapier3d::prelude::*;
+
+/// A part released higher than this above its support was dropped (mm).
+pub const DROP_MM: f64 = 5.0;
+/// A part that slid this far on the magnet's face slipped (mm).
+pub const SLIP_MM: f64 = 3.0;
+/// A part at rest moved this far by something else was pushed (mm).
+pub const PUSH_MM: f64 = 5.0;
+/// A part resting tilted this far from how it stood was knocked over (degrees).
+pub const TILT_DEG: f64 = 30.0;
+/// A part slower than this is at rest (mm/s).
+const REST_MM_S: f64 = 5.0;
+
+#[derive(Clone, Debug, Default)]
+struct Watched {
+    /// Where it rests, while it rests untouched by the magnet.
+    rest_mm: Option<[f64; 3]>,
+    lost: bool,
+    knocked: bool,
+    slipped: bool,
+}
+
+pub struct Watch {
+    active: bool,
+    floor_mm: f64,
+    parts: Vec<Watched>,
+    /// The line of the MAGNET ON in effect and whether it has picked anything yet.
+    on: Option<(Option<usize>, bool)>,
+    pub incidents: Vec<Incident>,
+}
+
+fn mm(v: Vector) -> [f64; 3] {
+    [v.x as f64 * 1000.0, v.y as f64 * 1000.0, v.z as f64 * 1000.0]
+}
+
+/// The line of the statement running at `t`; for `magnet` the MAGNET statement in effect.
+pub fn line_at(plan: &Plan, t: f64, magnet: bool) -> Option<usize> {
+    let n = plan.segments.partition_point(|s| s.t_start <= t);
+    let mut segments = plan.segments[..n].iter().rev();
+    if magnet {
+        segments.find(|s| s.kind == SegmentKind::Magnet).map(|s| s.line)
+    } else {
+        segments.find(|s| s.kind != SegmentKind::Print).map(|s| s.line)
+    }
+}
+
+impl Watch {
+    pub fn new(scene: &Scene, parts: &[PartBody]) -> Watch {
+        Watch {
+            active: !(scene.parts.is_empty() && scene.fixtures.is_empty() && scene.table.is_none()),
+            floor_mm: scene.floor_mm(),
+            parts: vec![Watched::default(); parts.len()],
+            on: None,
+            incidents: Vec::new(),
+        }
+    }
+
+    fn report(&mut self, kind: IncidentKind, t_s: f64, line: Option<usize>, message: String) {
+        if self.active {
+            self.incidents.push(Incident { kind, t_s, line, message });
+        }
+    }
+
+    /// After a controller period at time `t`: the magnet's events since the last call, and the
+    /// parts as they are now.
+    pub fn observe(&mut self, arm: &mut Arm, magnet: &mut Magnet, parts: &[PartBody], plan: &Plan, t: f64) {
+        for (te, e) in magnet.take_events() {
+            self.event(arm, parts, plan, te, e);
+        }
+        if let (Some(i), Some(d)) = (magnet.held(), magnet.slid_mm(arm, parts)) {
+            if d > SLIP_MM && !self.parts[i].slipped {
+                self.parts[i].slipped = true;
+                let message = format!(
+                    "{} slid {d:.0} mm along the magnet's face: the motion asked for more than its grip",
+                    parts[i].name
+                );
+                self.report(IncidentKind::Slipped, t, line_at(plan, t, false), message);
+            }
+        }
+        for (i, p) in parts.iter().enumerate() {
+            if self.parts[i].lost {
+                continue;
+            }
+            let b = &arm.world.bodies[p.body];
+            let at = mm(b.translation());
+            let resting = (b.linvel().length() as f64) * 1000.0 < REST_MM_S;
+            let up = b.rotation() * Vector::Z;
+            let tilt = (up.z as f64).clamp(-1.0, 1.0).acos().to_degrees();
+            let on_magnet = magnet.held() == Some(i) || magnet.pulled() == Some(i);
+            if at[2] < self.floor_mm {
+                self.parts[i].lost = true;
+                let below = if self.floor_mm == 0.0 { "z = 0" } else { "the table's top" };
+                let message =
+                    format!("{} fell out of the cell (below {below}; the scene states no table under it)", p.name);
+                self.report(IncidentKind::Lost, t, line_at(plan, t, false), message);
+                arm.world.bodies[p.body].set_enabled(false);
+                continue;
+            }
+            let w = &mut self.parts[i];
+            if on_magnet {
+                w.rest_mm = None;
+                continue;
+            }
+            match w.rest_mm {
+                None if resting => w.rest_mm = Some(at),
+                Some(r) if armc_robot::geometry::dist(r, at) > PUSH_MM => {
+                    w.rest_mm = None;
+                    let d = armc_robot::geometry::dist(r, at);
+                    let message = format!(
+                        "{} was pushed {d:.0} mm from where it rested at ({:.0}, {:.0}, {:.0}) mm",
+                        p.name, r[0], r[1], r[2]
+                    );
+                    self.report(IncidentKind::Pushed, t, line_at(plan, t, false), message);
+                }
+                _ => {}
+            }
+            let w = &mut self.parts[i];
+            if resting && tilt > TILT_DEG && !w.knocked {
+                w.knocked = true;
+                let message = format!("{} was knocked over: it rests tilted {tilt:.0}° from how it stood", p.name);
+                self.report(IncidentKind::KnockedOver, t, line_at(plan, t, false), message);
+            }
+        }
+    }
+
+    fn event(&mut self, arm: &Arm, parts: &[PartBody], plan: &Plan, t: f64, e: Event) {
+        match e {
+            Event::Switched { on: true } => self.on = Some((line_at(plan, t, true), false)),
+            Event::Switched { on: false } => self.end_of_on(arm, parts, t),
+            Event::Picked { part } => {
+                if let Some((_, picked)) = &mut self.on {
+                    *picked = true;
+                }
+                self.parts[part].slipped = false;
+            }
+            Event::Fell { part } => {
+                let message = format!(
+                    "{} fell from the magnet: the motion or its weight asked for more than the holding force",
+                    parts[part].name
+                );
+                self.report(IncidentKind::Lost, t, line_at(plan, t, false), message);
+            }
+            Event::Released { part } => {
+                let p = &parts[part];
+                let (height, under) = support_below(arm, parts, part);
+                if height > DROP_MM {
+                    let message = match under {
+                        Some(u) => format!("{} was let go {height:.0} mm above {u}", p.name),
+                        None => format!("{} was let go with nothing under it", p.name),
+                    };
+                    self.report(IncidentKind::Dropped, t, line_at(plan, t, true), message);
+                }
+            }
+        }
+    }
+
+    fn end_of_on(&mut self, arm: &Arm, parts: &[PartBody], t: f64) {
+        if let Some((line, false)) = self.on.take() {
+            let tcp = arm.tcp_mm();
+            let nearest = parts
+                .iter()
+                .map(|p| (armc_robot::geometry::dist(tcp, mm(arm.world.bodies[p.body].translation())), &p.name))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let near =
+                nearest.map(|(d, n)| format!("; the nearest part, {n}, is {d:.0} mm from it")).unwrap_or_default();
+            let message = format!(
+                "MAGNET ON picked nothing: no steel part came onto the face at ({:.0}, {:.0}, {:.0}) mm{near}",
+                tcp[0], tcp[1], tcp[2]
+            );
+            self.report(IncidentKind::NothingPicked, t, line, message);
+        }
+    }
+
+    /// The end of the run at `t`: a magnet still on that picked nothing.
+    pub fn finish(&mut self, arm: &mut Arm, magnet: &mut Magnet, parts: &[PartBody], plan: &Plan, t: f64) {
+        self.observe(arm, magnet, parts, plan, t);
+        self.end_of_on(arm, parts, t);
+    }
+
+    /// Whether the part left the cell.
+    pub fn lost(&self, part: usize) -> bool {
+        self.parts.get(part).is_some_and(|w| w.lost)
+    }
+}
+
+/// How far the part's bottom is above what is under it (mm), and what that is ("the table",
+/// "cube 2"); infinitely far and `None` with nothing under it.
+fn support_below(arm: &Arm, parts: &[PartBody], part: usize) -> (f64, Option<String>) {
+    let p = &parts[part];
+    let pose = *arm.world.bodies[p.body].position();
+    let arm_bodies = [arm.base, arm.turntable, arm.upper_arm, arm.forearm, arm.tool];
+    let not_arm = move |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|b| !arm_bodies.contains(&b));
+    let filter = QueryFilter::default().exclude_sensors().exclude_rigid_body(p.body).predicate(&not_arm);
+    let Some(shape) = arm.world.colliders.get(p.collider).map(|c| c.shared_shape().clone()) else {
+        return (f64::INFINITY, None);
+    };
+    let options = ShapeCastOptions::with_max_time_of_impact(100.0);
+    match arm.world.cast_shape(&pose, Vector::new(0.0, 0.0, -1.0), &*shape, options, filter) {
+        Some((hit, cast)) => {
+            let name = match parts.iter().find(|q| q.collider == hit) {
+                Some(q) => q.name.clone(),
+                None => "a fixture".to_string(),
+            };
+            (cast.time_of_impact as f64 * 1000.0, Some(name))
+        }
+        None => (f64::INFINITY, None),
+    }
+}
+
+/// How many of the scene's goals the parts met at the end: a part's centre within the goal's
+/// tolerance of its place, not on the magnet and not lost. `None` for a scene without goals.
+pub fn grade(
+    scene: &Scene,
+    parts: &[PartBody],
+    end_mm: &[[f64; 3]],
+    held: Option<usize>,
+    watch: &Watch,
+) -> Option<Goals> {
+    if scene.goals.is_empty() {
+        return None;
+    }
+    let met = scene
+        .goals
+        .iter()
+        .filter(|g| {
+            parts.iter().position(|p| p.name == g.part).is_some_and(|i| {
+                held != Some(i)
+                    && !watch.lost(i)
+                    && armc_robot::geometry::dist(end_mm[i], g.center_mm) <= g.tolerance_mm
+            })
+        })
+        .count();
+    Some(Goals { met, total: scene.goals.len() })
+}
