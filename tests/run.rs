@@ -78,11 +78,14 @@ fn every_example_runs_without_a_scene() {
 fn an_overloaded_arm_faults_with_exit_3() {
     let scene = std::fs::read_to_string(root().join("examples/pick_and_place.scene.toml")).unwrap();
     let heavy = tmp("heavy.toml");
-    std::fs::write(&heavy, scene.replacen("mass_g = 8", "mass_g = 3000", 1)).unwrap();
+    std::fs::write(&heavy, scene.replacen("mass_g = 63", "mass_g = 3000", 1)).unwrap();
     let summary = tmp("heavy.json");
+    // A magnet that holds 3 kg (the Grove one lets go of it: a `lost` incident).
     let o = armc(&[
         "run",
         "--sim",
+        "--robot",
+        "tests/fixtures/robots/strong-magnet.toml",
         "examples/pick_and_place.arm",
         "--scene",
         heavy.to_str().unwrap(),

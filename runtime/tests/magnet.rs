@@ -149,7 +149,7 @@ fn a_weak_magnet_lets_the_cube_slip_on_a_fast_swing() {
     p.robot.magnet.holding_force_n = 0.8; // grip 0.4 · (0.8 − 0.62) N: 1.1 m/s² of sideways pull
     let r = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 63.0)), "s").unwrap());
     let k = kinds(&r);
-    assert!(k.contains(&IncidentKind::Slipped) || k.contains(&IncidentKind::Lost), "{:?}", r.incidents);
+    assert_eq!(k.first(), Some(&IncidentKind::Slipped), "{:?}", r.incidents);
     let mut p = planned(&transfer(PICK, PLACE, 0.0, 0.0));
     p.robot.magnet.holding_force_n = 10.0;
     assert!(run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 63.0)), "s").unwrap()).ok());

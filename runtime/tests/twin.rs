@@ -60,7 +60,10 @@ fn pick_and_place_moves_every_cube_to_its_pallet_slot() {
 fn a_part_heavier_than_the_motors_can_lift_ends_in_a_following_error() {
     let mut scene = Scene::from_toml(&example("pick_and_place.scene.toml"), "scene").unwrap();
     scene.parts[0].mass_g = 3000.0; // 3 kg of steel on a hobby servo arm
-    let (r, rows) = simulate(&example("pick_and_place.arm"), &scene);
+    let mut p = planned(&example("pick_and_place.arm"));
+    p.robot.magnet.holding_force_n = 100.0; // a magnet that holds it: the motors give up first
+    let mut rows = Vec::new();
+    let r = run(&p, &scene, Options::default(), &mut |row| rows.push(*row), &mut |_, _| {}).unwrap();
     let f = r.fault.as_ref().expect("a following-error fault");
     assert_eq!(f.kind.as_str(), "following_error");
     assert!(f.message.contains("lags its setpoint"), "{}", f.message);

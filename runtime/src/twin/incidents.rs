@@ -40,6 +40,8 @@ struct Watched {
     lost: bool,
     knocked: bool,
     slipped: bool,
+    /// Fell from the magnet since it was switched on (reported once: it may be caught again).
+    fell: bool,
 }
 
 pub struct Watch {
@@ -147,7 +149,10 @@ impl Watch {
 
     fn event(&mut self, arm: &Arm, parts: &[PartBody], plan: &Plan, t: f64, e: Event) {
         match e {
-            Event::Switched { on: true } => self.on = Some((line_at(plan, t, true), false)),
+            Event::Switched { on: true } => {
+                self.on = Some((line_at(plan, t, true), false));
+                self.parts.iter_mut().for_each(|w| w.fell = false);
+            }
             Event::Switched { on: false } => self.end_of_on(arm, parts, t),
             Event::Picked { part } => {
                 if let Some((_, picked)) = &mut self.on {
@@ -155,13 +160,15 @@ impl Watch {
                 }
                 self.parts[part].slipped = false;
             }
-            Event::Fell { part } => {
+            Event::Fell { part } if !self.parts[part].fell => {
+                self.parts[part].fell = true;
                 let message = format!(
                     "{} fell from the magnet: the motion or its weight asked for more than the holding force",
                     parts[part].name
                 );
                 self.report(IncidentKind::Lost, t, line_at(plan, t, false), message);
             }
+            Event::Fell { .. } => {}
             Event::Released { part } => {
                 let p = &parts[part];
                 let (height, under) = support_below(arm, parts, part);

@@ -172,7 +172,7 @@ impl Magnet {
             return;
         }
         let tool_pose = *arm.world.bodies[arm.tool].position();
-        let tcp = arm.tcp_mm().map(|c| metres(c));
+        let tcp = arm.tcp_mm().map(metres);
         let face = Vector::new(tcp[0], tcp[1], tcp[2]);
         let down = tool_pose.rotation * Vector::new(0.0, 0.0, -1.0);
         if let Some(h) = &self.hold {
@@ -245,7 +245,7 @@ impl Magnet {
     fn attach(&mut self, arm: &mut Arm, parts: &[PartBody], i: usize, gap_mm: f64, down: Vector, overlap: f64, t: f64) {
         let part = &parts[i];
         let tool_pose = *arm.world.bodies[arm.tool].position();
-        let tcp = arm.tcp_mm().map(|c| metres(c));
+        let tcp = arm.tcp_mm().map(metres);
         let face = Vector::new(tcp[0], tcp[1], tcp[2]);
         {
             // The last fraction of a millimetre: set it on the face, moving with the tool.
