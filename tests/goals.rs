@@ -53,7 +53,7 @@ fn a_goal_unmet_fails_the_run_with_exit_3() {
     assert_eq!(s["ok"], false);
     assert_eq!(s["fault"], serde_json::Value::Null, "no fault: the run finished");
     assert_eq!(s["goals"], serde_json::json!({"met": 3, "total": 4}));
-    assert!(out.contains("goals met          3 of 4") && out.contains("FAULT"), "{out}");
+    assert!(out.contains("goals met          3 of 4") && out.contains("NOT OK: goals met 3 of 4"), "{out}");
 }
 
 #[test]

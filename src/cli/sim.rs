@@ -6,7 +6,7 @@ use super::program::load_plan;
 use super::render::{print_io, print_plain, progress_bar, say};
 use super::run::RunOutputs;
 use armc::files;
-use armc::output::plot;
+use armc::output::{plot, run};
 use armc_cell::scene::Scene;
 use armc_lang::{Code, Diagnostic};
 use armc_runtime::report::RunReport;
@@ -142,11 +142,10 @@ fn print_summary(path: &Path, r: &RunReport, wall: f64, tolerance: f64) {
         }
     }
     for i in &r.incidents {
-        let line = i.line.map(|l| format!(", line {l}")).unwrap_or_default();
-        println!("  {:<18} t = {:.2} s{line}: {}", i.kind.as_str().replace('_', " "), i.t_s, i.message);
+        println!("{}", run::incident_text(i));
     }
     if let Some(g) = r.goals {
         println!("  goals met          {} of {}", g.met, g.total);
     }
-    println!("  {}", if r.ok() { "ok" } else { "FAULT" });
+    println!("  {}", run::verdict_text(r));
 }

@@ -1,7 +1,7 @@
 //! What `armc run` writes: the summary JSON and the trace CSV (cli.md), for either backend.
 
 use armc_robot::Joints;
-use armc_runtime::report::{Backend, MirrorGap, RunReport, TraceRow};
+use armc_runtime::report::{Backend, Incident, MirrorGap, RunReport, TraceRow};
 use serde_json::{json, Value};
 
 /// The summary JSON of cli.md. The serial backend adds `brought_home`; `mirror` is the gap to
@@ -37,6 +37,33 @@ pub fn summary_json(r: &RunReport) -> Value {
         .as_ref()
         .map_or(Value::Null, |g| json!({"max_gap_deg": g.max_deg, "rms_gap_deg": g.rms_deg, "samples": g.samples}));
     v
+}
+
+/// One incident as the printed summary lists it: `  dropped            t = 5.71 s, line 10: …`.
+pub fn incident_text(i: &Incident) -> String {
+    let line = i.line.map(|l| format!(", line {l}")).unwrap_or_default();
+    format!("  {:<18} t = {:.2} s{line}: {}", i.kind.as_str().replace('_', " "), i.t_s, i.message)
+}
+
+/// The printed summary's last line: `ok`, `FAULT` (the run stopped), or what else failed it:
+/// `NOT OK: 2 incidents, goals met 3 of 4`.
+pub fn verdict_text(r: &RunReport) -> String {
+    if r.ok() {
+        return "ok".into();
+    }
+    if r.fault.is_some() {
+        return "FAULT".into();
+    }
+    let mut why = Vec::new();
+    match r.incidents.len() {
+        0 => {}
+        1 => why.push("1 incident".to_string()),
+        n => why.push(format!("{n} incidents")),
+    }
+    if let Some(g) = r.goals.filter(|g| g.met < g.total) {
+        why.push(format!("goals met {} of {}", g.met, g.total));
+    }
+    format!("NOT OK: {}", why.join(", "))
 }
 
 /// The trace CSV's header (cli.md).
@@ -118,6 +145,35 @@ mod tests {
         let empty = trace_line_mirrored(&row(), None);
         assert_eq!(empty.split(',').count(), header.split(',').count());
         assert_eq!(trace_header(false), TRACE_HEADER);
+    }
+
+    #[test]
+    fn the_verdict_says_what_failed_the_run() {
+        use armc_runtime::report::{Goals, IncidentKind};
+        let mut r = RunReport {
+            backend: Backend::Sim(armc_runtime::report::SimRun { physics_steps: 1 }),
+            duration_s: 1.0,
+            motions: 1,
+            max_tracking_error_deg: [0.0; 3],
+            max_tcp_error_mm: None,
+            final_joints_deg: Joints::new(0.0, 90.0, -90.0),
+            fault: None,
+            parts: Vec::new(),
+            mirror: None,
+            incidents: Vec::new(),
+            goals: Some(Goals { met: 2, total: 2 }),
+        };
+        assert_eq!(verdict_text(&r), "ok");
+        r.goals = Some(Goals { met: 1, total: 2 });
+        assert_eq!(verdict_text(&r), "NOT OK: goals met 1 of 2");
+        let i = Incident { kind: IncidentKind::NothingPicked, t_s: 1.5, line: Some(14), message: "m".into() };
+        assert_eq!(incident_text(&i), "  nothing picked     t = 1.50 s, line 14: m");
+        r.incidents = vec![i.clone(), i];
+        assert_eq!(verdict_text(&r), "NOT OK: 2 incidents, goals met 1 of 2");
+        let j = summary_json(&r);
+        assert_eq!(j["incidents"][0]["kind"], "nothing_picked");
+        assert_eq!(j["incidents"][1]["line"], 14);
+        assert_eq!(j["goals"], json!({"met": 1, "total": 2}));
     }
 
     #[test]
