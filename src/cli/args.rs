@@ -88,7 +88,7 @@ pub enum Command {
     },
     /// Run a program: on the digital twin (--sim), or on the robot over serial (--port).
     #[command(
-        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: on the twin, a following error (the arm could not follow the plan), a\ncollision, an incident to a part (nothing picked, dropped, lost, slipped, pushed, knocked over)\nor a goal of the scene not met; on the robot, a refusal (another robot or protocol version, a latched fault without --clear-fault), a\nfirmware fault, the arm off the plan or outside its limits, no progress for 500 ms, a lost link\nor Ctrl-C; the robot is told to stop first."
+        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: on the twin, a following error (the arm could not follow the plan), a\ncollision, an incident to a part (nothing picked, dropped, lost, slipped, pushed, knocked over)\nor a goal of the scene not met; on the robot, a refusal (another robot or protocol version, a\nlatched fault without --clear-fault), a firmware fault, the arm off the plan or outside its\nlimits, no progress for 500 ms, a lost link or Ctrl-C; the robot is told to stop first."
     )]
     Run {
         /// The .arm file to run.
