@@ -5,6 +5,7 @@
 pub use armc_fw_core as firmware;
 pub use armc_lang as lang;
 
+pub mod experiment;
 pub mod mirror;
 pub mod motor;
 pub mod report;

@@ -19,6 +19,13 @@ pub fn pi_design(robot: &Robot) -> PiDesign {
     }
 }
 
+/// Physics steps per controller period: the description makes it a whole number
+/// (`twin.physics_hz` a multiple of `controller.rate_hz`), so the controller runs on exactly its
+/// period, the one its Tustin coefficients assume.
+pub fn steps_per_period(robot: &Robot) -> usize {
+    (robot.twin.physics_hz / robot.controller.rate_hz).round().max(1.0) as usize
+}
+
 /// Runs a velocity reference through the PI at its rate (zero-order hold) and the motor at
 /// `physics_hz`; returns (time, speed, motor output) at every physics step.
 pub fn velocity_response(
