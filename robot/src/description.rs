@@ -44,6 +44,7 @@ pub struct Robot {
     pub motor: Motor,
     pub controller: Controller,
     pub twin: Twin,
+    pub magnet: Magnet,
     /// Where the description's file is and how it was read, for the files it names; `None`
     /// when built in.
     #[serde(skip)]
@@ -84,10 +85,17 @@ pub struct Twin {
     pub upper_arm: Vec<String>,
     pub forearm: Vec<String>,
     pub tool: Vec<String>,
+    /// A whole multiple of `controller.rate_hz`: the controller runs on exactly its period.
     pub physics_hz: f64,
-    pub tool_level_stiffness: f64,
-    pub tool_level_damping: f64,
     pub magnet_reach_mm: f64,
+}
+
+/// The electromagnet on the tool.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Magnet {
+    /// Its mass, carried by the tool at the magnet's face (g).
+    pub mass_g: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -397,8 +405,6 @@ impl Robot {
         positive("controller.position_gain_per_s", c.position_gain_per_s)?;
         let t = &self.twin;
         positive("twin.physics_hz", t.physics_hz)?;
-        positive("twin.tool_level_stiffness", t.tool_level_stiffness)?;
-        finite("twin.tool_level_damping", t.tool_level_damping)?;
         positive("twin.magnet_reach_mm", t.magnet_reach_mm)?;
         finite("twin.model_turn_deg", t.model_turn_deg)?;
         for (f, v) in [
@@ -411,8 +417,16 @@ impl Robot {
                 return Err(format!("{f} must name at least one solid of the model"));
             }
         }
-        if t.physics_hz < self.controller.rate_hz {
-            return Err("twin.physics_hz must be at least controller.rate_hz".into());
+        let per_period = t.physics_hz / self.controller.rate_hz;
+        if per_period < 1.0 || (per_period - per_period.round()).abs() > 1e-9 || per_period > 1e6 {
+            return Err(format!(
+                "twin.physics_hz must be a whole multiple of controller.rate_hz ({} Hz), so that the controller runs on exactly its period: {} Hz is {per_period} steps a period",
+                self.controller.rate_hz, t.physics_hz
+            ));
+        }
+        finite("magnet.mass_g", self.magnet.mass_g)?;
+        if self.magnet.mass_g < 0.0 || self.magnet.mass_g > 1e5 {
+            return Err(format!("magnet.mass_g must lie within 0..100000 g, but is {}", self.magnet.mass_g));
         }
         Ok(())
     }
@@ -479,6 +493,9 @@ mod tests {
         assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
         assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
         assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
+        assert!(with(|r| r.twin.physics_hz = 1000.0).contains("whole multiple"));
+        assert!(with(|r| r.twin.physics_hz = f64::NAN).contains("twin.physics_hz"));
+        assert!(with(|r| r.magnet.mass_g = -1.0).contains("magnet.mass_g"));
     }
 
     #[test]

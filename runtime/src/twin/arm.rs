@@ -1,14 +1,16 @@
-//! The arm in rapier3d: five links on a multibody chain, shaped and weighed by the SimTwo
+//! The arm in rapier3d: the links on a multibody chain, shaped and weighed by the SimTwo
 //! model's solids, driven by three motor models through their gears.
 //!
 //! The links and their joints (positions from the description's geometry, at HOME):
-//! base (fixed) —j1 about z— turntable —j2 about −y— upper arm —j3 about −y— forearm
-//! —about −y— tool. The real arm's parallelograms are represented by what they do:
-//! - servo 3 turns the forearm's absolute angle φ = j2 + j3, so its torque acts between the
-//!   forearm and the turntable (the upper arm feels none of it);
-//! - the tool stays level, so a stiff joint motor holds the tool at −φ relative to the forearm.
+//! base (fixed) —j1 about z— turntable —j2 about −y— upper arm —about −y— elbow —φ about −y—
+//! forearm —about −y— tool. The real arm's parallelograms are rigid constraints, as they are on
+//! the arm: the elbow frame is coupled to −j2 (it stays parallel to the turntable, like the
+//! parallelogram's rear link), so the forearm's own joint is the absolute angle φ = j2 + j3 that
+//! servo 3 turns; the tool is coupled to −φ, so it stays level.
 //!
-//! The motors' own inertia (reflected through their gears) is added to the links they turn.
+//! Each joint's damping is zero: the motors' viscous friction (the description's `B`, in the motor
+//! model) is the only damping. The motors' own inertia, reflected through their gears (`J·n²`),
+//! is each driven joint's armature: about the joint's own axis only.
 
 use crate::motor::{MotorModel, MotorOutput};
 use armc_cell::simtwo::Shape;
@@ -32,13 +34,10 @@ pub struct Arm {
     pub upper_arm: RigidBodyHandle,
     pub forearm: RigidBodyHandle,
     pub tool: RigidBodyHandle,
-    tool_joint: MultibodyJointHandle,
     motors: MotorModel,
     gear: [f64; 3],
     /// TCP in the tool's frame, metres.
     tcp_local: Vector,
-    stiffness: f64,
-    damping: f64,
 }
 
 /// The arm's actuated coordinates (j1, j2, φ): radians and radians per second.
@@ -77,27 +76,19 @@ impl Arm {
         world.integration_parameters.length_unit = 0.01;
         world.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
         let turn = Rotation::from_rotation_z(robot.twin.model_turn_deg.to_radians() as f32);
-        let reflected = |k: usize| robot.motor.inertia_kg_m2 * robot.motor.gear_ratio[k].powi(2);
 
         // Each link's frame: at its pivot at HOME, axes parallel to the world's.
         let pivots = [v(0.0, 0.0, 0.0), v(0.0, 0.0, d1), v(0.0, 0.0, d1 + d2), v(d3, 0.0, d1 + d2)];
-        let mut body = |pivot: Vector, extra_inertia: f64, fixed: bool| {
+        let mut body = |pivot: Vector, fixed: bool| {
             let builder = if fixed { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
-            let mut b = builder.translation(pivot).can_sleep(false);
-            if extra_inertia > 0.0 {
-                b = b.additional_mass_properties(MassProperties::new(
-                    Vector::ZERO,
-                    0.0,
-                    Vector::splat(extra_inertia as f32),
-                ));
-            }
-            world.insert_body(b)
+            world.insert_body(builder.translation(pivot).can_sleep(false))
         };
-        let base = body(Vector::ZERO, 0.0, true);
-        let turntable = body(pivots[0], reflected(0), false);
-        let upper_arm = body(pivots[1], reflected(1), false);
-        let forearm = body(pivots[2], reflected(2), false);
-        let tool = body(pivots[3], 0.0, false);
+        let base = body(Vector::ZERO, true);
+        let turntable = body(pivots[0], false);
+        let upper_arm = body(pivots[1], false);
+        let elbow = body(pivots[2], false);
+        let forearm = body(pivots[2], false);
+        let tool = body(pivots[3], false);
 
         let t = &robot.twin;
         for (names, handle, pivot, field) in [
@@ -114,33 +105,35 @@ impl Arm {
                 world.insert_collider(collider, Some(handle));
             }
         }
+        let tcp_local = v(g.tool_dx_mm / 1000.0, 0.0, g.tool_dz_mm / 1000.0);
+        // The electromagnet: its mass at the magnet's face.
+        let magnet = MassProperties::new(tcp_local, (robot.magnet.mass_g / 1000.0) as f32, Vector::ZERO);
+        world.bodies[tool].set_additional_mass_properties(magnet, true);
 
         // The chain: revolute joints with the description's limits, around HOME.
         let minus_y = Vector::new(0.0, -1.0, 0.0);
         let rad = |deg: f64| deg.to_radians() as f32;
         let l = &robot.limits;
+        let revolute =
+            |anchor: Vector| RevoluteJointBuilder::new(minus_y).local_anchor1(anchor).local_anchor2(Vector::ZERO);
         let j1 = RevoluteJointBuilder::new(Vector::Z)
             .local_anchor1(Vector::ZERO)
             .local_anchor2(Vector::ZERO)
             .limits([rad(l.j1_deg[0] - 2.0), rad(l.j1_deg[1] + 2.0)]);
-        let j2 = RevoluteJointBuilder::new(minus_y)
-            .local_anchor1(v(0.0, 0.0, d1))
-            .local_anchor2(Vector::ZERO)
-            .limits([rad(l.j2_deg[0] - home[1] - 2.0), rad(l.j2_deg[1] - home[1] + 2.0)]);
-        let j3 = RevoluteJointBuilder::new(minus_y)
-            .local_anchor1(v(0.0, 0.0, d2))
-            .local_anchor2(Vector::ZERO)
-            .limits([rad(l.j3_deg[0] - home[2] - 2.0), rad(l.j3_deg[1] - home[2] + 2.0)]);
-        let level = RevoluteJointBuilder::new(minus_y)
-            .local_anchor1(v(d3, 0.0, 0.0))
-            .local_anchor2(Vector::ZERO)
-            .motor_model(rapier3d::dynamics::MotorModel::ForceBased)
-            .motor_position(0.0, t.tool_level_stiffness as f32, t.tool_level_damping as f32);
+        let j2 = revolute(v(0.0, 0.0, d1)).limits([rad(l.j2_deg[0] - home[1] - 2.0), rad(l.j2_deg[1] - home[1] + 2.0)]);
+        let parallel = revolute(v(0.0, 0.0, d2));
+        let phi_home = home[1] + home[2];
+        let phi =
+            revolute(Vector::ZERO).limits([rad(l.phi_deg[0] - phi_home - 2.0), rad(l.phi_deg[1] - phi_home + 2.0)]);
+        let level = revolute(v(d3, 0.0, 0.0));
         let err = || "cannot join the arm's links".to_string();
-        world.insert_multibody_joint(base, turntable, j1).ok_or_else(err)?;
-        world.insert_multibody_joint(turntable, upper_arm, j2).ok_or_else(err)?;
-        world.insert_multibody_joint(upper_arm, forearm, j3).ok_or_else(err)?;
-        let tool_joint = world.insert_multibody_joint(forearm, tool, level).ok_or_else(err)?;
+        let h1 = world.insert_multibody_joint(base, turntable, j1).ok_or_else(err)?;
+        let h2 = world.insert_multibody_joint(turntable, upper_arm, j2).ok_or_else(err)?;
+        let he = world.insert_multibody_joint(upper_arm, elbow, parallel).ok_or_else(err)?;
+        let h3 = world.insert_multibody_joint(elbow, forearm, phi).ok_or_else(err)?;
+        let ht = world.insert_multibody_joint(forearm, tool, level).ok_or_else(err)?;
+        let reflected = [0, 1, 2].map(|k| robot.motor.inertia_kg_m2 * robot.motor.gear_ratio[k].powi(2));
+        constrain(&mut world, [h1, h2, he, h3, ht], reflected).ok_or_else(err)?;
         Ok(Arm {
             world,
             base,
@@ -148,12 +141,9 @@ impl Arm {
             upper_arm,
             forearm,
             tool,
-            tool_joint,
             motors: MotorModel::from_description(&robot.motor),
             gear: robot.motor.gear_ratio,
-            tcp_local: v(g.tool_dx_mm / 1000.0, 0.0, g.tool_dz_mm / 1000.0),
-            stiffness: t.tool_level_stiffness,
-            damping: t.tool_level_damping,
+            tcp_local,
         })
     }
 
@@ -175,6 +165,13 @@ impl Arm {
         let w2 = b[self.upper_arm].angvel().dot(axis) as f64;
         let w3 = b[self.forearm].angvel().dot(axis) as f64;
         Coordinates { position: [j1, j2, phi], speed: [w1, w2, w3] }
+    }
+
+    /// How far the tool is from level: its angle to the turntable about the joints' axis (degrees;
+    /// the parallelogram makes it 0).
+    pub fn tool_tilt_deg(&self) -> f64 {
+        let x = self.rot(self.turntable).inverse() * (self.rot(self.tool) * Vector::X);
+        (x.z as f64).atan2(x.x as f64).to_degrees()
     }
 
     /// The TCP (the magnet's face) in millimetres.
@@ -201,23 +198,44 @@ impl Arm {
         bodies[self.turntable].add_torque(Vector::Z * tau[0] - axis * (tau[1] + tau[2]), true);
         bodies[self.upper_arm].add_torque(axis * tau[1], true);
         bodies[self.forearm].add_torque(axis * tau[2], true);
-        // Keep the tool level: its angle to the forearm is −(φ − φ_home), φ_home = 0.
-        if let Some((mb, link)) = self.world.multibody_joints.get_mut(self.tool_joint) {
-            if let Some(l) = mb.link_mut(link) {
-                l.joint.data.set_motor_position(
-                    JointAxis::AngX,
-                    -(c.position[2] as f32),
-                    self.stiffness as f32,
-                    self.damping as f32,
-                );
-            }
-        }
         out
     }
 
     pub fn step(&mut self) {
         self.world.step();
     }
+}
+
+/// The multibody's joints (j1, j2, the elbow, φ, the tool): no damping but the motors' own, the
+/// motors' reflected inertia as the armature of j1, j2 and φ, and the parallelograms as couplings
+/// (elbow = −j2, tool = −φ: every joint is 0 at HOME).
+fn constrain(world: &mut PhysicsWorld, joints: [MultibodyJointHandle; 5], reflected: [f64; 3]) -> Option<()> {
+    let mut link = [0usize; 5];
+    for (k, h) in joints.iter().enumerate() {
+        link[k] = world.multibody_joints.get(*h)?.1;
+    }
+    let (mb, _) = world.multibody_joints.get_mut(joints[0])?;
+    // The fixed base's root resolves to no degree of freedom here, so the indices are final.
+    mb.forward_kinematics(&world.bodies, false);
+    mb.damping_mut().fill(0.0);
+    for (k, driven) in [(0, Some(0)), (1, Some(1)), (2, None), (3, Some(2)), (4, None)] {
+        let dof = mb.link(link[k])?.assembly_id();
+        *mb.armature_mut().get_mut(dof)? = driven.map_or(0.0, |m| reflected[m]) as f32;
+    }
+    // A revolute joint's free axis is its local x (spatial coordinate 3).
+    let couple = |a: usize, b: usize| MultibodyDofCoupling {
+        link1: link[a],
+        dof1: 0,
+        axis1: 3,
+        link2: link[b],
+        dof2: 0,
+        axis2: 3,
+        coeff: -1.0,
+        offset: 0.0,
+    };
+    mb.add_dof_coupling(couple(1, 2));
+    mb.add_dof_coupling(couple(3, 4));
+    Some(())
 }
 
 /// A collider for a solid of the model, in the frame of the link whose pivot is `pivot`.

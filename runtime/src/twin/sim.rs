@@ -5,7 +5,7 @@
 
 use super::arm::{Arm, FIXTURES, PARTS};
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
-use crate::servo_loop::pi_design;
+use crate::servo_loop::{pi_design, steps_per_period};
 use armc_cell::scene::Scene;
 use armc_fw_core::controller::{JointController, Setpoint};
 use armc_planner::plan::Plan;
@@ -85,7 +85,7 @@ pub fn run(
     let mut ctl = [0, 1, 2].map(|k| JointController::new(design, kp, robot.motor.gear_ratio[k]));
     let physics_hz = robot.twin.physics_hz;
     let dt = 1.0 / physics_hz;
-    let per_tick = (physics_hz / design.rate_hz).round().max(1.0) as u64;
+    let per_tick = steps_per_period(robot) as u64;
     let end = plan.duration + SETTLE_S;
     let steps = (end * physics_hz).ceil() as u64;
     let tolerance = robot.motion.following_error_deg;
@@ -109,7 +109,6 @@ pub fn run(
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
     let started = std::time::Instant::now();
-    let mut last_amps = [0.0; 3];
     for n in 0..steps {
         let t = n as f64 * dt;
         if n % per_tick == 0 {
@@ -144,12 +143,15 @@ pub fn run(
                 magnet = s.magnet;
                 switch_magnet(&mut arm, &mut parts, magnet, tcp, reach);
             }
+            // Every column of the row is of this instant: the motors' currents as the new
+            // voltages meet the measured speeds.
+            let out = arm.drive(volts);
             on_row(&TraceRow {
                 t,
                 cmd_deg: s.joints,
                 meas_deg: meas,
                 volts,
-                amps: Some(last_amps),
+                amps: Some(out.map(|o| o.i)),
                 tcp_mm: tcp,
                 magnet,
             });
@@ -164,9 +166,9 @@ pub fn run(
                     std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
                 }
             }
+        } else {
+            arm.drive(volts);
         }
-        let out = arm.drive(volts);
-        last_amps = out.map(|o| o.i);
         arm.step();
         physics_steps += 1;
         report.duration_s = t + dt;
