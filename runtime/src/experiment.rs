@@ -291,3 +291,14 @@ pub fn on_twin(robot: &Robot, test: &Test) -> Result<Response, String> {
 pub fn home_actuated(robot: &Robot) -> Actuated {
     robot.home.joints_deg.actuated()
 }
+
+/// Runs an experiment on the robot at `port`. It needs the firmware's open-loop test mode
+/// (protocol 4, a build that drives DC motors and measures their speed), which this firmware
+/// does not have yet: refused with the reason, before anything is sent.
+pub fn on_port(port: &str, _baud: u32, _robot: &Robot, _test: &Test) -> Result<Response, String> {
+    Err(format!(
+        "the robot at {port} cannot run motor experiments: they need the firmware's open-loop test mode (protocol \
+         version 4, a build that drives DC motors and measures their speed), which is not built yet; run the \
+         experiment on the twin with --sim"
+    ))
+}

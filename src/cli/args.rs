@@ -154,6 +154,10 @@ pub enum Command {
         #[arg(long, value_name = "P", default_value_t = 0.0)]
         drop_bytes: f64,
     },
+    /// The dissertation's motor experiments on one motor, on the twin (--sim) or the robot (--port):
+    /// an open-loop voltage step, or a step of the velocity PI with feed-forward.
+    #[command(subcommand)]
+    Experiment(ExperimentCommand),
     /// Forward kinematics: the TCP position (mm) of joint angles (degrees).
     #[command(allow_negative_numbers = true)]
     #[command(after_help = "Angles outside the limits still get their position, with a warning on stderr.\n\
@@ -198,4 +202,69 @@ pub struct RobotArg {
     /// Print plain numbers, or a JSON object.
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
+}
+
+#[derive(Subcommand)]
+pub enum ExperimentCommand {
+    /// Open-loop voltage step on one motor: steady speed, time constant, gain, current where
+    /// measured (the dissertation's Table 3.2 and Fig. 3.16).
+    #[command(allow_negative_numbers = true)]
+    #[command(
+        after_help = "Speeds are at the motor's output shaft. On the robot the voltage is capped so that the joint stays\nunder its speed limit (the output says so).\nExit status: 0 measured, 2 usage or I/O error, 3 the run failed or the robot refused the experiment."
+    )]
+    Step {
+        /// The motor: 1, 2 or 3 (the motors of j1, j2 and φ).
+        #[arg(long)]
+        joint: u8,
+        /// The step's voltage (V).
+        #[arg(long)]
+        volts: f64,
+        /// How long the step lasts at most (s; it ends early where the joint's travel runs out).
+        #[arg(long, default_value_t = 1.5)]
+        duration: f64,
+        #[command(flatten)]
+        opts: ExperimentOpts,
+    },
+    /// Step of the velocity PI with feed-forward on one motor: rise time, 2 % settling time,
+    /// overshoot (the dissertation's Fig. 4.2).
+    #[command(allow_negative_numbers = true)]
+    #[command(
+        after_help = "Speeds are at the motor's output shaft.\nExit status: 0 measured, 2 usage or I/O error, 3 the run failed or the robot refused the experiment."
+    )]
+    VelocityStep {
+        /// The motor: 1, 2 or 3 (the motors of j1, j2 and φ).
+        #[arg(long)]
+        joint: u8,
+        /// The reference speed (rad/s at the motor's shaft).
+        #[arg(long)]
+        speed: f64,
+        /// How long the step lasts at most (s).
+        #[arg(long, default_value_t = 1.5)]
+        duration: f64,
+        #[command(flatten)]
+        opts: ExperimentOpts,
+    },
+}
+
+/// Where an experiment runs and what it writes.
+#[derive(clap::Args)]
+pub struct ExperimentOpts {
+    /// On the digital twin: rapier3d physics, the motor models, the firmware's controllers.
+    #[arg(long)]
+    pub sim: bool,
+    /// On the robot at this serial port (or `armc emulate --twin`'s pseudo-terminal).
+    #[arg(long, value_name = "PATH", conflicts_with = "sim")]
+    pub port: Option<String>,
+    /// The serial port's speed (with --port).
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
+    /// Robot description: a built-in name or a .toml file.
+    #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]
+    pub robot: String,
+    /// Print the figures for people, or as one JSON object (with the curve at 100 Hz).
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+    /// Draw the speed against the reference, and the voltage and current (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }

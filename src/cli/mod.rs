@@ -6,6 +6,7 @@ mod args;
 mod check;
 mod emulate;
 mod exit;
+mod experiment;
 mod kin;
 mod plan;
 mod port;
@@ -14,7 +15,7 @@ mod render;
 mod run;
 mod sim;
 
-use args::{Cli, Command};
+use args::{Cli, Command, ExperimentCommand};
 use clap::Parser;
 pub use exit::ExitCode;
 
@@ -48,6 +49,12 @@ pub fn main() -> ExitCode {
         }
         Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes } => {
             emulate::emulate(&robot, log, start_joints, twin, flip_bytes, drop_bytes)
+        }
+        Command::Experiment(ExperimentCommand::Step { joint, volts, duration, opts }) => {
+            experiment::experiment(joint, armc_runtime::experiment::Drive::Volts(volts), duration, &opts)
+        }
+        Command::Experiment(ExperimentCommand::VelocityStep { joint, speed, duration, opts }) => {
+            experiment::experiment(joint, armc_runtime::experiment::Drive::Speed(speed), duration, &opts)
         }
         Command::Fk { joints, opts } => kin::fk(&joints, &opts),
         Command::Ik { point, opts } => kin::ik(&point, &opts),

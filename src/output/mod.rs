@@ -5,4 +5,5 @@
 pub mod diag;
 pub mod plan;
 pub mod plot;
+pub mod plot_experiment;
 pub mod run;
