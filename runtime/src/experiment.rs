@@ -231,7 +231,7 @@ pub fn on_twin(robot: &Robot, test: &Test) -> Result<Response, String> {
     let mut step = 0usize;
     // Bring the joint to the start and let it settle, everything under position control.
     while (step as f64) * dt < approach {
-        if step % per == 0 {
+        if step.is_multiple_of(per) {
             let c = arm.coordinates();
             let (p, w) = ramp(home[k], start, v, acc, step as f64 * dt);
             for j in 0..3 {
@@ -261,7 +261,7 @@ pub fn on_twin(robot: &Robot, test: &Test) -> Result<Response, String> {
             ));
             break;
         }
-        if n % per == 0 {
+        if n.is_multiple_of(per) {
             for j in 0..3 {
                 if j != k {
                     let sp = Setpoint { position: home[j].to_radians(), speed: 0.0 };

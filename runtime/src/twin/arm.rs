@@ -23,7 +23,7 @@ pub const ARM: Group = Group::GROUP_1;
 pub const PARTS: Group = Group::GROUP_2;
 pub const FIXTURES: Group = Group::GROUP_3;
 
-/// Solver iterations per physics step: at 1 kHz one keeps the joints (reduced coordinates)
+/// Solver iterations per physics step: at 900 Hz one keeps the joints (reduced coordinates)
 /// exact and the parts' contacts steady, and the twin runs over 100 times faster than real time.
 pub const SOLVER_ITERATIONS: usize = 1;
 
