@@ -43,6 +43,8 @@ pub const EEZYBOT_MK2: BuiltIn = BuiltIn {
 /// of a description without that section.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MagnetNumbers {
+    /// Carried by the tool at the magnet's face (g): the Grove board with its coil, an estimate.
+    pub mass_g: f64,
     pub holding_force_n: f64,
     pub face_mm: f64,
     pub falloff_mm: f64,
@@ -51,5 +53,11 @@ pub struct MagnetNumbers {
 }
 
 /// The Grove electromagnet of the dissertation's gripper (robot.md: about 1 kg, 10 N, at contact).
-pub const MAGNET: MagnetNumbers =
-    MagnetNumbers { holding_force_n: 10.0, face_mm: 20.0, falloff_mm: 1.0, reach_mm: 10.0, friction: 0.4 };
+pub const MAGNET: MagnetNumbers = MagnetNumbers {
+    mass_g: 18.0,
+    holding_force_n: 10.0,
+    face_mm: 20.0,
+    falloff_mm: 1.0,
+    reach_mm: 10.0,
+    friction: 0.4,
+};

@@ -87,9 +87,8 @@ pub struct Twin {
     pub upper_arm: Vec<String>,
     pub forearm: Vec<String>,
     pub tool: Vec<String>,
+    /// A whole multiple of `controller.rate_hz`: the controller runs on exactly its period.
     pub physics_hz: f64,
-    pub tool_level_stiffness: f64,
-    pub tool_level_damping: f64,
 }
 
 /// The electromagnet at the tool, as the twin models it: its face (a square, facing down from
@@ -101,6 +100,8 @@ pub struct Twin {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Magnet {
+    /// Its mass, carried by the tool at the magnet's face (g).
+    pub mass_g: f64,
     /// The pull on a steel part covering the whole face, at contact (N).
     pub holding_force_n: f64,
     /// The side of the face (mm).
@@ -117,6 +118,7 @@ impl Default for Magnet {
     fn default() -> Magnet {
         let m = crate::builtin::MAGNET;
         Magnet {
+            mass_g: m.mass_g,
             holding_force_n: m.holding_force_n,
             face_mm: m.face_mm,
             falloff_mm: m.falloff_mm,
@@ -433,8 +435,6 @@ impl Robot {
         positive("controller.position_gain_per_s", c.position_gain_per_s)?;
         let t = &self.twin;
         positive("twin.physics_hz", t.physics_hz)?;
-        positive("twin.tool_level_stiffness", t.tool_level_stiffness)?;
-        finite("twin.tool_level_damping", t.tool_level_damping)?;
         finite("twin.model_turn_deg", t.model_turn_deg)?;
         for (f, v) in [
             ("twin.turntable", &t.turntable),
@@ -459,8 +459,16 @@ impl Robot {
         if mg.friction < 0.0 {
             return Err(format!("magnet.friction must not be negative, but is {}", mg.friction));
         }
-        if t.physics_hz < self.controller.rate_hz {
-            return Err("twin.physics_hz must be at least controller.rate_hz".into());
+        let per_period = t.physics_hz / self.controller.rate_hz;
+        if per_period < 1.0 || (per_period - per_period.round()).abs() > 1e-9 || per_period > 1e6 {
+            return Err(format!(
+                "twin.physics_hz must be a whole multiple of controller.rate_hz ({} Hz), so that the controller runs on exactly its period: {} Hz is {per_period} steps a period",
+                self.controller.rate_hz, t.physics_hz
+            ));
+        }
+        finite("magnet.mass_g", self.magnet.mass_g)?;
+        if self.magnet.mass_g < 0.0 || self.magnet.mass_g > 1e5 {
+            return Err(format!("magnet.mass_g must lie within 0..100000 g, but is {}", self.magnet.mass_g));
         }
         Ok(())
     }
@@ -513,8 +521,15 @@ mod tests {
         assert_eq!(b.servos.as_slice(), r.servos.as_slice());
         let m = crate::builtin::MAGNET;
         assert_eq!(
-            [m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
-            [r.magnet.holding_force_n, r.magnet.face_mm, r.magnet.falloff_mm, r.magnet.reach_mm, r.magnet.friction]
+            [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
+            [
+                r.magnet.mass_g,
+                r.magnet.holding_force_n,
+                r.magnet.face_mm,
+                r.magnet.falloff_mm,
+                r.magnet.reach_mm,
+                r.magnet.friction
+            ]
         );
         assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");
     }
@@ -535,6 +550,9 @@ mod tests {
         assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
         assert!(with(|r| r.magnet.holding_force_n = 0.0).contains("magnet.holding_force_n"));
         assert!(with(|r| r.magnet.friction = -0.1).contains("magnet.friction"));
+        assert!(with(|r| r.twin.physics_hz = 1000.0).contains("whole multiple"));
+        assert!(with(|r| r.twin.physics_hz = f64::NAN).contains("twin.physics_hz"));
+        assert!(with(|r| r.magnet.mass_g = -1.0).contains("magnet.mass_g"));
     }
 
     #[test]

@@ -7,7 +7,7 @@ use super::arm::{Arm, FIXTURES, PARTS};
 use super::incidents::{self, Watch};
 use super::magnet::{Magnet, PartBody};
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
-use crate::servo_loop::pi_design;
+use crate::servo_loop::{pi_design, steps_per_period};
 use armc_cell::scene::Scene;
 use armc_fw_core::controller::{JointController, Setpoint};
 use armc_planner::plan::Plan;
@@ -81,7 +81,7 @@ pub fn run(
     let mut ctl = [0, 1, 2].map(|k| JointController::new(design, kp, robot.motor.gear_ratio[k]));
     let physics_hz = robot.twin.physics_hz;
     let dt = 1.0 / physics_hz;
-    let per_tick = (physics_hz / design.rate_hz).round().max(1.0) as u64;
+    let per_tick = steps_per_period(robot) as u64;
     let end = plan.duration + SETTLE_S;
     let steps = (end * physics_hz).ceil() as u64;
     let tolerance = robot.motion.following_error_deg;
@@ -105,7 +105,6 @@ pub fn run(
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
     let started = std::time::Instant::now();
-    let mut last_amps = [0.0; 3];
     for n in 0..steps {
         let t = n as f64 * dt;
         if n % per_tick == 0 {
@@ -138,12 +137,15 @@ pub fn run(
             max_tcp_error_mm = max_tcp_error_mm.max(armc_robot::geometry::dist(tcp, robot.fk(s.joints)));
             magnet.switch(s.magnet, &mut arm, t);
             watch.observe(&mut arm, &mut magnet, &parts, plan, t);
+            // Every column of the row is of this instant: the motors' currents as the new
+            // voltages meet the measured speeds.
+            let out = arm.drive(volts);
             on_row(&TraceRow {
                 t,
                 cmd_deg: s.joints,
                 meas_deg: meas,
                 volts,
-                amps: Some(last_amps),
+                amps: Some(out.map(|o| o.i)),
                 tcp_mm: tcp,
                 magnet: magnet.is_on(),
             });
@@ -158,9 +160,9 @@ pub fn run(
                     std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
                 }
             }
+        } else {
+            arm.drive(volts);
         }
-        let out = arm.drive(volts);
-        last_amps = out.map(|o| o.i);
         magnet.step(&mut arm, &parts, t);
         arm.step();
         physics_steps += 1;
