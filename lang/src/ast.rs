@@ -27,6 +27,8 @@ pub struct Program {
     pub name: Option<Ident>,
     /// `ROBOT "..."`: the description named by the program.
     pub robot: Option<(String, Span)>,
+    /// `SCENE "..."`: the cell the program runs in (a scene file, relative to the program).
+    pub scene: Option<(String, Span)>,
     pub items: Vec<Item>,
     /// How many expression ids and name ids [`Program::number`] handed out.
     pub expr_count: u32,

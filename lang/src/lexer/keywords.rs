@@ -24,6 +24,7 @@ macro_rules! keywords {
 keywords! {
     Program = "PROGRAM",
     Robot = "ROBOT",
+    Scene = "SCENE",
     Const = "CONST",
     Var = "VAR",
     Proc = "PROC",

@@ -50,6 +50,7 @@ pub(super) fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
         Tok::Kw(
             Kw::Program
             | Kw::Robot
+            | Kw::Scene
             | Kw::Then
             | Kw::Do
             | Kw::To
@@ -245,6 +246,16 @@ pub(super) fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Pr
                         Diagnostic::new(Code::E100, span, "PROGRAM must be the first statement of the file")
                             .with_help("move it to the top, after any comments"),
                     );
+                }
+            }
+            Line::Scene(name, nspan) => {
+                if b.seen_declaration || b.program.scene.is_some() {
+                    b.diags.push(
+                        Diagnostic::new(Code::E100, span, "SCENE must come before every declaration, once")
+                            .with_help("put it right after PROGRAM (and ROBOT)"),
+                    );
+                } else {
+                    b.program.scene = Some((name, nspan));
                 }
             }
             Line::Robot(name, nspan) => {

@@ -9,6 +9,7 @@ use chumsky::span::SimpleSpan;
 pub(super) enum Line {
     Program(Ident),
     Robot(String, Span),
+    Scene(String, Span),
     Routine {
         kind: RoutineKind,
         name: Ident,

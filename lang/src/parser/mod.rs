@@ -223,6 +223,7 @@ where
         func_header,
         kw(Kw::Program).ignore_then(ident).map(Line::Program),
         kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
+        kw(Kw::Scene).ignore_then(string).map(|(s, sp)| Line::Scene(s, sp)),
     ));
     line.then_ignore(just(Tok::Newline)).then_ignore(end())
 }
@@ -315,7 +316,7 @@ fn number_line(ids: &mut Numbering, line: &mut Line) {
                 value.iter_mut().for_each(|e| ids.expr(e));
             }
         }
-        Line::Robot(..) | Line::Else | Line::Loop | Line::End => {}
+        Line::Robot(..) | Line::Scene(..) | Line::Else | Line::Loop | Line::End => {}
     }
 }
 
@@ -370,6 +371,7 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
                 }
                 other @ (Line::Program(_)
                 | Line::Robot(..)
+                | Line::Scene(..)
                 | Line::Routine { .. }
                 | Line::If(_)
                 | Line::ElseIf(_)
