@@ -84,10 +84,32 @@ pub struct Twin {
     pub upper_arm: Vec<String>,
     pub forearm: Vec<String>,
     pub tool: Vec<String>,
+    /// Solids of the links above that keep their orientation as their link moves (the
+    /// parallelogram's triangle at the elbow): for collisions, they follow their link's pivot only.
+    #[serde(default)]
+    pub level: Vec<String>,
+    /// Bars of the parallelograms: parallel to their link, hinged at their end nearest its pivot on
+    /// a solid that keeps its orientation. For collisions, they turn with their link about that end.
+    #[serde(default)]
+    pub parallel: Vec<String>,
     pub physics_hz: f64,
     pub tool_level_stiffness: f64,
     pub tool_level_damping: f64,
     pub magnet_reach_mm: f64,
+    /// The electromagnet's body for collisions: a cylinder whose bottom face is the TCP (mm).
+    #[serde(default = "default_magnet_diameter_mm")]
+    pub magnet_diameter_mm: f64,
+    #[serde(default = "default_magnet_height_mm")]
+    pub magnet_height_mm: f64,
+}
+
+/// The MK2's 20 mm × 15 mm holding electromagnet.
+fn default_magnet_diameter_mm() -> f64 {
+    20.0
+}
+
+fn default_magnet_height_mm() -> f64 {
+    15.0
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -400,6 +422,13 @@ impl Robot {
         positive("twin.tool_level_stiffness", t.tool_level_stiffness)?;
         finite("twin.tool_level_damping", t.tool_level_damping)?;
         positive("twin.magnet_reach_mm", t.magnet_reach_mm)?;
+        for (f, v) in [("twin.magnet_diameter_mm", t.magnet_diameter_mm), ("twin.magnet_height_mm", t.magnet_height_mm)]
+        {
+            positive(f, v)?;
+            if v > 1000.0 {
+                return Err(format!("{f} must be at most 1000 mm, but is {v}"));
+            }
+        }
         finite("twin.model_turn_deg", t.model_turn_deg)?;
         for (f, v) in [
             ("twin.turntable", &t.turntable),
@@ -409,6 +438,12 @@ impl Robot {
         ] {
             if v.is_empty() {
                 return Err(format!("{f} must name at least one solid of the model"));
+            }
+        }
+        for (f, v) in [("twin.level", &t.level), ("twin.parallel", &t.parallel)] {
+            let links = [&t.turntable, &t.upper_arm, &t.forearm, &t.tool];
+            if let Some(s) = v.iter().find(|s| !links.iter().any(|l| l.contains(s))) {
+                return Err(format!("{f}: '{s}' is in no link (twin.turntable, upper_arm, forearm or tool)"));
             }
         }
         if t.physics_hz < self.controller.rate_hz {

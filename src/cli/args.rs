@@ -113,9 +113,6 @@ pub enum Command {
         /// and as twin and gap columns in the trace) — how far to trust the twin (with --port).
         #[arg(long, requires = "port", conflicts_with = "sim")]
         mirror: bool,
-        /// The twin's scene: fixtures and parts (TOML; with --sim).
-        #[arg(long, value_name = "FILE")]
-        scene: Option<PathBuf>,
         /// Write commanded and measured joints, motor voltages and currents, TCP and magnet (CSV).
         #[arg(long, value_name = "FILE.csv")]
         trace: Option<PathBuf>,
@@ -185,6 +182,10 @@ pub struct ProgramOpts {
     /// Robot description: a built-in name or a .toml file (overrides ROBOT in the program).
     #[arg(long, value_name = "NAME-OR-FILE")]
     pub robot: Option<String>,
+    /// The cell: table, fixtures and parts (TOML; overrides SCENE in the program). With a scene,
+    /// the planned motion is swept through it (E305), and run --sim runs in it.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
     /// Evaluation step budget: more steps than this is E401.
     #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,

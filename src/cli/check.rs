@@ -24,8 +24,8 @@ fn check_one(path: &Path, program: &ProgramOpts) -> FileResult {
             io_error: true,
         },
         Ok(source) => {
-            let (diagnostics, io_error, _) = compile_and_plan(&source, path, program);
-            FileResult { diagnostics, io_error, source }
+            let outcome = compile_and_plan(&source, path, program);
+            FileResult { diagnostics: outcome.diagnostics, io_error: outcome.io_error, source }
         }
     }
 }

@@ -4,6 +4,7 @@
 
 mod args;
 mod check;
+mod collide;
 mod emulate;
 mod exit;
 mod kin;
@@ -31,10 +32,10 @@ pub fn main() -> ExitCode {
         Command::Plan { file, format, dt, output, plot, program } => {
             plan::plan(&file, format, dt, output.as_deref(), plot.as_deref(), &program)
         }
-        Command::Run { file, sim, port, baud, clear_fault, mirror, scene, trace, summary, plot, realtime, program } => {
+        Command::Run { file, sim, port, baud, clear_fault, mirror, trace, summary, plot, realtime, program } => {
             let outputs = run::RunOutputs { trace, summary, plot };
             match (sim, port) {
-                (true, _) => sim::run_sim(&file, scene.as_deref(), &outputs, realtime, &program),
+                (true, _) => sim::run_sim(&file, &outputs, realtime, &program),
                 (false, Some(port)) => {
                     port::run_port(&file, &port, baud, port::PortOpts { clear_fault, mirror }, &outputs, &program)
                 }

@@ -2,9 +2,11 @@
 //! plan, run, emulate, fk and ik share.
 
 use super::args::ProgramOpts;
+use super::collide;
 use super::exit::ExitCode;
 use super::render::{print_diagnostics, print_plain};
 use armc::files::{self, FileError};
+use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, Diagnostic, RobotChoice, SourceFile};
 use armc_planner::plan::Plan;
 use std::path::Path;
@@ -15,13 +17,33 @@ pub fn read_program(path: &Path) -> Result<SourceFile, FileError> {
     Ok(SourceFile::from_bytes(path.display().to_string(), &bytes))
 }
 
-/// Everything `check` proves: the front end, evaluation and the planner's own checks.
-/// Returns the diagnostics, whether a file could not be read, and the plan when there are no errors.
-pub fn compile_and_plan(
-    source: &SourceFile,
-    path: &Path,
-    program: &ProgramOpts,
-) -> (Vec<Diagnostic>, bool, Option<Plan>) {
+/// What `check` proves about a program.
+pub struct Outcome {
+    /// Every diagnostic, in source order.
+    pub diagnostics: Vec<Diagnostic>,
+    /// A file could not be read (E001): exit status 2.
+    pub io_error: bool,
+    /// The plan, when the program has no errors or only collisions with its scene (E305).
+    pub plan: Option<Plan>,
+    /// The scene it runs in (`SCENE` or `--scene`), if any.
+    pub scene: Option<Scene>,
+}
+
+impl Outcome {
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(|d| d.is_error())
+    }
+
+    /// Has errors, and all of them are collisions (E305).
+    pub fn only_collisions(&self) -> bool {
+        let mut errors = self.diagnostics.iter().filter(|d| d.is_error()).peekable();
+        errors.peek().is_some() && errors.all(|d| d.code == armc_lang::Code::E305)
+    }
+}
+
+/// Everything `check` proves: the front end, evaluation, the planner's own checks, and with a
+/// scene the sweep of the plan through the cell (E305).
+pub fn compile_and_plan(source: &SourceFile, path: &Path, program: &ProgramOpts) -> Outcome {
     let choice = RobotChoice {
         command_line: program.robot.clone(),
         program_dir: path.parent().map(|p| p.to_path_buf()),
@@ -34,20 +56,57 @@ pub fn compile_and_plan(
         diagnostics.extend(p.diagnostics.iter().cloned());
         armc_lang::diag::sort(&mut diagnostics);
     }
+    let mut io_error = c.io_error;
     let has_errors = diagnostics.iter().any(|d| d.is_error());
-    (diagnostics, c.io_error, if has_errors { None } else { plan })
+    let mut scene = None;
+    if let Some((scene_file, span)) = collide::scene_path(&c.front.program, path, program) {
+        match collide::load(&scene_file, span) {
+            Ok(s) => scene = Some(s),
+            Err((d, io)) => {
+                io_error |= io;
+                diagnostics.push(d);
+            }
+        }
+    }
+    let plan = if has_errors { None } else { plan };
+    if let (Some(p), Some(s), Some(m)) = (&plan, &scene, c.motion_program()) {
+        diagnostics.extend(collide::collisions(p, m, s));
+    }
+    armc_lang::diag::sort(&mut diagnostics);
+    let mut outcome = Outcome { diagnostics, io_error, plan, scene };
+    if outcome.has_errors() && !outcome.only_collisions() {
+        outcome.plan = None;
+    }
+    outcome
 }
 
 /// Reads and plans a program for `plan` and `run`, printing its diagnostics: the plan, or
 /// the exit status.
 pub fn load_plan(path: &Path, program: &ProgramOpts) -> Result<Plan, ExitCode> {
+    load_plan_in_cell(path, program, false).map(|(plan, _)| plan)
+}
+
+/// As [`load_plan`], with the program's scene; `run_collisions`: a program whose only errors are
+/// collisions with its scene (E305) is planned all the same (`run --sim` shows the crash).
+pub fn load_plan_in_cell(
+    path: &Path,
+    program: &ProgramOpts,
+    run_collisions: bool,
+) -> Result<(Plan, Option<Scene>), ExitCode> {
     let source = read_program(path).map_err(|e| {
         print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, e.to_string()));
         ExitCode::UsageOrIo
     })?;
-    let (diagnostics, io_error, plan) = compile_and_plan(&source, path, program);
-    print_diagnostics(&diagnostics, &source);
-    plan.ok_or(if io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors })
+    let outcome = compile_and_plan(&source, path, program);
+    print_diagnostics(&outcome.diagnostics, &source);
+    let status = if outcome.io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors };
+    if outcome.has_errors() && !(run_collisions && outcome.only_collisions()) {
+        return Err(status);
+    }
+    match outcome.plan {
+        Some(plan) => Ok((plan, outcome.scene)),
+        None => Err(status),
+    }
 }
 
 /// The robot description given on the command line as a file, if it is one: an input.

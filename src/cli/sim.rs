@@ -2,46 +2,24 @@
 
 use super::args::ProgramOpts;
 use super::exit::ExitCode;
-use super::program::load_plan;
+use super::program::load_plan_in_cell;
 use super::render::{print_io, print_plain, progress_bar, say};
 use super::run::RunOutputs;
-use armc::files;
 use armc::output::plot;
-use armc_cell::scene::Scene;
 use armc_lang::{Code, Diagnostic};
 use armc_runtime::report::RunReport;
 use armc_runtime::twin::sim;
 use std::path::Path;
 
-/// The scene of `--scene`, or the empty one; prints why not (exit status 2).
-fn load_scene(path: Option<&Path>) -> Result<Scene, ExitCode> {
-    let Some(p) = path else { return Ok(Scene::default()) };
-    let scene = match files::read_text(p, "scene", files::MAX_BYTES) {
-        Ok(text) => Scene::from_toml(&text, &p.display().to_string()).map_err(|e| (Code::E500, e)),
-        Err(e) => Err((Code::E001, e.to_string())),
-    };
-    scene.map_err(|(code, message)| {
-        print_plain(&Diagnostic::whole_file(code, message));
-        ExitCode::UsageOrIo
-    })
-}
-
-pub fn run_sim(
-    path: &Path,
-    scene_path: Option<&Path>,
-    outputs: &RunOutputs,
-    realtime: bool,
-    program: &ProgramOpts,
-) -> ExitCode {
-    if let Err(status) = outputs.check(path, scene_path, program) {
+/// Runs a program on the twin in its scene (`SCENE` or `--scene`; none: an empty cell). A
+/// program whose only errors are collisions with its scene (E305) runs, after they are printed:
+/// the twin shows the crash.
+pub fn run_sim(path: &Path, outputs: &RunOutputs, realtime: bool, program: &ProgramOpts) -> ExitCode {
+    if let Err(status) = outputs.check(path, program.scene.as_deref(), program) {
         return status;
     }
-    let plan = match load_plan(path, program) {
-        Ok(p) => p,
-        Err(status) => return status,
-    };
-    let scene = match load_scene(scene_path) {
-        Ok(s) => s,
+    let (plan, scene) = match load_plan_in_cell(path, program, true) {
+        Ok((p, s)) => (p, s.unwrap_or_default()),
         Err(status) => return status,
     };
     let (mut trace, summary) = match outputs.open(false) {

@@ -47,7 +47,7 @@ pub fn run(
 ) -> Result<RunReport, String> {
     let robot = &plan.robot;
     let mut arm = Arm::build(robot)?;
-    for f in &scene.fixtures {
+    for f in &scene.fixed() {
         let c = ColliderBuilder::cuboid(
             (f.size_mm[0] / 2000.0) as f32,
             (f.size_mm[1] / 2000.0) as f32,

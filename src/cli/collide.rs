@@ -1,0 +1,88 @@
+//! The cell in `check`: the scene a program names (`SCENE`, or `--scene`), read and parsed, and
+//! the plan swept through it (`armc_cell::sweep`) as E305 diagnostics.
+
+use super::args::ProgramOpts;
+use armc::files;
+use armc_cell::arm::ArmShapes;
+use armc_cell::scene::Scene;
+use armc_cell::sweep::{self, Step, Timeline};
+use armc_lang::motion::MotionProgram;
+use armc_lang::{ast, Code, Diagnostic};
+use armc_planner::plan::{Plan, SegmentKind};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The scene file a program runs in: `--scene`, else its `SCENE` (relative to the program),
+/// with the statement's span when it came from there.
+pub fn scene_path(
+    program: &ast::Program,
+    path: &Path,
+    opts: &ProgramOpts,
+) -> Option<(PathBuf, Option<armc_lang::Span>)> {
+    if let Some(p) = &opts.scene {
+        return Some((p.clone(), None));
+    }
+    let (name, span) = program.scene.as_ref()?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    Some((dir.join(name), Some(*span)))
+}
+
+/// Reads and parses a scene: E001 when it cannot be read (the bool says so), E500 when invalid.
+pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, (Diagnostic, bool)> {
+    let diag = |code, message: String| match span {
+        Some(s) => Diagnostic::new(code, s, message),
+        None => Diagnostic::whole_file(code, message),
+    };
+    let text =
+        files::read_text(path, "scene", files::MAX_BYTES).map_err(|e| (diag(Code::E001, e.to_string()), true))?;
+    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| (diag(Code::E500, e), false))
+}
+
+/// The plan swept through the scene: one E305 per statement that collides.
+pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Diagnostic> {
+    let arm = match ArmShapes::from_robot(&plan.robot) {
+        Ok(a) => a,
+        Err(e) => return vec![Diagnostic::whole_file(Code::E500, format!("the arm's shapes: {e}"))],
+    };
+    let steps: Vec<Step> = plan
+        .segments
+        .iter()
+        .map(|s| Step {
+            t_start: s.t_start,
+            moves: matches!(s.kind, SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc),
+            magnet: (s.kind == SegmentKind::Magnet).then_some(s.magnet),
+        })
+        .collect();
+    let joints_at = |t: f64| plan.sample(t).joints;
+    let timeline = Timeline { steps: &steps, duration: plan.duration, joints_at: &joints_at };
+    let hits = sweep::sweep(&arm, scene, plan.robot.twin.magnet_reach_mm, &timeline);
+    // One diagnostic per statement, counting its other evaluations that collided too.
+    let mut by_span: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut out: Vec<(Diagnostic, u64)> = Vec::new();
+    for h in hits {
+        let seg = &plan.segments[h.step];
+        let key = (seg.span.start, seg.span.end);
+        if let Some(&i) = by_span.get(&key) {
+            out[i].1 += 1;
+            continue;
+        }
+        let context = match motions.motions.get(h.step) {
+            Some(m) if motions.motions.len() == plan.segments.len() => motions.context_text(m.context),
+            _ => String::new(),
+        };
+        let context = if context.is_empty() { String::new() } else { format!(" ({context})") };
+        let d = Diagnostic::new(Code::E305, seg.span, format!("at t = {:.2} s {}{context}", h.t, h.describe()))
+            .with_help("move the path clear of it: approach from above, or add a point between");
+        by_span.insert(key, out.len());
+        out.push((d, 0));
+    }
+    out.into_iter()
+        .map(|(mut d, others)| {
+            if others > 0 {
+                let s = if others == 1 { "" } else { "s" };
+                d.help = d.help.map(|h| format!("{h}; {others} other evaluation{s} of this statement also collided"));
+            }
+            d
+        })
+        .collect()
+}
