@@ -8,6 +8,7 @@
 //! that the checker and the twin collide the same shapes.
 
 pub mod arm;
+pub mod probe;
 pub mod scene;
 pub mod simtwo;
 pub mod sweep;

@@ -16,6 +16,8 @@ pub enum FaultKind {
     FirmwareFault,
     /// Ctrl-C: the robot was told to stop.
     StopRequested,
+    /// The twin: the arm, or the part it carries, hit something.
+    Collision,
 }
 
 impl FaultKind {
@@ -27,6 +29,7 @@ impl FaultKind {
             FaultKind::Refused => "refused",
             FaultKind::FirmwareFault => "firmware_fault",
             FaultKind::StopRequested => "stop_requested",
+            FaultKind::Collision => "collision",
         }
     }
 

@@ -28,14 +28,14 @@ pub fn scene_path(
 }
 
 /// Reads and parses a scene: E001 when it cannot be read (the bool says so), E500 when invalid.
-pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, (Diagnostic, bool)> {
+pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Diagnostic, bool)>> {
     let diag = |code, message: String| match span {
         Some(s) => Diagnostic::new(code, s, message),
         None => Diagnostic::whole_file(code, message),
     };
-    let text =
-        files::read_text(path, "scene", files::MAX_BYTES).map_err(|e| (diag(Code::E001, e.to_string()), true))?;
-    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| (diag(Code::E500, e), false))
+    let text = files::read_text(path, "scene", files::MAX_BYTES)
+        .map_err(|e| Box::new((diag(Code::E001, e.to_string()), true)))?;
+    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), false)))
 }
 
 /// The plan swept through the scene: one E305 per statement that collides.

@@ -62,7 +62,8 @@ pub fn compile_and_plan(source: &SourceFile, path: &Path, program: &ProgramOpts)
     if let Some((scene_file, span)) = collide::scene_path(&c.front.program, path, program) {
         match collide::load(&scene_file, span) {
             Ok(s) => scene = Some(s),
-            Err((d, io)) => {
+            Err(e) => {
+                let (d, io) = *e;
                 io_error |= io;
                 diagnostics.push(d);
             }

@@ -4,5 +4,6 @@
 //! the mirror).
 
 pub mod arm;
+pub mod contact;
 pub mod rig;
 pub mod sim;

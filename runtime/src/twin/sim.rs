@@ -4,6 +4,7 @@
 //! description's tolerance ends the run with a fault.
 
 use super::arm::{Arm, FIXTURES, PARTS};
+use super::contact;
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::pi_design;
 use armc_cell::scene::Scene;
@@ -79,6 +80,7 @@ pub fn run(
             hold: None,
         });
     }
+    let mut contacts = contact::Contacts::new(robot, scene, parts.iter().map(|p| p.body).collect())?;
 
     let design = pi_design(robot);
     let kp = robot.controller.position_gain_per_s;
@@ -170,6 +172,10 @@ pub fn run(
         arm.step();
         physics_steps += 1;
         report.duration_s = t + dt;
+        let held = parts.iter().position(|p| p.hold.is_some());
+        if contact::record(&mut report, contacts.after_step(&arm, held, t + dt, plan)) {
+            break;
+        }
     }
     report.backend = Backend::Sim(SimRun { physics_steps });
     report.max_tcp_error_mm = Some(max_tcp_error_mm);
