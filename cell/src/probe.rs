@@ -15,9 +15,6 @@ use parry3d::math::{Pose, Vector};
 use parry3d::query;
 use parry3d::shape::SharedShape;
 
-/// A touch from above: the normal from the upper shape to the lower is at most ~35° from −z.
-const FROM_ABOVE: f32 = 0.8;
-
 /// What a pair may do without being a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Rules {
@@ -112,13 +109,14 @@ impl Probe {
                 (None, Some(o)) => &self.objects[o].shape,
                 (None, None) => continue,
             };
-            let aabb = shape.compute_aabb(&pose).loosened(rules.clearance);
+            let tight = shape.compute_aabb(&pose);
+            let aabb = tight.loosened(rules.clearance);
             for (i, o) in self.objects.iter().enumerate() {
                 if Some(i) == carried_object || !aabb.intersects(&o.aabb) {
                     continue;
                 }
                 let carried = carried_object.map(|k| &self.objects[k]);
-                if let Some(c) = self.pair(piece, carried, (shape, pose), o, rules) {
+                if let Some(c) = self.pair(piece, carried, (shape, pose, &tight), o, rules) {
                     return Some(c);
                 }
             }
@@ -131,7 +129,7 @@ impl Probe {
         &self,
         piece: Option<&Piece>,
         carried: Option<&Object>,
-        (shape, pose): (&SharedShape, Pose),
+        (shape, pose, aabb): (&SharedShape, Pose, &Aabb),
         o: &Object,
         rules: Rules,
     ) -> Option<Contact> {
@@ -139,7 +137,13 @@ impl Probe {
         if c.dist >= rules.clearance {
             return None;
         }
-        let touch = c.dist >= -rules.reach && c.normal1.z <= -FROM_ABOVE;
+        // A touch from above: the lower face of the one no deeper than the reach under the top
+        // of the other, its centre over it (the contact normal of two flat faces is not to be
+        // trusted).
+        let centre = aabb.center();
+        let over =
+            (o.aabb.mins.x..=o.aabb.maxs.x).contains(&centre.x) && (o.aabb.mins.y..=o.aabb.maxs.y).contains(&centre.y);
+        let touch = c.dist >= -rules.reach && aabb.mins.z >= o.aabb.maxs.z - rules.reach && over;
         let allowed = match piece {
             Some(p) => {
                 p.link == Link::Magnet

@@ -18,9 +18,10 @@ use armc_planner::plan::Plan;
 use armc_robot::Robot;
 use rapier3d::prelude::*;
 
-/// The arm is tested again once its tool has moved this far (m), or after this many steps.
-const MOVED_M: f32 = 0.000_25;
-const MAX_STEPS_BETWEEN: u32 = 10;
+/// The arm is tested again once its tool has moved this far (m: check's sampling step), or
+/// after this many steps (parts still move while the arm rests).
+const MOVED_M: f32 = (armc_cell::sweep::STEP_MM / 1000.0) as f32;
+const MAX_STEPS_BETWEEN: u32 = 20;
 /// A part is at rest below this speed (m/s).
 const AT_REST_M_S: f32 = 0.005;
 
