@@ -130,29 +130,24 @@ impl ArmShapes {
             for name in names {
                 let s =
                     model.solid(name).ok_or_else(|| format!("{field}: the model {} has no solid '{name}'", t.model))?;
-                let (shape, local) = solid_shape(s, turn, pivots[link.frame()]);
-                let motion = if t.level.contains(name) {
-                    Motion::Level
-                } else if t.parallel.contains(name) {
-                    Motion::Parallel { hinge: hinge_of(&shape, &local) }
-                } else {
-                    Motion::Rigid
-                };
-                pieces.push(Piece { link, solid: name.clone(), shape, local, motion });
+                for (shape, local) in solid_shapes(s, turn, pivots[link.frame()]) {
+                    let motion = if t.level.contains(name) {
+                        Motion::Level
+                    } else if t.parallel.contains(name) {
+                        Motion::Parallel { hinge: hinge_of(&shape, &local) }
+                    } else {
+                        Motion::Rigid
+                    };
+                    pieces.push(Piece { link, solid: name.clone(), shape, local, motion });
+                }
             }
         }
         let tcp_local = Vector::new(m(g.tool_dx_mm), 0.0, m(g.tool_dz_mm));
         let (r, h) = (m(t.magnet_diameter_mm) / 2.0, m(t.magnet_height_mm));
-        pieces.push(Piece {
-            link: Link::Magnet,
-            solid: "magnet".into(),
-            shape: SharedShape::cylinder(h / 2.0, r),
-            local: Pose::from_parts(
-                tcp_local + Vector::new(0.0, 0.0, h / 2.0),
-                Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
-            ),
-            motion: Motion::Rigid,
-        });
+        let magnet = Pose::from_translation(tcp_local + Vector::new(0.0, 0.0, h / 2.0));
+        for (shape, local) in octagonal_prism(r, h, magnet) {
+            pieces.push(Piece { link: Link::Magnet, solid: "magnet".into(), shape, local, motion: Motion::Rigid });
+        }
         Ok(ArmShapes { pieces, d: [d1, d2, d3], tcp_local, magnet_radius: r })
     }
 
@@ -217,25 +212,35 @@ fn hinge_of(shape: &SharedShape, local: &Pose) -> Vector {
     }
 }
 
-/// A solid's shape and its pose in the frame of the link whose pivot (at HOME) is `pivot`.
-pub fn solid_shape(s: &Solid, turn: Rotation, pivot: Vector) -> (SharedShape, Pose) {
+/// A cylinder of radius `r` and height `h` along the z axis of `pose`, as four boxes turned by
+/// 45° each, as long as its diameter and as wide as an edge of the octagon around it: they cover
+/// it, reaching at most 8 % of `r` beyond. Boxes because parry's distance and contact between a
+/// cylinder (or a convex hull) and a box can be wrong by millimetres near contact, where box
+/// against box is exact.
+fn octagonal_prism(r: f32, h: f32, pose: Pose) -> [(SharedShape, Pose); 4] {
+    let eighth = std::f32::consts::FRAC_PI_8;
+    let strip = SharedShape::cuboid(r, r * eighth.tan(), h / 2.0);
+    [0.0f32, 1.0, 2.0, 3.0]
+        .map(|k| (strip.clone(), pose * Pose::from_rotation(Rotation::from_rotation_z(k * 2.0 * eighth))))
+}
+
+/// A solid's shapes and their poses in the frame of the link whose pivot (at HOME) is `pivot`:
+/// one box for a cuboid, four for a cylinder (see [`octagonal_prism`]).
+pub fn solid_shapes(s: &Solid, turn: Rotation, pivot: Vector) -> Vec<(SharedShape, Pose)> {
     let r = |d: f64| d.to_radians() as f32;
     let solid_rot = Rotation::from_rotation_z(r(s.rot_deg[2]))
         * Rotation::from_rotation_y(r(s.rot_deg[1]))
         * Rotation::from_rotation_x(r(s.rot_deg[0]));
     let at = turn * Vector::new(s.pos[0] as f32, s.pos[1] as f32, s.pos[2] as f32);
-    let (shape, extra) = match s.shape {
-        Shape::Cuboid { size } => (
-            SharedShape::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32),
-            Rotation::IDENTITY,
-        ),
-        // parry's cylinders stand along y, SimTwo's along z.
-        Shape::Cylinder { radius, height } => (
-            SharedShape::cylinder((height / 2.0) as f32, radius as f32),
-            Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
-        ),
-    };
-    (shape, Pose::from_parts(at - pivot, turn * solid_rot * extra))
+    let pose = Pose::from_parts(at - pivot, turn * solid_rot);
+    match s.shape {
+        Shape::Cuboid { size } => {
+            let half = size.map(|x| (x / 2.0) as f32);
+            vec![(SharedShape::cuboid(half[0], half[1], half[2]), pose)]
+        }
+        // SimTwo's cylinders stand along their z axis.
+        Shape::Cylinder { radius, height } => octagonal_prism(radius as f32, height as f32, pose).to_vec(),
+    }
 }
 
 #[cfg(test)]
@@ -255,7 +260,7 @@ mod tests {
                 assert!((tcp[k] as f64 * 1000.0 - fk[k]).abs() < 0.01, "{q:?}: {tcp:?} vs {fk:?}");
             }
             let magnet = arm.pieces.iter().find(|p| p.link == Link::Magnet).unwrap();
-            let face = arm.pose_of(magnet, &links).transform_point(Vector::new(0.0, -0.0075, 0.0));
+            let face = arm.pose_of(magnet, &links).transform_point(Vector::new(0.0, 0.0, -0.0075));
             assert!((face - tcp).length() < 1e-5, "{face:?} vs {tcp:?}");
         }
     }
