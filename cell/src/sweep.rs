@@ -138,8 +138,8 @@ fn allowed(steps: &[Step], events: &[(usize, bool, Option<usize>)]) -> Vec<(Opti
     out
 }
 
-/// Sweeps the plan through the scene: the first hit of each statement (as deep as that pair
-/// went while the statement ran), in time order.
+/// Sweeps the plan through the scene: the deepest hit of each statement that hits anything, in
+/// time order.
 pub fn sweep(arm: &ArmShapes, scene: &Scene, reach_mm: f64, timeline: &Timeline) -> Vec<Hit> {
     let steps = timeline.steps;
     if steps.is_empty() {
@@ -182,8 +182,8 @@ pub fn sweep(arm: &ArmShapes, scene: &Scene, reach_mm: f64, timeline: &Timeline)
             let distance_mm = c.distance as f64 * 1000.0;
             match hits.last_mut() {
                 Some(h) if h.step == current => {
-                    if h.subject == c.subject && h.object == c.object {
-                        h.distance_mm = h.distance_mm.min(distance_mm);
+                    if distance_mm < h.distance_mm {
+                        (h.t, h.subject, h.object, h.distance_mm) = (t, c.subject, c.object, distance_mm);
                     }
                 }
                 _ => {
