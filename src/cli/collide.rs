@@ -27,7 +27,8 @@ pub fn scene_path(
     Some((dir.join(name), Some(*span)))
 }
 
-/// Reads and parses a scene: E001 when it cannot be read (the bool says so), E500 when invalid.
+/// Reads and parses a scene: E001 when it cannot be read, E500 when invalid — either is a bad
+/// input, exit status 2, as `run --scene` has always said (the bool).
 pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Diagnostic, bool)>> {
     let diag = |code, message: String| match span {
         Some(s) => Diagnostic::new(code, s, message),
@@ -35,7 +36,7 @@ pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Di
     };
     let text = files::read_text(path, "scene", files::MAX_BYTES)
         .map_err(|e| Box::new((diag(Code::E001, e.to_string()), true)))?;
-    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), false)))
+    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), true)))
 }
 
 /// The plan swept through the scene: one E305 per statement that collides.
