@@ -147,3 +147,80 @@ pub fn record(report: &mut RunReport, incidents: Vec<Incident>) -> bool {
 fn metres(p: [f64; 3]) -> Vector {
     Vector::new((p[0] / 1000.0) as f32, (p[1] / 1000.0) as f32, (p[2] / 1000.0) as f32)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan_of(src: &str) -> Plan {
+        let file = armc_lang::SourceFile::new("t.arm", src);
+        let c = armc_lang::compile(&file, &armc_lang::RobotChoice::default(), &armc_lang::eval::Options::default());
+        armc_planner::plan::plan(c.motion_program().unwrap())
+    }
+
+    /// The arm at HOME and two free cubes far from it, as `sim::run` builds them (bodies only).
+    fn cell() -> (Arm, Scene, Vec<RigidBodyHandle>) {
+        let robot = Robot::default_robot();
+        let mut arm = Arm::build(&robot).unwrap();
+        let cube = |name: &str, y: f64| {
+            format!("[[parts]]\nname = \"{name}\"\nsize_mm = [20, 20, 20]\nmass_g = 63\ncenter_mm = [150, {y}, 10]\n")
+        };
+        let scene = Scene::from_toml(&format!("{}{}", cube("a", -100.0), cube("b", 100.0)), "t").unwrap();
+        let parts = scene
+            .parts
+            .iter()
+            .map(|p| arm.world.insert_body(RigidBodyBuilder::dynamic().translation(metres(p.center_mm))))
+            .collect();
+        (arm, scene, parts)
+    }
+
+    #[test]
+    fn a_free_part_that_moves_was_pushed_once_and_a_held_one_was_not() {
+        let (mut arm, scene, parts) = cell();
+        let plan = plan_of("PROC main()\n  WAIT 1s\nEND\n");
+        let mut contacts = Contacts::new(&plan.robot, &scene, parts.clone()).unwrap();
+        assert_eq!(contacts.after_step(&arm, None, 0.001, &plan), vec![]);
+        // Part b moved 5 mm while free (the scene's clearance is 2 mm); part a moved while held.
+        arm.world.bodies[parts[1]].set_translation(metres([150.0, 105.0, 10.0]), false);
+        arm.world.bodies[parts[0]].set_translation(metres([150.0, -80.0, 10.0]), false);
+        let found = |c: &mut Contacts, arm: &Arm, t| {
+            (0..MAX_STEPS_BETWEEN).flat_map(|_| c.after_step(arm, Some(0), t, &plan)).collect::<Vec<_>>()
+        };
+        let incidents = found(&mut contacts, &arm, 0.5);
+        assert_eq!(incidents.len(), 1, "{incidents:?}");
+        assert_eq!(incidents[0].kind, IncidentKind::Pushed);
+        assert_eq!(incidents[0].line, Some(2));
+        assert!(incidents[0].message.contains("part 'b' was pushed 5 mm"), "{}", incidents[0].message);
+        arm.world.bodies[parts[1]].set_translation(metres([150.0, 115.0, 10.0]), false);
+        assert_eq!(found(&mut contacts, &arm, 0.6), vec![], "once per part");
+    }
+
+    #[test]
+    fn a_part_in_the_arms_way_is_a_collision_naming_link_and_part() {
+        let (mut arm, scene, parts) = cell();
+        let plan = plan_of("PROC main()\n  WAIT 1s\nEND\n");
+        let mut contacts = Contacts::new(&plan.robot, &scene, parts.clone()).unwrap();
+        // Part a put through the forearm at HOME (the elbow's solid, 100 mm out at 227 mm up).
+        arm.world.bodies[parts[0]].set_translation(metres([100.0, 0.0, 237.0]), false);
+        let incidents: Vec<Incident> =
+            (0..MAX_STEPS_BETWEEN).flat_map(|_| contacts.after_step(&arm, None, 0.25, &plan)).collect();
+        let hit = incidents.iter().find(|i| i.kind == IncidentKind::Collision).expect("a collision");
+        assert!(hit.message.starts_with("the forearm") && hit.message.contains("hit part 'a'"), "{}", hit.message);
+        let mut report = RunReport {
+            backend: crate::report::Backend::Sim(crate::report::SimRun { physics_steps: 0 }),
+            duration_s: 0.0,
+            motions: 0,
+            max_tracking_error_deg: [0.0; 3],
+            max_tcp_error_mm: None,
+            final_joints_deg: plan.robot.home.joints_deg,
+            fault: None,
+            parts: Vec::new(),
+            mirror: None,
+            incidents: Vec::new(),
+            goals: None,
+        };
+        assert!(record(&mut report, incidents));
+        assert_eq!(report.fault.as_ref().map(|f| f.kind), Some(FaultKind::Collision));
+        assert!(!report.ok());
+    }
+}
