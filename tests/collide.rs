@@ -70,6 +70,7 @@ fn run_port_refuses_a_program_that_collides() {
     let o = armc(&["run", "--port", "/no/such/port", "tests/fixtures/sweep_through_cubes.arm"]);
     assert_eq!(o.status.code(), Some(1), "refused before the port is opened: {}", stderr(&o));
     assert!(stderr(&o).contains("E305"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`armc run --sim` runs it to show the collision"), "{}", stderr(&o));
 }
 
 #[test]

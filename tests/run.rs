@@ -52,8 +52,9 @@ fn pick_and_place_on_the_twin_moves_the_parts() {
     assert!(s["fault"].is_null());
     assert_eq!(s["parts"].as_array().unwrap().len(), 4);
     assert_eq!(s["max_tracking_error_deg"].as_array().unwrap().len(), 3);
+    // The first cube goes to the far pallet slot (the example places the far ones first).
     let first = &s["parts"][0]["end_mm"];
-    assert!((first[0].as_f64().unwrap() - 200.0).abs() < 4.0 && (first[1].as_f64().unwrap() - 100.0).abs() < 4.0);
+    assert!((first[0].as_f64().unwrap() - 240.0).abs() < 4.0 && (first[1].as_f64().unwrap() - 140.0).abs() < 4.0);
     let csv = std::fs::read_to_string(&trace).unwrap();
     let mut lines = csv.lines();
     assert_eq!(

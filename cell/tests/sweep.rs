@@ -70,7 +70,8 @@ fn the_tool_under_the_table() {
     let hits = run("[table]\nsize_mm = [600, 600]\ncenter_mm = [150, 0]\n", &[Go::To(under)]);
     assert_eq!(hits.len(), 1, "{hits:?}");
     assert_eq!(hits[0].object, "the table");
-    assert!(hits[0].distance_mm < 0.0 && hits[0].t > 0.0 && hits[0].t < 1.0, "{hits:?}");
+    // The deepest hit of the move: at its end, the arm a centimetre and more into the table.
+    assert!(hits[0].distance_mm < -10.0 && hits[0].t > 0.5 && hits[0].t <= 1.0, "{hits:?}");
 }
 
 #[test]

@@ -46,9 +46,10 @@ fn pick_and_place_moves_every_cube_to_its_pallet_slot() {
     let (r, _) = simulate(&example("pick_and_place.arm"), &scene);
     eprintln!("{:#?}", r);
     assert!(r.ok(), "{:?}", r.fault);
-    // Slots: pallet (200, 100) + ((i MOD 2)·40, (i DIV 2)·40), cube centres 10 mm below the top.
+    // Slots: pallet (240, 140) − ((i MOD 2)·40, (i DIV 2)·40), the far ones first; cube centres
+    // 10 mm below the top.
     for (i, p) in r.parts.iter().enumerate() {
-        let slot = [200.0 + (i % 2) as f64 * 40.0, 100.0 + (i / 2) as f64 * 40.0, 80.0];
+        let slot = [240.0 - (i % 2) as f64 * 40.0, 140.0 - (i / 2) as f64 * 40.0, 80.0];
         let d = armc_robot::geometry::dist(p.end_mm, slot);
         assert!(d < 4.0, "{} ended at {:?}, {d:.1} mm from its slot {slot:?}", p.name, p.end_mm);
         assert!(!p.held);

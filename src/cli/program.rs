@@ -102,6 +102,11 @@ pub fn load_plan_in_cell(
     print_diagnostics(&outcome.diagnostics, &source);
     let status = if outcome.io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors };
     if outcome.has_errors() && !(run_collisions && outcome.only_collisions()) {
+        if outcome.only_collisions() {
+            eprintln!(
+                "armc: the program collides with its scene (E305); `armc run --sim` runs it to show the collision"
+            );
+        }
         return Err(status);
     }
     match outcome.plan {
