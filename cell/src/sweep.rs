@@ -217,14 +217,16 @@ fn next_sample(timeline: &Timeline, arm: &ArmShapes, (t, q): (f64, Joints), dt: 
         let q2 = (timeline.joints_at)(t2);
         let joint = (0..3).map(|k| (q2[k] - q[k]).abs()).fold(0.0, f64::max);
         let travel = (arm.tcp(&arm.link_poses(q2)) - tcp).length() as f64 * 1000.0;
+        let used = (joint / STEP_DEG).max(travel / STEP_MM);
         // Not finite: move on rather than loop (the planner never gives such joints).
-        let close = (joint <= STEP_DEG && travel <= STEP_MM) || !(joint.is_finite() && travel.is_finite());
+        let close = used <= 1.0 || !used.is_finite();
         if close || *dt < 1e-7 {
             if close && t2 < bound {
-                *dt *= 2.0;
+                // The next step as long as this one's motion allows, with a margin.
+                *dt *= (0.9 / used).clamp(0.5, 2.0);
             }
             return (t2, q2);
         }
-        *dt /= 2.0;
+        *dt *= (0.9 / used).clamp(0.1, 0.5);
     }
 }

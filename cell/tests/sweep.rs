@@ -128,7 +128,9 @@ fn picking_and_placing_are_contacts_and_a_carried_part_into_a_fixture_is_not() {
 fn the_clearance_is_the_scenes() {
     // A block 1 mm beside the magnet's path down: inside the default 2 mm, outside 0.5 mm.
     let p = tcp(LOW);
-    let block = fixture("block", [20.0, 20.0, 20.0], [p[0], p[1] + 10.0 + 1.0 + 10.0, p[2] + 10.0]);
+    // Long in x, so that the magnet passes its side, not a corner (where the boxes that stand for
+    // the cylinder reach 8 % beyond it).
+    let block = fixture("block", [100.0, 20.0, 20.0], [p[0] + 35.0, p[1] + 10.0 + 1.0 + 10.0, p[2] + 10.0]);
     let hits = run(&block, &[Go::To(LOW)]);
     assert_eq!(hits.len(), 1, "{hits:?}");
     assert!(hits[0].distance_mm > 0.5 && hits[0].distance_mm < 1.5, "{hits:?}");
