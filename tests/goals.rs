@@ -39,7 +39,7 @@ fn every_example_scene_ends_ok_with_its_goals_met() {
 #[test]
 fn a_goal_unmet_fails_the_run_with_exit_3() {
     let scene = std::fs::read_to_string(root().join("examples/pick_and_place.scene.toml")).unwrap();
-    // cube 4's goal moved 20 mm from where the program puts it.
+    // cube 1's goal moved 20 mm from where the program puts it.
     let moved = scene.replacen(
         "center_mm = [240, 140, 80]\ntolerance_mm = 5",
         "center_mm = [260, 140, 80]\ntolerance_mm = 5",
@@ -77,7 +77,9 @@ fn a_scene_without_goals_reports_null_and_a_goal_naming_no_part_is_refused() {
 #[test]
 fn incidents_are_printed_and_in_the_summary_json() {
     let scene = std::fs::read_to_string(root().join("examples/pick_and_place.scene.toml")).unwrap();
-    // Without cube 1, the first MAGNET ON (line 14) picks nothing.
+    // Without cube 1, the first MAGNET ON picks nothing.
+    let program = std::fs::read_to_string(root().join("examples/pick_and_place.arm")).unwrap();
+    let magnet_on = program.lines().position(|l| l.contains("MAGNET ON")).unwrap() + 1;
     let i = scene.find("[[parts]]").unwrap();
     let j = i + scene[i + 1..].find("[[parts]]").unwrap() + 1;
     let without = format!("{}{}", &scene[..i], &scene[j..]).split("[[goals]]").next().unwrap().to_string();
@@ -87,7 +89,7 @@ fn incidents_are_printed_and_in_the_summary_json() {
     assert_eq!(code, Some(3), "{out}");
     let first = &s["incidents"][0];
     assert_eq!(first["kind"], "nothing_picked", "{s}");
-    assert_eq!(first["line"], 14);
+    assert_eq!(first["line"], magnet_on);
     assert!(first["t_s"].as_f64().unwrap() > 0.0);
-    assert!(out.contains("nothing picked") && out.contains("line 14"), "{out}");
+    assert!(out.contains("nothing picked") && out.contains(&format!("line {magnet_on}")), "{out}");
 }

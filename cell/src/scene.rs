@@ -1,10 +1,12 @@
-//! Scenes: the table, fixtures (pedestals, feeders, pallets), parts and goals, from a TOML file.
+//! Scenes: the table, fixtures (pedestals, feeders, pallets), parts and goals, from a TOML file;
+//! the clearance the arm must keep from them.
 //!
 //! ```toml
 //! name = "pick and place cell"
-//! [table]                      # the surface everything stands on; without it parts that
-//! size_mm = [600, 600, 10]     # fall below z = 0 are lost
-//! center_mm = [150, 0, -5]
+//! clearance_mm = 2             # optional: what armc check keeps between the arm and the cell
+//! [table]                      # optional: its top is the base plane, z = 0 (without one, parts
+//! size_mm = [600, 600]         # that fall below z = 0 are lost all the same); x, y
+//! center_mm = [150, 0]         # x, y of its centre; thickness_mm = 20 by default
 //! [[fixtures]]
 //! name = "feeder"
 //! size_mm = [60, 140, 70]      # x, y, z
@@ -22,6 +24,9 @@
 
 use serde::Deserialize;
 
+/// The clearance when a scene sets none (mm).
+pub const DEFAULT_CLEARANCE_MM: f64 = 2.0;
+
 /// A scene larger than this is refused (a typo, or hostile input), so the twin stays fast.
 pub const MAX_PARTS: usize = 1000;
 pub const MAX_FIXTURES: usize = 1000;
@@ -35,6 +40,9 @@ pub const MAX_MASS_G: f64 = 1.0e6;
 pub struct Scene {
     #[serde(default)]
     pub name: String,
+    /// What the arm and the part it carries must keep from everything else (mm).
+    #[serde(default)]
+    pub clearance_mm: Option<f64>,
     /// The surface the cell stands on, if the scene states one.
     #[serde(default)]
     pub table: Option<Table>,
@@ -47,12 +55,21 @@ pub struct Scene {
     pub goals: Vec<Goal>,
 }
 
-/// The table: a fixed box like a fixture, whose top is the cell's floor.
+/// The table the base stands on: its top is z = 0.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Table {
-    pub size_mm: [f64; 3],
-    pub center_mm: [f64; 3],
+    /// x, y.
+    pub size_mm: [f64; 2],
+    /// x, y of its centre.
+    #[serde(default)]
+    pub center_mm: [f64; 2],
+    #[serde(default = "default_thickness")]
+    pub thickness_mm: f64,
+}
+
+fn default_thickness() -> f64 {
+    20.0
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -88,13 +105,6 @@ pub struct Goal {
     pub tolerance_mm: f64,
 }
 
-impl Table {
-    /// The height of its top (mm).
-    pub fn top_mm(&self) -> f64 {
-        self.center_mm[2] + self.size_mm[2] / 2.0
-    }
-}
-
 impl Scene {
     /// Parses and checks a scene; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Scene, String> {
@@ -103,17 +113,34 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Every fixed box of the cell: the table (named "table") and the fixtures.
-    pub fn solids(&self) -> impl Iterator<Item = Fixture> + '_ {
-        let table =
-            self.table.iter().map(|t| Fixture { name: "table".into(), size_mm: t.size_mm, center_mm: t.center_mm });
-        table.chain(self.fixtures.iter().cloned())
+    /// The clearance the arm keeps (mm).
+    pub fn clearance(&self) -> f64 {
+        self.clearance_mm.unwrap_or(DEFAULT_CLEARANCE_MM)
     }
 
-    /// The floor: a part whose centre falls below it has left the cell (the table's top, or
-    /// z = 0 without a table).
+    /// The table as a fixture (named "table", its top at z = 0), if the scene has one.
+    pub fn table_fixture(&self) -> Option<Fixture> {
+        self.table.as_ref().map(|t| Fixture {
+            name: "table".into(),
+            size_mm: [t.size_mm[0], t.size_mm[1], t.thickness_mm],
+            center_mm: [t.center_mm[0], t.center_mm[1], -t.thickness_mm / 2.0],
+        })
+    }
+
+    /// Every fixed box of the cell: the table (first, named "table") and the fixtures.
+    pub fn solids(&self) -> impl Iterator<Item = Fixture> + '_ {
+        self.table_fixture().into_iter().chain(self.fixtures.iter().cloned())
+    }
+
+    /// Everything that does not move, as a list: the table (first, if any) and the fixtures.
+    pub fn fixed(&self) -> Vec<Fixture> {
+        self.solids().collect()
+    }
+
+    /// The floor: a part whose centre falls below it has left the cell (the table's top, z = 0,
+    /// with or without a table).
     pub fn floor_mm(&self) -> f64 {
-        self.table.as_ref().map_or(0.0, |t| t.top_mm().min(0.0))
+        0.0
     }
 
     /// Checks sizes, masses, positions, names and goals, naming what is wrong.
@@ -163,6 +190,16 @@ impl Scene {
                 return Err(format!("goal for '{}': tolerance_mm must be positive", g.part));
             }
         }
+        if let Some(t) = &self.table {
+            if !(t.thickness_mm.is_finite() && t.thickness_mm > 0.0 && t.thickness_mm <= MAX_MM) {
+                return Err(format!("table: thickness_mm must be positive and at most {MAX_MM} mm"));
+            }
+        }
+        if let Some(c) = self.clearance_mm {
+            if !(c.is_finite() && (0.0..=100.0).contains(&c)) {
+                return Err(format!("clearance_mm must lie in [0, 100] mm, but is {c}"));
+            }
+        }
         Ok(())
     }
 }
@@ -176,7 +213,7 @@ mod tests {
     #[test]
     fn a_scene_with_a_table_and_goals_parses() {
         let text = format!(
-            "[table]\nsize_mm=[600,600,10]\ncenter_mm=[150,0,-5]\n{PART}[[goals]]\npart='a'\ncenter_mm=[1,2,10]\ntolerance_mm=3\n"
+            "[table]\nsize_mm=[600,600]\ncenter_mm=[150,0]\n{PART}[[goals]]\npart='a'\ncenter_mm=[1,2,10]\ntolerance_mm=3\n"
         );
         let s = Scene::from_toml(&text, "s").unwrap();
         assert_eq!(s.floor_mm(), 0.0);
@@ -199,7 +236,9 @@ mod tests {
         bad(&format!("{PART}{PART}"), "two parts");
         bad(&format!("{PART}[[goals]]\npart='b'\ncenter_mm=[0,0,0]\ntolerance_mm=1\n"), "'b'");
         bad(&format!("{PART}[[goals]]\npart='a'\ncenter_mm=[0,0,0]\ntolerance_mm=0\n"), "tolerance_mm");
-        bad("[table]\nsize_mm=[1,1,-1]\ncenter_mm=[0,0,0]\n", "table");
+        bad("[table]\nsize_mm=[1,-1]\ncenter_mm=[0,0]\n", "table");
+        bad("[table]\nsize_mm=[1,1]\nthickness_mm=0\n", "table");
+        bad("clearance_mm = -1\n", "clearance_mm");
         let many: String = (0..=MAX_PARTS)
             .map(|i| format!("[[parts]]\nname='{i}'\nsize_mm=[1,1,1]\nmass_g=1\ncenter_mm=[0,0,0]\n"))
             .collect();

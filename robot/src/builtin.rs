@@ -50,6 +50,10 @@ pub struct MagnetNumbers {
     pub falloff_mm: f64,
     pub reach_mm: f64,
     pub friction: f64,
+    /// The body above the face, for collisions (mm).
+    pub height_mm: f64,
+    /// How deep a touch from above may go and still be a pick or a place (mm).
+    pub touch_mm: f64,
 }
 
 /// The Grove electromagnet of the dissertation's gripper (robot.md: about 1 kg, 10 N, at contact).
@@ -60,4 +64,6 @@ pub const MAGNET: MagnetNumbers = MagnetNumbers {
     falloff_mm: 1.0,
     reach_mm: 10.0,
     friction: 0.4,
+    height_mm: 15.0,
+    touch_mm: 5.0,
 };

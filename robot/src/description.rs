@@ -87,6 +87,14 @@ pub struct Twin {
     pub upper_arm: Vec<String>,
     pub forearm: Vec<String>,
     pub tool: Vec<String>,
+    /// Solids of the links above that keep their orientation as their link moves (the
+    /// parallelogram's triangle at the elbow): for collisions, they follow their link's pivot only.
+    #[serde(default)]
+    pub level: Vec<String>,
+    /// Bars of the parallelograms: parallel to their link, hinged at their end nearest its pivot on
+    /// a solid that keeps its orientation. For collisions, they turn with their link about that end.
+    #[serde(default)]
+    pub parallel: Vec<String>,
     /// A whole multiple of `controller.rate_hz`: the controller runs on exactly its period.
     pub physics_hz: f64,
 }
@@ -112,6 +120,11 @@ pub struct Magnet {
     pub reach_mm: f64,
     /// Friction coefficient of a steel part on the face.
     pub friction: f64,
+    /// The magnet's body above its face, for collisions: a block of the face's width (mm).
+    pub height_mm: f64,
+    /// A touch from above this deep at most is a pick or a place, not a collision; `armc check`
+    /// counts a part whose top is this close under the face at MAGNET ON as picked (mm).
+    pub touch_mm: f64,
 }
 
 impl Default for Magnet {
@@ -124,6 +137,8 @@ impl Default for Magnet {
             falloff_mm: m.falloff_mm,
             reach_mm: m.reach_mm,
             friction: m.friction,
+            height_mm: m.height_mm,
+            touch_mm: m.touch_mm,
         }
     }
 }
@@ -452,8 +467,13 @@ impl Robot {
             ("magnet.face_mm", mg.face_mm),
             ("magnet.falloff_mm", mg.falloff_mm),
             ("magnet.reach_mm", mg.reach_mm),
+            ("magnet.height_mm", mg.height_mm),
+            ("magnet.touch_mm", mg.touch_mm),
         ] {
             positive(f, v)?;
+            if v > 1000.0 {
+                return Err(format!("{f} must be at most 1000, but is {v}"));
+            }
         }
         finite("magnet.friction", mg.friction)?;
         if mg.friction < 0.0 {
@@ -469,6 +489,12 @@ impl Robot {
         finite("magnet.mass_g", self.magnet.mass_g)?;
         if self.magnet.mass_g < 0.0 || self.magnet.mass_g > 1e5 {
             return Err(format!("magnet.mass_g must lie within 0..100000 g, but is {}", self.magnet.mass_g));
+        }
+        for (f, v) in [("twin.level", &t.level), ("twin.parallel", &t.parallel)] {
+            let links = [&t.turntable, &t.upper_arm, &t.forearm, &t.tool];
+            if let Some(s) = v.iter().find(|s| !links.iter().any(|l| l.contains(s))) {
+                return Err(format!("{f}: '{s}' is in no link (twin.turntable, upper_arm, forearm or tool)"));
+            }
         }
         Ok(())
     }
@@ -521,14 +547,16 @@ mod tests {
         assert_eq!(b.servos.as_slice(), r.servos.as_slice());
         let m = crate::builtin::MAGNET;
         assert_eq!(
-            [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
+            [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction, m.height_mm, m.touch_mm],
             [
                 r.magnet.mass_g,
                 r.magnet.holding_force_n,
                 r.magnet.face_mm,
                 r.magnet.falloff_mm,
                 r.magnet.reach_mm,
-                r.magnet.friction
+                r.magnet.friction,
+                r.magnet.height_mm,
+                r.magnet.touch_mm
             ]
         );
         assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");

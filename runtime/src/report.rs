@@ -21,6 +21,8 @@ pub enum FaultKind {
     /// The robot: no progress (an index standing still, no credit, no acknowledgement, a Hold,
     /// a resend storm) though the link answers.
     NoProgress,
+    /// The twin: the arm, or the part it carries, hit something.
+    Collision,
 }
 
 impl FaultKind {
@@ -34,6 +36,7 @@ impl FaultKind {
             FaultKind::StopRequested => "stop_requested",
             FaultKind::OutsideLimits => "outside_limits",
             FaultKind::NoProgress => "no_progress",
+            FaultKind::Collision => "collision",
         }
     }
 

@@ -28,7 +28,7 @@ fn simulate(src: &str, scene: &str) -> RunReport {
 /// A table, a pedestal at (240, 0) and another at (240, 100), tops at z = 70; then `parts`.
 fn cell(parts: &str) -> String {
     format!(
-        "[table]\nsize_mm = [600, 600, 10]\ncenter_mm = [150, 0, -5]\n\
+        "[table]\nsize_mm = [600, 600]\ncenter_mm = [150, 0]\n\
          [[fixtures]]\nname = 'pick'\nsize_mm = [40, 40, 70]\ncenter_mm = [240, 0, 35]\n\
          [[fixtures]]\nname = 'place'\nsize_mm = [40, 40, 70]\ncenter_mm = [240, 100, 35]\n{parts}"
     )

@@ -4,6 +4,7 @@
 //! the mirror).
 
 pub mod arm;
+pub mod contact;
 pub mod incidents;
 pub mod magnet;
 pub mod rig;

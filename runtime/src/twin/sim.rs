@@ -4,6 +4,7 @@
 //! description's tolerance ends the run with a fault.
 
 use super::arm::{Arm, FIXTURES, PARTS};
+use super::contact;
 use super::incidents::{self, Watch};
 use super::magnet::{Magnet, PartBody};
 use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
@@ -75,6 +76,7 @@ pub fn run(
             mass_kg: p.mass_g / 1000.0,
         });
     }
+    let mut contacts = contact::Contacts::new(robot, scene, parts.iter().map(|p| p.body).collect())?;
 
     let design = pi_design(robot);
     let kp = robot.controller.position_gain_per_s;
@@ -167,6 +169,9 @@ pub fn run(
         arm.step();
         physics_steps += 1;
         report.duration_s = t + dt;
+        if contact::record(&mut report, contacts.after_step(&arm, magnet.held(), t + dt, plan)) {
+            break;
+        }
     }
     report.backend = Backend::Sim(SimRun { physics_steps });
     report.max_tcp_error_mm = Some(max_tcp_error_mm);
@@ -174,7 +179,9 @@ pub fn run(
     watch.finish(&mut arm, &mut magnet, &parts, plan, report.duration_s);
     let end_mm: Vec<[f64; 3]> = parts.iter().map(|p| mm(arm.world.bodies[p.body].translation())).collect();
     report.goals = incidents::grade(scene, &parts, &end_mm, magnet.held(), &watch);
-    report.incidents = watch.incidents;
+    // The collisions the contacts found, and what happened to the parts, in time order.
+    report.incidents.extend(watch.incidents);
+    report.incidents.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     report.parts = parts
         .iter()
         .zip(end_mm)
