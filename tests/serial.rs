@@ -442,6 +442,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                             fault: 0,
                             previous: 0,
                             commanded_mdeg: home,
+                            capabilities: 0,
                         },
                     );
                     continue;

@@ -11,6 +11,7 @@
 use crate::servo_loop::{pi_design, steps_per_period};
 use crate::twin::arm::Arm;
 use armc_fw_core::controller::{JointController, Setpoint, VelocityPi};
+use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
 use armc_robot::{Actuated, Robot};
 
 /// What drives the tested motor.
@@ -157,6 +158,13 @@ pub fn volts_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
     let u = m.resistance_ohm * (m.viscous_friction * w + m.coulomb_friction_nm) / m.back_emf_v_s_rad
         + m.back_emf_v_s_rad * w;
     u.min(m.supply_v)
+}
+
+/// The largest step voltage of each motor a firmware's motor test allows (its
+/// `MotorControl::test_max_volts`): the identified motor's steady speed at it is
+/// `TEST_SPEED_FRACTION` of the joint's speed limit.
+pub fn test_max_volts(robot: &Robot) -> [f64; 3] {
+    [0, 1, 2].map(|k| volts_cap(robot, k, TEST_SPEED_FRACTION))
 }
 
 /// The largest reference speed (at the motor's shaft) keeping coordinate `k` under `fraction` of

@@ -139,7 +139,7 @@ impl Mirror {
             let reason = match r {
                 Reply::Nak { reason, .. } => Some(reason),
                 Reply::Telemetry(t) if t.fault != 0 => Some(Reason::from_u8(t.fault)),
-                Reply::Telemetry(_) | Reply::Ack { .. } | Reply::HelloAck { .. } => None,
+                Reply::Telemetry(_) | Reply::Ack { .. } | Reply::HelloAck { .. } | Reply::TestSample(_) => None,
             };
             if let (Some(reason), None) = (reason, &self.trouble) {
                 self.trouble = Some(format!(

@@ -1,19 +1,33 @@
 //! The messages between the host (`armc run --port`) and the firmware, as payloads of frames
 //! (see `frame.rs` and docs/protocol.md). All numbers are little-endian; angles are in
-//! thousandths of a degree (i32), voltages in millivolts (i16). Version 3 adds sessions, dwells,
-//! the commanded state in telemetry and the firmware's version in a refusal.
+//! thousandths of a degree (i32), voltages in millivolts (i16). Version 3 added sessions, dwells,
+//! the commanded state in telemetry and the firmware's version in a refusal; version 4 adds the
+//! motor test (an open-loop or velocity-loop step on one motor, streamed as fast samples) and the
+//! board's capabilities in the HelloAck.
+
+mod motor_test;
+pub use motor_test::{TestDrive, TestEnd, TestSample};
 
 /// The protocol's version: a host and a firmware talk only if theirs are equal. The first
 /// bytes of Hello (`[type, seq, protocol]`), HelloAck (`[type, protocol, firmware[3]]`) and of a
 /// version Nak (`[type, seq, reason, detail]`) keep their layout in every version, so that each
 /// end can name the other's version even when the rest has changed.
-pub const PROTOCOL_VERSION: u8 = 3;
+pub const PROTOCOL_VERSION: u8 = 4;
 /// Setpoints are 10 ms apart (100 Hz): the firmware plays one per tick.
 pub const SETPOINT_PERIOD_MS: u32 = 10;
 /// The most setpoints in one frame.
 pub const MAX_SETPOINTS_PER_FRAME: usize = 16;
 /// The longest robot name in a handshake, in bytes (UTF-8).
 pub const MAX_NAME: usize = 32;
+/// HelloAck capability: the build drives DC motors and measures their speed, so it can run a
+/// motor test ([`Command::Test`]). Hobby-servo builds do not.
+pub const CAP_MOTOR_TEST: u8 = 0x01;
+/// The longest motor test the firmware runs (ms).
+pub const TEST_MAX_MS: u16 = 3000;
+/// A motor test's samples are this far apart (ms): 200 Hz.
+pub const TEST_SAMPLE_MS: u32 = 5;
+/// A sample's current where the board does not measure it.
+pub const NOT_MEASURED_MA: i16 = i16::MIN;
 
 /// One setpoint: joint angles in millidegrees and the magnet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -39,6 +53,8 @@ pub enum State {
     Braking = 4,
     /// Holding in place for a Dwell (a WAIT): the index advances, nothing moves.
     Dwell = 5,
+    /// A motor test: one motor driven open loop (or by its velocity loop), the others held.
+    Test = 6,
 }
 
 impl State {
@@ -50,6 +66,7 @@ impl State {
             3 => State::Fault,
             4 => State::Braking,
             5 => State::Dwell,
+            6 => State::Test,
             _ => return None,
         })
     }
@@ -87,6 +104,13 @@ pub enum Reason {
     Following = 11,
     /// Setpoints while the arm brakes to rest: wait for Idle (Nak only).
     Busy = 12,
+    /// A motor test on a build that cannot run one: it does not drive DC motors and measure
+    /// their speed (Nak only).
+    Unsupported = 13,
+    /// A motor test the firmware refuses: no such motor, no time or longer than
+    /// [`TEST_MAX_MS`], a zero step, or a joint with no room to move in the step's direction
+    /// (Nak only).
+    TestRefused = 14,
 }
 
 impl Reason {
@@ -104,6 +128,8 @@ impl Reason {
             10 => Reason::Accel,
             11 => Reason::Following,
             12 => Reason::Busy,
+            13 => Reason::Unsupported,
+            14 => Reason::TestRefused,
             _ => Reason::None,
         }
     }
@@ -124,6 +150,10 @@ impl Reason {
             Reason::Accel => "a setpoint that does not continue the current motion (over an acceleration limit)",
             Reason::Following => "the measured joints lagged the commanded ones beyond the tolerance",
             Reason::Busy => "setpoints while the arm was still braking",
+            Reason::Unsupported => "a motor test on a build that does not drive DC motors and measure their speed",
+            Reason::TestRefused => {
+                "a motor test it cannot run: no such motor, a time out of bounds, no step, or no room to move"
+            }
         }
     }
 }
@@ -152,6 +182,15 @@ pub enum Command {
         first: u32,
         ticks: u32,
     },
+    /// A motor test: `motor` (0, 1, 2: the motors of j1, j2, φ) stepped by `drive` for at
+    /// most `duration_ms` (≤ [`TEST_MAX_MS`]) while the others hold; only from Idle, on builds
+    /// with [`CAP_MOTOR_TEST`]. Any command but a Heartbeat ends it.
+    Test {
+        session: u16,
+        motor: u8,
+        drive: TestDrive,
+        duration_ms: u16,
+    },
     /// Real-time commands: they bypass the queue.
     Stop,
     Hold,
@@ -179,6 +218,8 @@ pub enum Reply {
         previous: u8,
         /// Where the firmware commands the arm now.
         commanded_mdeg: [i32; 3],
+        /// What the build can do: [`CAP_MOTOR_TEST`].
+        capabilities: u8,
     },
     /// A command accepted; `free` queue slots are free now (the host's credit).
     Ack {
@@ -193,6 +234,9 @@ pub enum Reply {
         detail: u8,
     },
     Telemetry(Telemetry),
+    /// One sample of a motor test, every [`TEST_SAMPLE_MS`] while it runs, and a last one when it
+    /// ends (`end` ≠ Running).
+    TestSample(TestSample),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -223,10 +267,12 @@ const RESUME: u8 = 0x05;
 const CLEAR_FAULT: u8 = 0x06;
 const HEARTBEAT: u8 = 0x07;
 const DWELL: u8 = 0x08;
+const TEST: u8 = 0x09;
 const HELLO_ACK: u8 = 0x81;
 const ACK: u8 = 0x82;
 const NAK: u8 = 0x83;
 const TELEMETRY: u8 = 0x84;
+const TEST_SAMPLE: u8 = 0x85;
 
 /// Bytes of one setpoint in a frame.
 pub const SETPOINT_BYTES: usize = 13;
@@ -309,6 +355,19 @@ impl Command {
                     w.u8(u8::from(p.magnet))?;
                 }
             }
+            Command::Test { session, motor, drive, duration_ms } => {
+                w.u8(TEST)?;
+                w.u8(seq)?;
+                w.bytes(&session.to_le_bytes())?;
+                w.u8(*motor)?;
+                let (mode, value) = match drive {
+                    TestDrive::Millivolts(v) => (0, *v),
+                    TestDrive::SpeedMradS(v) => (1, *v),
+                };
+                w.u8(mode)?;
+                w.bytes(&value.to_le_bytes())?;
+                w.bytes(&duration_ms.to_le_bytes())?;
+            }
             Command::Stop => {
                 w.u8(STOP)?;
                 w.u8(seq)?;
@@ -359,6 +418,18 @@ impl Command {
                 }
                 Command::Setpoints { session, first, count, points }
             }
+            TEST => {
+                let session = r.u16()?;
+                let motor = r.u8()?;
+                let mode = r.u8()?;
+                let value = r.i16()?;
+                let drive = match mode {
+                    0 => TestDrive::Millivolts(value),
+                    1 => TestDrive::SpeedMradS(value),
+                    _ => return None,
+                };
+                Command::Test { session, motor, drive, duration_ms: r.u16()? }
+            }
             STOP => Command::Stop,
             HOLD => Command::Hold,
             RESUME => Command::Resume,
@@ -402,6 +473,7 @@ impl Reply {
                 fault,
                 previous,
                 commanded_mdeg,
+                capabilities,
             } => {
                 w.u8(HELLO_ACK)?;
                 w.u8(*protocol)?;
@@ -416,6 +488,7 @@ impl Reply {
                 for j in commanded_mdeg {
                     w.bytes(&j.to_le_bytes())?;
                 }
+                w.u8(*capabilities)?;
             }
             Reply::Ack { seq, free } => {
                 w.u8(ACK)?;
@@ -443,6 +516,17 @@ impl Reply {
                     w.bytes(&v.to_le_bytes())?;
                 }
                 w.u8(u8::from(t.magnet))?;
+            }
+            Reply::TestSample(s) => {
+                w.u8(TEST_SAMPLE)?;
+                w.bytes(&s.session.to_le_bytes())?;
+                w.bytes(&s.t_ms.to_le_bytes())?;
+                w.u8(s.motor)?;
+                w.bytes(&s.speed_mrad_s.to_le_bytes())?;
+                w.bytes(&s.position_mdeg.to_le_bytes())?;
+                w.bytes(&s.millivolts.to_le_bytes())?;
+                w.bytes(&s.milliamps.to_le_bytes())?;
+                w.u8(s.end)?;
             }
         }
         Some(w.n)
@@ -473,6 +557,7 @@ impl Reply {
                     fault: r.u8()?,
                     previous: r.u8()?,
                     commanded_mdeg: [r.i32()?, r.i32()?, r.i32()?],
+                    capabilities: r.u8()?,
                 }
             }
             ACK => Reply::Ack { seq: r.u8()?, free: r.u16()? },
@@ -489,6 +574,16 @@ impl Reply {
                 millivolts: [r.i16()?, r.i16()?, r.i16()?],
                 magnet: r.u8()? != 0,
             }),
+            TEST_SAMPLE => Reply::TestSample(TestSample {
+                session: r.u16()?,
+                t_ms: r.u32()?,
+                motor: r.u8()?,
+                speed_mrad_s: r.i32()?,
+                position_mdeg: r.i32()?,
+                millivolts: r.i16()?,
+                milliamps: r.i16()?,
+                end: r.u8()?,
+            }),
             _ => return None,
         };
         r.done().then_some(reply)
@@ -496,103 +591,4 @@ impl Reply {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn commands_round_trip() {
-        let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
-        points[0] = Setpoint { joints_mdeg: [1, -90_000, 123_456], magnet: true };
-        points[1] = Setpoint { joints_mdeg: [i32::MIN, i32::MAX, 0], magnet: false };
-        let cmds = [
-            Command::Hello { protocol: PROTOCOL_VERSION, session: 0xBEEF },
-            Command::Setpoints { session: 7, first: 70_000, count: 2, points },
-            Command::Dwell { session: 7, first: 12, ticks: 360_000 },
-            Command::Stop,
-            Command::Hold,
-            Command::Resume,
-            Command::ClearFault,
-            Command::Heartbeat,
-        ];
-        for (i, c) in cmds.iter().enumerate() {
-            let mut buf = [0u8; 256];
-            let n = c.encode(i as u8, &mut buf).unwrap();
-            let (seq, back) = Command::decode(&buf[..n]).unwrap();
-            assert_eq!(seq, i as u8);
-            // Only the counted setpoints travel.
-            match (c, back) {
-                (
-                    Command::Setpoints { session, first, count, points },
-                    Command::Setpoints { session: s2, first: f2, count: c2, points: p2 },
-                ) => {
-                    assert_eq!((*session, *first, *count), (s2, f2, c2));
-                    assert_eq!(&points[..*count as usize], &p2[..c2 as usize]);
-                }
-                (a, b) => assert_eq!(*a, b),
-            }
-        }
-    }
-
-    #[test]
-    fn replies_round_trip() {
-        let mut name = [0u8; MAX_NAME];
-        name[..11].copy_from_slice(b"eezybot-mk2");
-        let replies = [
-            Reply::HelloAck {
-                protocol: 1,
-                firmware: [0, 1, 0],
-                name,
-                name_len: 11,
-                limits_digest: 0xDEADBEEF,
-                session: 0xBEEF,
-                state: 3,
-                fault: 2,
-                previous: 1,
-                commanded_mdeg: [-1, 90_000, -90_000],
-            },
-            Reply::Ack { seq: 7, free: 200 },
-            Reply::Nak { seq: 8, reason: Reason::Limit, detail: 0 },
-            Reply::Nak { seq: 8, reason: Reason::Version, detail: PROTOCOL_VERSION },
-            Reply::Telemetry(Telemetry {
-                state: 1,
-                fault: 0,
-                ended: 7,
-                session: 3,
-                queued: 12,
-                index: 99,
-                commanded_mdeg: [1, 2, 3],
-                measured_mdeg: [4, 5, 6],
-                millivolts: [-5000, 0, 5000],
-                magnet: true,
-            }),
-        ];
-        for r in replies {
-            let mut buf = [0u8; 256];
-            let n = r.encode(&mut buf).unwrap();
-            assert_eq!(Reply::decode(&buf[..n]), Some(r));
-        }
-    }
-
-    #[test]
-    fn versions_are_read_from_the_stable_prefix() {
-        let mut buf = [0u8; 64];
-        let n = Command::Hello { protocol: PROTOCOL_VERSION, session: 1 }.encode(0, &mut buf).unwrap();
-        assert_eq!(hello_version(&buf[..n]), Some(PROTOCOL_VERSION));
-        // A version-2 Hello had no session: still readable.
-        assert_eq!(hello_version(&[HELLO, 0, 2]), Some(2));
-        // A version-99 HelloAck of unknown layout names its versions.
-        assert_eq!(hello_ack_versions(&[HELLO_ACK, 99, 1, 2, 3, 0xAA]), Some((99, [1, 2, 3])));
-        assert_eq!(Reply::decode(&[HELLO_ACK, 99, 1, 2, 3, 0xAA]), None);
-    }
-
-    #[test]
-    fn malformed_payloads_are_refused() {
-        assert_eq!(Command::decode(&[]), None);
-        assert_eq!(Command::decode(&[0x42, 0]), None);
-        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 0, 0, 200]), None); // count over the maximum
-        assert_eq!(Command::decode(&[STOP, 0, 1]), None); // trailing bytes
-                                                          // magnet 2
-        assert_eq!(Command::decode(&[SETPOINTS, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2]), None);
-        assert_eq!(Command::decode(&[HELLO, 0, PROTOCOL_VERSION]), None); // no session
-    }
-}
+mod tests;

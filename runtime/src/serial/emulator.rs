@@ -170,6 +170,9 @@ impl Board for PtyBoard {
             t.set_motor_voltage(k, volts);
         }
     }
+    fn motor_currents(&mut self) -> Option<[f64; 3]> {
+        self.twin.as_ref().map(TwinMotors::currents)
+    }
 }
 
 /// Serves until the process is killed (or the terminal fails). `ready` receives the path of the

@@ -17,6 +17,7 @@ pub fn motor_control(robot: &Robot) -> MotorControl {
         design: crate::servo_loop::pi_design(robot),
         kp: robot.controller.position_gain_per_s,
         gear: robot.motor.gear_ratio,
+        test_max_volts: crate::experiment::test_max_volts(robot),
     }
 }
 
@@ -25,6 +26,7 @@ pub fn motor_control(robot: &Robot) -> MotorControl {
 pub struct TwinMotors {
     arm: Arm,
     volts: [f64; 3],
+    amps: [f64; 3],
     steps: u64,
     physics_hz: f64,
 }
@@ -32,13 +34,19 @@ pub struct TwinMotors {
 impl TwinMotors {
     /// The arm at HOME, at rest, its motors off.
     pub fn new(robot: &Robot) -> Result<TwinMotors, String> {
-        Ok(TwinMotors { arm: Arm::build(robot)?, volts: [0.0; 3], steps: 0, physics_hz: robot.twin.physics_hz })
+        Ok(TwinMotors {
+            arm: Arm::build(robot)?,
+            volts: [0.0; 3],
+            amps: [0.0; 3],
+            steps: 0,
+            physics_hz: robot.twin.physics_hz,
+        })
     }
 
     /// Runs the physics up to `seconds` since the start (never back: an earlier time does nothing).
     pub fn advance(&mut self, seconds: f64) {
         while (self.steps as f64) / self.physics_hz < seconds {
-            self.arm.drive(self.volts);
+            self.amps = self.arm.drive(self.volts).map(|o| o.i);
             self.arm.step();
             self.steps += 1;
         }
@@ -55,6 +63,11 @@ impl TwinMotors {
         if let Some(v) = self.volts.get_mut(k) {
             *v = volts;
         }
+    }
+
+    /// The motors' currents at the last physics step (A).
+    pub fn currents(&self) -> [f64; 3] {
+        self.amps
     }
 
     /// The motor voltages now.
@@ -107,6 +120,9 @@ impl Board for RigBoard {
     }
     fn set_motor_voltage(&mut self, k: usize, volts: f64) {
         self.motors.set_motor_voltage(k, volts);
+    }
+    fn motor_currents(&mut self) -> Option<[f64; 3]> {
+        Some(self.motors.currents())
     }
 }
 
@@ -202,7 +218,7 @@ mod tests {
                 match r {
                     Reply::Telemetry(t) => telemetry.push((rig.now_ms(), t)),
                     Reply::Nak { reason, .. } => refused.push(reason),
-                    Reply::HelloAck { .. } | Reply::Ack { .. } => {}
+                    Reply::HelloAck { .. } | Reply::Ack { .. } | Reply::TestSample(_) => {}
                 }
             }
         }

@@ -8,7 +8,8 @@
 //! back onto it; Braking (Stop, a silent host, an underrun, a new session while moving) brakes
 //! to rest, then Idle; Fault (a latched refusal or following error) brakes to rest and refuses
 //! setpoints until ClearFault. A session (Hello) starts a new stream: nothing of the old one
-//! survives it.
+//! survives it. Test (protocol 4, builds that measure their DC motors): one motor stepped for a
+//! bounded time while the others hold (`test_mode.rs`), then Braking.
 //!
 //! The invariant, at every tick: the commanded positions of j1, j2, j3 and φ = j2 + j3 within
 //! the limits (by [`LIMIT_TOLERANCE_DEG`]), or — from a start outside them — no further outside;
@@ -18,20 +19,22 @@
 pub mod admission;
 mod config;
 mod motion;
+pub mod test_mode;
 
 pub use config::{to_mdeg, Config};
 pub use motion::Motion;
 
 use crate::protocol::{
-    hello_version, Command, Reason, Reply, Setpoint, State, Telemetry, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION,
-    SETPOINT_PERIOD_MS,
+    hello_version, Command, Reason, Reply, Setpoint, State, Telemetry, TestDrive, TestEnd, CAP_MOTOR_TEST,
+    MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
 };
 use armc_robot::{Actuated, Joints};
 use config::mdeg;
 use motion::{accel_within, bounds, brake_step, clamp, moved, next_scale, within, Cursor, Slot};
+use test_mode::{TestLimits, TestRun};
 
 /// The firmware's version, reported in the handshake.
-pub const FIRMWARE_VERSION: [u8; 3] = [0, 2, 0];
+pub const FIRMWARE_VERSION: [u8; 3] = [0, 3, 0];
 /// Queue slots: 2.56 s of setpoints at 100 Hz (a dwell takes one slot, however long).
 pub const QUEUE: usize = 256;
 /// No valid frame for this long while the stream plays or the arm moves: the arm brakes.
@@ -70,6 +73,11 @@ pub struct Machine {
     /// Hold requested, and the path's time scale (ticks of path per tick).
     hold: bool,
     scale: f64,
+    /// Builds that can run a motor test: what they allow; the test under way, and how the last
+    /// one ended.
+    motor_test: Option<TestLimits>,
+    test: Option<TestRun>,
+    test_end: TestEnd,
 }
 
 impl Machine {
@@ -93,7 +101,35 @@ impl Machine {
             last_frame_ms: 0,
             hold: false,
             scale: 1.0,
+            motor_test: None,
+            test: None,
+            test_end: TestEnd::Running,
         }
+    }
+
+    /// Builds that drive DC motors and measure their speed: motor tests are allowed, within
+    /// `limits` (the HelloAck says so).
+    pub fn enable_motor_test(&mut self, limits: TestLimits) {
+        self.motor_test = Some(limits);
+    }
+
+    /// What the build can do (HelloAck): [`CAP_MOTOR_TEST`].
+    pub fn capabilities(&self) -> u8 {
+        if self.motor_test.is_some() {
+            CAP_MOTOR_TEST
+        } else {
+            0
+        }
+    }
+
+    /// The motor test under way (state Test), if any.
+    pub fn test(&self) -> Option<&TestRun> {
+        self.test.as_ref()
+    }
+
+    /// How the last motor test ended (Running while one runs, or before any).
+    pub fn test_end(&self) -> TestEnd {
+        self.test_end
     }
 
     /// What it enforces.
@@ -205,6 +241,9 @@ impl Machine {
     }
 
     fn latch(&mut self, reason: Reason) {
+        if self.test.is_some() {
+            self.end_test(TestEnd::Fault);
+        }
         self.state = State::Fault;
         self.fault = reason;
         self.drop_queue();
@@ -253,6 +292,59 @@ impl Machine {
             fault: self.fault as u8,
             previous: self.previous as u8,
             commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
+            capabilities: self.capabilities(),
+        }
+    }
+
+    /// Ends the motor test: the arm brakes to rest from where the tested joint is measured.
+    fn end_test(&mut self, end: TestEnd) {
+        if self.test.take().is_some() {
+            self.test_end = end;
+            self.motion = test_mode::handed_over(&self.cfg, self.motion);
+            self.before = self.motion.position;
+            self.cursor.reset(self.motion.position);
+            self.state = State::Idle;
+            self.come_to_rest();
+        }
+    }
+
+    fn start_test(
+        &mut self,
+        session: u16,
+        motor: u8,
+        drive: TestDrive,
+        duration_ms: u16,
+        now_ms: u32,
+    ) -> Result<(), Reason> {
+        let Some(limits) = self.motor_test else { return Err(Reason::Unsupported) };
+        if !self.started() || session != self.session {
+            return Err(Reason::Session);
+        }
+        match self.state {
+            State::Fault => return Err(self.fault),
+            State::Idle if self.motion.at_rest() && self.cursor.len == 0 => {}
+            State::Idle | State::Running | State::Hold | State::Braking | State::Dwell | State::Test => {
+                return Err(Reason::Busy)
+            }
+        }
+        let run = test_mode::start(&self.cfg, &limits, self.motion, motor, drive, duration_ms, now_ms)
+            .ok_or(Reason::TestRefused)?;
+        self.test = Some(run);
+        self.test_end = TestEnd::Running;
+        self.state = State::Test;
+        Ok(())
+    }
+
+    /// Boards that measure, while a motor test runs (each tick): the tested coordinate is
+    /// commanded where it is measured (`position` °, `speed` °/s of the actuated coordinates),
+    /// and the test ends at its time, at the end of its travel or over its speed limit.
+    pub fn observe_test(&mut self, position: Actuated, speed: Actuated, now_ms: u32) {
+        let Some(run) = self.test else { return };
+        let k = run.motor;
+        let (m, end) = run.observe(&self.cfg, self.motion, position[k], speed[k], now_ms);
+        self.motion = m;
+        if end != TestEnd::Running {
+            self.end_test(end);
         }
     }
 
@@ -269,6 +361,9 @@ impl Machine {
         };
         self.last_frame_ms = now_ms;
         let nak = |reason| Some(Reply::Nak { seq, reason, detail: 0 });
+        if self.test.is_some() && cmd != Command::Heartbeat {
+            self.end_test(TestEnd::Command);
+        }
         match cmd {
             Command::Hello { protocol, session } => {
                 if protocol != PROTOCOL_VERSION {
@@ -319,6 +414,11 @@ impl Machine {
                     return nak(reason);
                 }
             }
+            Command::Test { session, motor, drive, duration_ms } => {
+                if let Err(reason) = self.start_test(session, motor, drive, duration_ms, now_ms) {
+                    return nak(reason);
+                }
+            }
         }
         Some(Reply::Ack { seq, free: self.free() })
     }
@@ -331,7 +431,7 @@ impl Machine {
         }
         match self.state {
             State::Fault => return Err(self.fault),
-            State::Braking => return Err(Reason::Busy),
+            State::Braking | State::Test => return Err(Reason::Busy),
             State::Idle | State::Running | State::Hold | State::Dwell => {}
         }
         let first = u64::from(first);
@@ -414,10 +514,11 @@ impl Machine {
         // Signed difference: a frame stamped a little after this tick's nominal time is fresh,
         // and the millisecond clock may wrap.
         let silent = now_ms.wrapping_sub(self.last_frame_ms) as i32;
-        let watched = matches!(self.state, State::Running | State::Dwell)
+        let watched = matches!(self.state, State::Running | State::Dwell | State::Test)
             || (!self.motion.at_rest() && !matches!(self.state, State::Fault | State::Braking));
         if watched && silent > WATCHDOG_MS as i32 {
             self.ended = Reason::Watchdog;
+            self.end_test(TestEnd::Watchdog);
             self.drop_queue();
             self.state = State::Braking;
         }
@@ -426,6 +527,8 @@ impl Machine {
         match self.state {
             State::Fault | State::Braking => self.brake(),
             State::Idle | State::Running | State::Hold | State::Dwell => self.play(),
+            // The tested coordinate is where it is measured (`observe_test`), the others at rest.
+            State::Test => {}
         }
     }
 

@@ -34,6 +34,8 @@ pub fn new_session() -> u16 {
 pub struct Ready {
     /// Where the firmware commands the arm, at rest and Idle: the stream starts exactly there.
     pub commanded_deg: [f64; 3],
+    /// What the build can do (protocol.rs, `CAP_MOTOR_TEST`).
+    pub capabilities: u8,
 }
 
 /// How a handshake ends.
@@ -117,6 +119,7 @@ pub fn connect(
         fault,
         previous,
         commanded_mdeg,
+        capabilities,
     }) = answer
     else {
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
@@ -176,7 +179,7 @@ pub fn connect(
     if t.state == State::Idle as u8 {
         commanded = mdeg(t.commanded_mdeg);
     }
-    Ok(Outcome::Ready(Ready { commanded_deg: commanded }))
+    Ok(Outcome::Ready(Ready { commanded_deg: commanded, capabilities }))
 }
 
 /// Sends ClearFault until it is acknowledged (three tries).
@@ -199,7 +202,7 @@ fn clear_fault(link: &mut Link) -> Result<(), String> {
 
 /// Waits (bounded) for telemetry of this session saying Idle with no fault: an arm still
 /// braking from an earlier stream comes to rest first. Heartbeats keep the link fed meanwhile.
-fn wait_until_idle(
+pub(super) fn wait_until_idle(
     link: &mut Link,
     session: u16,
     state: u8,

@@ -326,7 +326,7 @@ fn play(
                     }
                     // Another session's telemetry (sent before this Hello), a stray HelloAck, or
                     // a frame that does not decode: nothing to act on.
-                    Some(Reply::Telemetry(_) | Reply::HelloAck { .. }) | None => {}
+                    Some(Reply::Telemetry(_) | Reply::HelloAck { .. } | Reply::TestSample(_)) | None => {}
                 }
             }
             if let Some(f) = watch.check(outbox.frames_in_flight() > 0, short_of_credit) {

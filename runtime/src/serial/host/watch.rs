@@ -147,6 +147,12 @@ impl<'s, 'a> Watch<'s, 'a> {
                     format!("the robot is braking off the plan {}", self.where_text()),
                 )
             }
+            Some(State::Test) => {
+                return stop(
+                    FaultKind::FirmwareFault,
+                    format!("the robot is running a motor test, not the stream {}", self.where_text()),
+                )
+            }
             None => return stop(FaultKind::Refused, format!("the robot reports an unknown state {}", t.state)),
             Some(State::Idle | State::Running | State::Hold | State::Dwell) => {}
         }
