@@ -300,13 +300,13 @@ pub fn home_actuated(robot: &Robot) -> Actuated {
     robot.home.joints_deg.actuated()
 }
 
-/// Runs an experiment on the robot at `port`. It needs the firmware's open-loop test mode
-/// (protocol 4, a build that drives DC motors and measures their speed), which this firmware
-/// does not have yet: refused with the reason, before anything is sent.
-pub fn on_port(port: &str, _baud: u32, _robot: &Robot, _test: &Test) -> Result<Response, String> {
-    Err(format!(
-        "the robot at {port} cannot run motor experiments: they need the firmware's open-loop test mode (protocol \
-         version 4, a build that drives DC motors and measures their speed), which is not built yet; run the \
-         experiment on the twin with --sim"
-    ))
+/// Runs an experiment on the robot at `port` through the firmware's motor test (protocol 4: a
+/// build that drives DC motors and measures their speed; any other is refused before anything
+/// moves). `note` hears what happens on the way (the handshake, the moves before and after).
+pub fn on_port(port: &str, baud: u32, robot: &Robot, test: &Test, note: &mut dyn FnMut(&str)) -> Result<Response, String> {
+    crate::serial::host::experiment::run(port, baud, robot, test, &mut |e| {
+        if let crate::serial::host::Event::Note(n) = e {
+            note(n)
+        }
+    })
 }

@@ -202,7 +202,7 @@ fn clear_fault(link: &mut Link) -> Result<(), String> {
 
 /// Waits (bounded) for telemetry of this session saying Idle with no fault: an arm still
 /// braking from an earlier stream comes to rest first. Heartbeats keep the link fed meanwhile.
-pub(super) fn wait_until_idle(
+fn wait_until_idle(
     link: &mut Link,
     session: u16,
     state: u8,

@@ -9,7 +9,10 @@
 //!   retransmission (go-back-N) from a window of the unacknowledged ones only;
 //! - `watch`: the robot checked against the plan on every telemetry report (following error,
 //!   limits, progress, the end), and a Stop on any fault, refusal, stall, silence or Ctrl-C.
+//!
+//! `experiment` uses the same steps for `armc experiment --port`: a motor test (protocol 4).
 
+pub mod experiment;
 mod handshake;
 pub mod stream;
 mod watch;
@@ -70,6 +73,12 @@ pub enum Event<'a> {
 /// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
 /// `from` is within the limits.
 pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
+    joint_move_plan(robot, from, robot.home.joints_deg.to_array())
+}
+
+/// A plan that takes the robot from `from` to `to` (joints, degrees) with a MOVJ at VJ=25%,
+/// after checking that `from` is within the limits.
+pub fn joint_move_plan(robot: &Robot, from: [f64; 3], to: [f64; 3]) -> Result<Plan, String> {
     if let Err(b) = robot.check_limits(from) {
         return Err(format!(
             "the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}",
@@ -79,7 +88,7 @@ pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
             b.describe()
         ));
     }
-    let home = robot.home.joints_deg;
+    let home = armc_robot::Joints::from(to);
     let cmd = MoveCmd {
         kind: MoveKind::Joint,
         start: robot.fk(from),
