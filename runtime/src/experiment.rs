@@ -303,7 +303,13 @@ pub fn home_actuated(robot: &Robot) -> Actuated {
 /// Runs an experiment on the robot at `port` through the firmware's motor test (protocol 4: a
 /// build that drives DC motors and measures their speed; any other is refused before anything
 /// moves). `note` hears what happens on the way (the handshake, the moves before and after).
-pub fn on_port(port: &str, baud: u32, robot: &Robot, test: &Test, note: &mut dyn FnMut(&str)) -> Result<Response, String> {
+pub fn on_port(
+    port: &str,
+    baud: u32,
+    robot: &Robot,
+    test: &Test,
+    note: &mut dyn FnMut(&str),
+) -> Result<Response, String> {
     crate::serial::host::experiment::run(port, baud, robot, test, &mut |e| {
         if let crate::serial::host::Event::Note(n) = e {
             note(n)

@@ -33,9 +33,9 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     let test = Test { joint: usize::from(joint - 1), drive, duration_s };
     let response = match (&opts.port, opts.sim) {
         (None, true) => on_twin(&robot, &test),
-        (Some(port), false) => {
-            armc_runtime::experiment::on_port(port, opts.baud, &robot, &test, &mut |n| eprintln!("armc experiment: {n}"))
-        }
+        (Some(port), false) => armc_runtime::experiment::on_port(port, opts.baud, &robot, &test, &mut |n| {
+            eprintln!("armc experiment: {n}")
+        }),
         _ => {
             eprintln!("armc experiment: choose where to run: --sim for the digital twin, or --port PATH for the robot");
             return ExitCode::UsageOrIo;

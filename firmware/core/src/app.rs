@@ -345,6 +345,9 @@ mod tests {
         /// Outputs set so far (pulses and magnet), and what encoders measure (rad), if any.
         outputs: u32,
         encoders: Option<[f64; 3]>,
+        /// When motor 1's voltage was set (ms), and how often.
+        control_ms: [u32; 128],
+        controls: usize,
     }
 
     impl Bench {
@@ -360,6 +363,8 @@ mod tests {
                 magnet: false,
                 outputs: 0,
                 encoders: None,
+                control_ms: [0; 128],
+                controls: 0,
             }
         }
 
@@ -406,6 +411,44 @@ mod tests {
         fn encoders(&mut self) -> Option<([f64; 3], [f64; 3])> {
             self.encoders.map(|p| (p, [0.0; 3]))
         }
+        fn set_motor_voltage(&mut self, k: usize, _volts: f64) {
+            if k == 0 && self.controls < self.control_ms.len() {
+                self.control_ms[self.controls] = self.now;
+                self.controls += 1;
+            }
+        }
+    }
+
+    #[test]
+    fn the_joint_controllers_run_on_an_exact_average_period() {
+        let design = PiDesign { b1: 0.1067, b0: 1.355, a1: 0.07874, feedforward: 0.47418, rate_hz: 30.0, u_max: 5.0 };
+        let m = MotorControl { design, kp: 8.0, gear: [2.0, 1.0, 1.0], test_max_volts: [3.0; 3] };
+        let mut app = App::new(Config::eezybot_mk2(), 0).with_motor_control(m);
+        let mut bench = Bench::new();
+        bench.encoders = Some(Actuated::new(0.0, 90.0, 0.0).to_array().map(f64::to_radians));
+        for t in 0..=3000 {
+            bench.now = t;
+            app.poll(&mut bench);
+        }
+        // 1/30 s on a millisecond clock: 33, 33, 34 ms, …, step n at ⌊n·100/3⌋ ms — 91 steps in
+        // 0..=3000 ms, the last at exactly 3 s (whole 33 ms periods would make 91 by 2970 ms).
+        assert_eq!(bench.controls, 91);
+        for n in 0..bench.controls {
+            assert_eq!(bench.control_ms[n], (n as u32 * 100) / 3, "step {n}");
+        }
+    }
+
+    #[test]
+    fn a_late_poll_starts_the_schedule_again_from_its_own_time() {
+        let mut s = Schedule::new(1000.0 / 30.0, 0);
+        assert!(s.due(0));
+        assert!(!s.due(32));
+        assert!(s.due(33));
+        // Two periods late: one step now, the next a period later (no burst to catch up).
+        assert!(s.due(120));
+        assert!(!s.due(121));
+        assert!(!s.due(152));
+        assert!(s.due(153));
     }
 
     fn frame_into(b: &mut Bench, c: Command, seq: u8) {

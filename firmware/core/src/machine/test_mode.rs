@@ -120,7 +120,8 @@ pub fn start(
     let [lo, hi] = travel(&cfg.limits, commanded.position, k);
     let margin = TRAVEL_MARGIN * (hi - lo).abs();
     let stop_deg = if sign > 0.0 { hi - margin } else { lo + margin };
-    if must_stop(cfg, commanded.position, k, 0.0, sign, stop_deg) {
+    // At least another margin of room to move: a step that would end at once is no test.
+    if must_stop(cfg, commanded.position, k, 0.0, sign, stop_deg - sign * margin) {
         return None;
     }
     Some(TestRun { motor: k, drive, started_ms: now_ms, duration_ms: u32::from(duration_ms), stop_deg, sign })
