@@ -61,3 +61,18 @@ pub const MAGNET: MagnetNumbers = MagnetNumbers {
     reach_mm: 10.0,
     friction: 0.4,
 };
+
+/// The joint sensor model's numbers: what `[sensor]` of `robots/eezybot-mk2.toml` says, and the
+/// default of a description without that section (off: the identified arm's encoders).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorNumbers {
+    pub potentiometer: bool,
+    pub noise_deg: f64,
+    pub filter_alpha: f64,
+    pub seed: u64,
+}
+
+/// The servos' potentiometers as the dissertation found them (§3.3: "considerable noise",
+/// smoothed on the microcontroller by an exponential filter, at the cost of a delay). It gives no
+/// figures: the noise and the filter's weight are estimates, the model is off by default.
+pub const SENSOR: SensorNumbers = SensorNumbers { potentiometer: false, noise_deg: 0.5, filter_alpha: 0.3, seed: 1 };

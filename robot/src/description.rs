@@ -47,6 +47,10 @@ pub struct Robot {
     /// The electromagnet at the tool (defaults: the built-in arm's, [`crate::builtin::MAGNET`]).
     #[serde(default)]
     pub magnet: Magnet,
+    /// How the twin's controllers read the joints (defaults: ideal encoders,
+    /// [`crate::builtin::SENSOR`]).
+    #[serde(default)]
+    pub sensor: Sensor,
     /// Where the description's file is and how it was read, for the files it names; `None`
     /// when built in.
     #[serde(skip)]
@@ -125,6 +129,27 @@ impl Default for Magnet {
             reach_mm: m.reach_mm,
             friction: m.friction,
         }
+    }
+}
+
+/// The joint sensors as the twin's controllers read them: ideal encoders, or (with
+/// `potentiometer`) the servos' potentiometers — each reading the true angle plus Gaussian noise
+/// of `noise_deg` (standard deviation), drawn from a generator seeded by `seed` — through the
+/// firmware's exponential filter `y = filter_alpha·x + (1 − filter_alpha)·y′` at the controller's
+/// rate, the speed being the filtered angle's change over the period.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sensor {
+    pub potentiometer: bool,
+    pub noise_deg: f64,
+    pub filter_alpha: f64,
+    pub seed: u64,
+}
+
+impl Default for Sensor {
+    fn default() -> Sensor {
+        let s = crate::builtin::SENSOR;
+        Sensor { potentiometer: s.potentiometer, noise_deg: s.noise_deg, filter_alpha: s.filter_alpha, seed: s.seed }
     }
 }
 
@@ -466,6 +491,14 @@ impl Robot {
                 self.controller.rate_hz, t.physics_hz
             ));
         }
+        let s = &self.sensor;
+        finite("sensor.noise_deg", s.noise_deg)?;
+        if !(0.0..=90.0).contains(&s.noise_deg) {
+            return Err(format!("sensor.noise_deg must lie within 0..90 degrees, but is {}", s.noise_deg));
+        }
+        if !(s.filter_alpha > 0.0 && s.filter_alpha <= 1.0) {
+            return Err(format!("sensor.filter_alpha must lie in (0, 1] (1: no filtering), but is {}", s.filter_alpha));
+        }
         finite("magnet.mass_g", self.magnet.mass_g)?;
         if self.magnet.mass_g < 0.0 || self.magnet.mass_g > 1e5 {
             return Err(format!("magnet.mass_g must lie within 0..100000 g, but is {}", self.magnet.mass_g));
@@ -475,90 +508,4 @@ impl Robot {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::builtin::EEZYBOT_MK2;
-
-    fn fs() -> ReadText {
-        Arc::new(|p: &Path| std::fs::read_to_string(p).map_err(|e| e.to_string()))
-    }
-
-    #[test]
-    fn the_built_in_description_loads() {
-        let r = Robot::default_robot();
-        assert_eq!(r.name, "eezybot-mk2");
-        assert_eq!(r.home.joints_deg, [0.0, 90.0, -90.0]);
-        assert_eq!(Robot::load("EEZYBOT-MK2", None, &no_files()).unwrap(), r);
-        assert!(matches!(Robot::load("nope", None, &fs()), Err(LoadError::Unknown { .. })));
-        assert!(matches!(Robot::load("missing.toml", None, &fs()), Err(LoadError::Io { .. })));
-        assert!(matches!(Robot::load("a.toml", None, &no_files()), Err(LoadError::Io { .. })));
-    }
-
-    #[test]
-    fn files_the_description_names_are_read_by_its_reader() {
-        let read: ReadText = Arc::new(|p: &Path| match p.to_str() {
-            Some("dir/arm.toml") => Ok(BUILT_IN[0].1.to_string()),
-            Some("dir/eezybot-mk2.simtwo.xml") => Ok("<model/>".to_string()),
-            _ => Err(format!("no {}", p.display())),
-        });
-        let r = Robot::load("arm.toml", Some(Path::new("dir")), &read).unwrap();
-        assert_eq!(r.read_file(&r.twin.model).unwrap(), "<model/>");
-        assert!(matches!(r.read_file("other.xml"), Err(LoadError::Io { .. })));
-        assert_eq!(Robot::default_robot().read_file(&r.twin.model).unwrap(), BUILT_IN_FILES[0].1);
-    }
-
-    #[test]
-    fn the_no_std_built_in_is_the_description_file() {
-        let r = Robot::default_robot();
-        let b = EEZYBOT_MK2;
-        assert_eq!(b.name, r.name);
-        assert_eq!(b.geometry, r.geometry);
-        assert_eq!(b.limits, r.limits);
-        assert_eq!(b.home, r.home.joints_deg);
-        assert_eq!(b.max_speed_deg_s, r.motion.max_speed_deg_s);
-        assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
-        assert_eq!(b.following_error_deg, r.motion.following_error_deg);
-        assert_eq!(b.servos.as_slice(), r.servos.as_slice());
-        let m = crate::builtin::MAGNET;
-        assert_eq!(
-            [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
-            [
-                r.magnet.mass_g,
-                r.magnet.holding_force_n,
-                r.magnet.face_mm,
-                r.magnet.falloff_mm,
-                r.magnet.reach_mm,
-                r.magnet.friction
-            ]
-        );
-        assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");
-    }
-
-    fn with(change: impl Fn(&mut Robot)) -> String {
-        let mut r = Robot::default_robot();
-        change(&mut r);
-        r.validate().unwrap_err()
-    }
-
-    #[test]
-    fn inconsistent_descriptions_name_the_field() {
-        assert!(with(|r| r.geometry.d2_mm = -1.0).contains("geometry.d2_mm"));
-        assert!(with(|r| r.limits.j2_deg = [130.0, 125.0]).contains("limits.j2_deg"));
-        assert!(with(|r| r.home.joints_deg = [60.0, 90.0, -90.0].into()).contains("home.joints_deg"));
-        assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
-        assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
-        assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
-        assert!(with(|r| r.magnet.holding_force_n = 0.0).contains("magnet.holding_force_n"));
-        assert!(with(|r| r.magnet.friction = -0.1).contains("magnet.friction"));
-        assert!(with(|r| r.twin.physics_hz = 1000.0).contains("whole multiple"));
-        assert!(with(|r| r.twin.physics_hz = f64::NAN).contains("twin.physics_hz"));
-        assert!(with(|r| r.magnet.mass_g = -1.0).contains("magnet.mass_g"));
-    }
-
-    #[test]
-    fn unknown_and_missing_fields_are_refused() {
-        let text = BUILT_IN[0].1.replace("d1_mm", "d1_cm");
-        let e = Robot::from_toml(&text, "x.toml").unwrap_err().to_string();
-        assert!(e.contains("d1_cm") || e.contains("d1_mm"), "{e}");
-    }
-}
+mod tests;

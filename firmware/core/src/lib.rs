@@ -7,4 +7,5 @@ pub mod controller;
 pub mod frame;
 pub mod machine;
 pub mod protocol;
+pub mod sensor;
 pub mod servo;

@@ -87,6 +87,7 @@ pub fn run(
     let tolerance = robot.motion.following_error_deg;
     let mut magnet = Magnet::new(robot.magnet, &arm, &parts);
     let mut watch = Watch::new(scene, &parts);
+    let mut sensors = crate::servo_loop::Sensors::new(robot);
 
     let mut volts = [0.0; 3];
     let mut report = RunReport {
@@ -111,9 +112,11 @@ pub fn run(
             let s = plan.sample(t);
             let c = arm.coordinates();
             let (pos, speed) = (s.joints.actuated(), s.joint_speeds.actuated());
+            // What the controllers read: the joints, or the description's sensor model of them.
+            let (read_pos, read_speed) = sensors.read(c.position, c.speed);
             for k in 0..3 {
                 let sp = Setpoint { position: pos[k].to_radians(), speed: speed[k].to_radians() };
-                volts[k] = ctl[k].step(sp, c.position[k], c.speed[k]);
+                volts[k] = ctl[k].step(sp, read_pos[k], read_speed[k]);
             }
             // Following error, per actuated coordinate.
             let meas = c.joints_deg();

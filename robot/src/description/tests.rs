@@ -1,0 +1,98 @@
+//! The description's parsing, validation and built-ins.
+
+use super::*;
+use crate::builtin::EEZYBOT_MK2;
+
+fn fs() -> ReadText {
+    Arc::new(|p: &Path| std::fs::read_to_string(p).map_err(|e| e.to_string()))
+}
+
+#[test]
+fn the_built_in_description_loads() {
+    let r = Robot::default_robot();
+    assert_eq!(r.name, "eezybot-mk2");
+    assert_eq!(r.home.joints_deg, [0.0, 90.0, -90.0]);
+    assert_eq!(Robot::load("EEZYBOT-MK2", None, &no_files()).unwrap(), r);
+    assert!(matches!(Robot::load("nope", None, &fs()), Err(LoadError::Unknown { .. })));
+    assert!(matches!(Robot::load("missing.toml", None, &fs()), Err(LoadError::Io { .. })));
+    assert!(matches!(Robot::load("a.toml", None, &no_files()), Err(LoadError::Io { .. })));
+}
+
+#[test]
+fn files_the_description_names_are_read_by_its_reader() {
+    let read: ReadText = Arc::new(|p: &Path| match p.to_str() {
+        Some("dir/arm.toml") => Ok(BUILT_IN[0].1.to_string()),
+        Some("dir/eezybot-mk2.simtwo.xml") => Ok("<model/>".to_string()),
+        _ => Err(format!("no {}", p.display())),
+    });
+    let r = Robot::load("arm.toml", Some(Path::new("dir")), &read).unwrap();
+    assert_eq!(r.read_file(&r.twin.model).unwrap(), "<model/>");
+    assert!(matches!(r.read_file("other.xml"), Err(LoadError::Io { .. })));
+    assert_eq!(Robot::default_robot().read_file(&r.twin.model).unwrap(), BUILT_IN_FILES[0].1);
+}
+
+#[test]
+fn the_no_std_built_in_is_the_description_file() {
+    let r = Robot::default_robot();
+    let b = EEZYBOT_MK2;
+    assert_eq!(b.name, r.name);
+    assert_eq!(b.geometry, r.geometry);
+    assert_eq!(b.limits, r.limits);
+    assert_eq!(b.home, r.home.joints_deg);
+    assert_eq!(b.max_speed_deg_s, r.motion.max_speed_deg_s);
+    assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
+    assert_eq!(b.following_error_deg, r.motion.following_error_deg);
+    assert_eq!(b.servos.as_slice(), r.servos.as_slice());
+    let m = crate::builtin::MAGNET;
+    assert_eq!(
+        [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction],
+        [
+            r.magnet.mass_g,
+            r.magnet.holding_force_n,
+            r.magnet.face_mm,
+            r.magnet.falloff_mm,
+            r.magnet.reach_mm,
+            r.magnet.friction
+        ]
+    );
+    assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");
+    let s = crate::builtin::SENSOR;
+    assert_eq!(
+        (s.potentiometer, s.noise_deg, s.filter_alpha, s.seed),
+        (r.sensor.potentiometer, r.sensor.noise_deg, r.sensor.filter_alpha, r.sensor.seed)
+    );
+    assert_eq!(r.sensor, Sensor::default(), "a description without [sensor] gets the built-in arm's");
+    assert!(!r.sensor.potentiometer, "the sensor model is off by default");
+}
+
+fn with(change: impl Fn(&mut Robot)) -> String {
+    let mut r = Robot::default_robot();
+    change(&mut r);
+    r.validate().unwrap_err()
+}
+
+#[test]
+fn inconsistent_descriptions_name_the_field() {
+    assert!(with(|r| r.geometry.d2_mm = -1.0).contains("geometry.d2_mm"));
+    assert!(with(|r| r.limits.j2_deg = [130.0, 125.0]).contains("limits.j2_deg"));
+    assert!(with(|r| r.home.joints_deg = [60.0, 90.0, -90.0].into()).contains("home.joints_deg"));
+    assert!(with(|r| r.servos[0].gain = 3.0).contains("servos[0]"));
+    assert!(with(|r| r.motion.max_speed_deg_s[1] = 0.0).contains("motion.max_speed_deg_s[1]"));
+    assert!(with(|r| r.motor.gear_ratio[0] = f64::NAN).contains("motor.gear_ratio[0]"));
+    assert!(with(|r| r.magnet.holding_force_n = 0.0).contains("magnet.holding_force_n"));
+    assert!(with(|r| r.magnet.friction = -0.1).contains("magnet.friction"));
+    assert!(with(|r| r.twin.physics_hz = 1000.0).contains("whole multiple"));
+    assert!(with(|r| r.twin.physics_hz = f64::NAN).contains("twin.physics_hz"));
+    assert!(with(|r| r.magnet.mass_g = -1.0).contains("magnet.mass_g"));
+    assert!(with(|r| r.sensor.noise_deg = f64::NAN).contains("sensor.noise_deg"));
+    assert!(with(|r| r.sensor.noise_deg = -1.0).contains("sensor.noise_deg"));
+    assert!(with(|r| r.sensor.filter_alpha = 0.0).contains("sensor.filter_alpha"));
+    assert!(with(|r| r.sensor.filter_alpha = 1.5).contains("sensor.filter_alpha"));
+}
+
+#[test]
+fn unknown_and_missing_fields_are_refused() {
+    let text = BUILT_IN[0].1.replace("d1_mm", "d1_cm");
+    let e = Robot::from_toml(&text, "x.toml").unwrap_err().to_string();
+    assert!(e.contains("d1_cm") || e.contains("d1_mm"), "{e}");
+}
