@@ -12,6 +12,8 @@ use crate::servo_loop::{pi_design, steps_per_period};
 use crate::twin::arm::Arm;
 use armc_fw_core::controller::{JointController, Setpoint, VelocityPi};
 use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
+/// The longest motor test the firmware runs (ms): the bound of an experiment with `--port`.
+pub use armc_fw_core::protocol::TEST_MAX_MS;
 use armc_robot::{Actuated, Robot};
 
 /// What drives the tested motor.

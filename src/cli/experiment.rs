@@ -1,5 +1,6 @@
 //! `armc experiment step | velocity-step`: the dissertation's motor experiments (Chapter 3–4) on
-//! the twin or on the robot, with their figures as text or JSON and their curves as SVG.
+//! the twin or on the robot (the firmware's motor test, protocol 4), with their figures as text or
+//! JSON and their curves as SVG.
 
 use super::args::{ExperimentOpts, Format};
 use super::exit::ExitCode;
@@ -18,6 +19,13 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     };
     if !value.is_finite() || value == 0.0 || !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 10.0) {
         eprintln!("armc experiment: the step must be a non-zero number, and --duration within 0..10 s");
+        return ExitCode::UsageOrIo;
+    }
+    let bound_s = f64::from(armc_runtime::experiment::TEST_MAX_MS) / 1000.0;
+    if opts.port.is_some() && duration_s > bound_s {
+        eprintln!(
+            "armc experiment: the firmware's motor test lasts at most {bound_s} s: --duration up to that with --port"
+        );
         return ExitCode::UsageOrIo;
     }
     let robot = match robot_or_exit(&opts.robot) {

@@ -80,7 +80,8 @@ fn must_stop(cfg: &Config, at: Actuated, k: usize, speed: f64, sign: f64, stop_d
     let braking = v * DT + v * v / (2.0 * cfg.max_accel_deg_s2[k]);
     let ahead = at[k] + sign * braking;
     // NaN from a broken encoder stops it too.
-    !((stop_deg - ahead) * sign > 0.0)
+    let room = (stop_deg - ahead) * sign;
+    room.is_nan() || room <= 0.0
 }
 
 /// A test of `motor` by `drive` for `duration_ms` from `commanded` (at rest), or why not: the
@@ -148,7 +149,7 @@ impl TestRun {
         let elapsed = now_ms.wrapping_sub(self.started_ms);
         let end = if must_stop(cfg, m.position, k, speed, self.sign, self.stop_deg) {
             TestEnd::Travel
-        } else if !(speed.abs() <= cfg.max_speed_deg_s[k] * (1.0 + super::admission::RATE_TOLERANCE)) {
+        } else if speed.is_nan() || speed.abs() > cfg.max_speed_deg_s[k] * (1.0 + super::admission::RATE_TOLERANCE) {
             TestEnd::Speed
         } else if elapsed >= self.duration_ms {
             TestEnd::Time
