@@ -11,6 +11,9 @@
 use crate::servo_loop::{pi_design, steps_per_period};
 use crate::twin::arm::Arm;
 use armc_fw_core::controller::{JointController, Setpoint, VelocityPi};
+use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
+/// The longest motor test the firmware runs (ms): the bound of an experiment with `--port`.
+pub use armc_fw_core::protocol::TEST_MAX_MS;
 use armc_robot::{Actuated, Robot};
 
 /// What drives the tested motor.
@@ -159,6 +162,13 @@ pub fn volts_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
     u.min(m.supply_v)
 }
 
+/// The largest step voltage of each motor a firmware's motor test allows (its
+/// `MotorControl::test_max_volts`): the identified motor's steady speed at it is
+/// `TEST_SPEED_FRACTION` of the joint's speed limit.
+pub fn test_max_volts(robot: &Robot) -> [f64; 3] {
+    [0, 1, 2].map(|k| volts_cap(robot, k, TEST_SPEED_FRACTION))
+}
+
 /// The largest reference speed (at the motor's shaft) keeping coordinate `k` under `fraction` of
 /// its speed limit.
 pub fn speed_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
@@ -292,13 +302,19 @@ pub fn home_actuated(robot: &Robot) -> Actuated {
     robot.home.joints_deg.actuated()
 }
 
-/// Runs an experiment on the robot at `port`. It needs the firmware's open-loop test mode
-/// (protocol 4, a build that drives DC motors and measures their speed), which this firmware
-/// does not have yet: refused with the reason, before anything is sent.
-pub fn on_port(port: &str, _baud: u32, _robot: &Robot, _test: &Test) -> Result<Response, String> {
-    Err(format!(
-        "the robot at {port} cannot run motor experiments: they need the firmware's open-loop test mode (protocol \
-         version 4, a build that drives DC motors and measures their speed), which is not built yet; run the \
-         experiment on the twin with --sim"
-    ))
+/// Runs an experiment on the robot at `port` through the firmware's motor test (protocol 4: a
+/// build that drives DC motors and measures their speed; any other is refused before anything
+/// moves). `note` hears what happens on the way (the handshake, the moves before and after).
+pub fn on_port(
+    port: &str,
+    baud: u32,
+    robot: &Robot,
+    test: &Test,
+    note: &mut dyn FnMut(&str),
+) -> Result<Response, String> {
+    crate::serial::host::experiment::run(port, baud, robot, test, &mut |e| {
+        if let crate::serial::host::Event::Note(n) = e {
+            note(n)
+        }
+    })
 }

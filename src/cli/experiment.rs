@@ -1,5 +1,6 @@
 //! `armc experiment step | velocity-step`: the dissertation's motor experiments (Chapter 3–4) on
-//! the twin or on the robot, with their figures as text or JSON and their curves as SVG.
+//! the twin or on the robot (the firmware's motor test, protocol 4), with their figures as text or
+//! JSON and their curves as SVG.
 
 use super::args::{ExperimentOpts, Format};
 use super::exit::ExitCode;
@@ -20,6 +21,13 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
         eprintln!("armc experiment: the step must be a non-zero number, and --duration within 0..10 s");
         return ExitCode::UsageOrIo;
     }
+    let bound_s = f64::from(armc_runtime::experiment::TEST_MAX_MS) / 1000.0;
+    if opts.port.is_some() && duration_s > bound_s {
+        eprintln!(
+            "armc experiment: the firmware's motor test lasts at most {bound_s} s: --duration up to that with --port"
+        );
+        return ExitCode::UsageOrIo;
+    }
     let robot = match robot_or_exit(&opts.robot) {
         Ok(r) => r,
         Err(status) => return status,
@@ -33,7 +41,9 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     let test = Test { joint: usize::from(joint - 1), drive, duration_s };
     let response = match (&opts.port, opts.sim) {
         (None, true) => on_twin(&robot, &test),
-        (Some(port), false) => armc_runtime::experiment::on_port(port, opts.baud, &robot, &test),
+        (Some(port), false) => armc_runtime::experiment::on_port(port, opts.baud, &robot, &test, &mut |n| {
+            eprintln!("armc experiment: {n}")
+        }),
         _ => {
             eprintln!("armc experiment: choose where to run: --sim for the digital twin, or --port PATH for the robot");
             return ExitCode::UsageOrIo;

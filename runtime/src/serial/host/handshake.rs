@@ -34,6 +34,8 @@ pub fn new_session() -> u16 {
 pub struct Ready {
     /// Where the firmware commands the arm, at rest and Idle: the stream starts exactly there.
     pub commanded_deg: [f64; 3],
+    /// What the build can do (protocol.rs, `CAP_MOTOR_TEST`).
+    pub capabilities: u8,
 }
 
 /// How a handshake ends.
@@ -117,6 +119,7 @@ pub fn connect(
         fault,
         previous,
         commanded_mdeg,
+        capabilities,
     }) = answer
     else {
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
@@ -176,7 +179,7 @@ pub fn connect(
     if t.state == State::Idle as u8 {
         commanded = mdeg(t.commanded_mdeg);
     }
-    Ok(Outcome::Ready(Ready { commanded_deg: commanded }))
+    Ok(Outcome::Ready(Ready { commanded_deg: commanded, capabilities }))
 }
 
 /// Sends ClearFault until it is acknowledged (three tries).
