@@ -47,7 +47,16 @@ fn the_sweep_through_the_cubes_is_e305_in_check() {
 fn the_sweep_through_the_cubes_stops_the_twin_with_a_collision() {
     // The program: it used to end "parts moved 0 of 4 … ok".
     let summary = tmp("collide", "sweep.json");
-    let o = armc(&["run", "--sim", "tests/fixtures/sweep_through_cubes.arm", "--summary", summary.to_str().unwrap()]);
+    let trace = tmp("collide", "sweep.csv");
+    let o = armc(&[
+        "run",
+        "--sim",
+        "tests/fixtures/sweep_through_cubes.arm",
+        "--summary",
+        summary.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
     let (out, err) = (stdout(&o), stderr(&o));
     assert_eq!(o.status.code(), Some(3), "{out}{err}");
     assert!(err.contains("E305"), "the collisions check found are printed first: {err}");
@@ -63,6 +72,14 @@ fn the_sweep_through_the_cubes_stops_the_twin_with_a_collision() {
     // It stopped there, at once: well before the plan's end.
     let t = i["t_s"].as_f64().unwrap();
     assert!((s["duration_s"].as_f64().unwrap() - t).abs() < 0.002 && t < 2.5, "{s}");
+    // The trace of a run in a cell ends each row with the incident since the row before: here the
+    // last row, and only it, is the collision.
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert!(rows[0].ends_with(",magnet,incident"), "{}", rows[0]);
+    assert!(rows.last().unwrap().ends_with(",collision"), "{}", rows.last().unwrap());
+    assert_eq!(rows.iter().filter(|r| r.ends_with(",collision")).count(), 1);
+    assert!(rows[1..rows.len() - 1].iter().all(|r| r.ends_with(',')), "no other incident");
 }
 
 #[test]

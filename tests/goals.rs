@@ -92,4 +92,16 @@ fn incidents_are_printed_and_in_the_summary_json() {
     assert_eq!(first["line"], magnet_on);
     assert!(first["t_s"].as_f64().unwrap() > 0.0);
     assert!(out.contains("nothing picked") && out.contains(&format!("line {magnet_on}")), "{out}");
+    // And the trace marks the row where it happened.
+    let trace = tmp("no_cube_1.csv");
+    let o = armc(
+        &["run", "--sim", "examples/pick_and_place.arm", "--scene", path.to_str().unwrap(), "--trace"]
+            .into_iter()
+            .chain([trace.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(3));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    assert!(text.lines().next().unwrap().ends_with(",incident"));
+    assert!(text.lines().any(|r| r.ends_with(",nothing_picked")), "no row marks it");
 }

@@ -59,9 +59,14 @@ fn pick_and_place_on_the_twin_moves_the_parts() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("t_s,j1_cmd_deg,j1_deg,j1_u_V,j1_i_A,j2_cmd_deg,j2_deg,j2_u_V,j2_i_A,j3_cmd_deg,j3_deg,j3_u_V,j3_i_A,x_mm,y_mm,z_mm,magnet")
+        Some("t_s,j1_cmd_deg,j1_deg,j1_u_V,j1_i_A,j2_cmd_deg,j2_deg,j2_u_V,j2_i_A,j3_cmd_deg,j3_deg,j3_u_V,j3_i_A,x_mm,y_mm,z_mm,magnet,incident"),
+        "cli.md's columns, then (the twin in a cell) the incident column"
     );
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    // No incident in this run: the last column stays empty.
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.strip_suffix(',').expect("an empty incident column"))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert!(rows.len() > 800, "one row per controller period");
     assert!(rows.iter().any(|r| r[16] == 1.0), "the magnet is on at some point");
     assert!(std::fs::read_to_string(&plot).unwrap().contains("Motor voltages"));

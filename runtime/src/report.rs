@@ -67,6 +67,8 @@ pub struct TraceRow {
     pub amps: Option<[f64; 3]>,
     pub tcp_mm: [f64; 3],
     pub magnet: bool,
+    /// An incident that happened since the row before (the twin in a cell; the latest if several).
+    pub incident: Option<IncidentKind>,
 }
 
 /// Something that happened to the arm or a part that a real cell would not forgive: a collision

@@ -44,7 +44,7 @@ pub fn run_port(
             return ExitCode::UsageOrIo;
         }
     };
-    let (mut trace, summary) = match outputs.open(mirror.is_some()) {
+    let (mut trace, summary) = match outputs.open(mirror.is_some(), false) {
         Ok(o) => o,
         Err(status) => return status,
     };

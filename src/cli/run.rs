@@ -25,11 +25,18 @@ pub struct Trace {
     path: PathBuf,
     file: Output,
     error: Option<String>,
+    /// The twin in a cell: rows end with the incident that happened since the row before.
+    incidents: bool,
 }
 
 impl Trace {
     pub fn row(&mut self, r: &TraceRow) {
-        self.line(&trace_line(r));
+        let mut line = trace_line(r);
+        if self.incidents {
+            line.push(',');
+            line.push_str(r.incident.map_or("", |k| k.as_str()));
+        }
+        self.line(&line);
     }
 
     /// A row of a mirrored run: the twin's joints beside it (`None` while nothing is compared).
@@ -87,15 +94,17 @@ impl RunOutputs {
         check_outputs("run", &inputs, &outputs)
     }
 
-    /// Opens the trace (with its header, and the mirror's columns for a mirrored run) and the
-    /// summary before a run, so that a bad path fails now rather than after it.
-    pub fn open(&self, mirror: bool) -> Result<(Option<Trace>, Option<Summary>), ExitCode> {
+    /// Opens the trace (with its header: the mirror's columns for a mirrored run, the incident
+    /// column for the twin in a cell) and the summary before a run, so that a bad path fails now
+    /// rather than after it.
+    pub fn open(&self, mirror: bool, incidents: bool) -> Result<(Option<Trace>, Option<Summary>), ExitCode> {
         let mut trace = match &self.trace {
-            Some(p) => Some(Trace { path: p.clone(), file: create(p)?, error: None }),
+            Some(p) => Some(Trace { path: p.clone(), file: create(p)?, error: None, incidents }),
             None => None,
         };
         if let Some(t) = trace.as_mut() {
-            if let Err(e) = writeln!(t.file, "{}", trace_header(mirror)) {
+            let header = trace_header(mirror) + if incidents { ",incident" } else { "" };
+            if let Err(e) = writeln!(t.file, "{header}") {
                 t.error = Some(e.to_string());
             }
         }

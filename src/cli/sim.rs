@@ -22,7 +22,8 @@ pub fn run_sim(path: &Path, outputs: &RunOutputs, realtime: bool, program: &Prog
         Ok((p, s)) => (p, s.unwrap_or_default()),
         Err(status) => return status,
     };
-    let (mut trace, summary) = match outputs.open(false) {
+    let in_a_cell = scene.table.is_some() || !scene.fixtures.is_empty() || !scene.parts.is_empty();
+    let (mut trace, summary) = match outputs.open(false, in_a_cell) {
         Ok(o) => o,
         Err(status) => return status,
     };

@@ -7,7 +7,9 @@ use super::arm::{Arm, FIXTURES, PARTS};
 use super::contact;
 use super::incidents::{self, Watch};
 use super::magnet::{Magnet, PartBody};
-use crate::report::{motion_count, Backend, Fault, FaultKind, PartReport, RunReport, SimRun, TraceRow};
+use crate::report::{
+    motion_count, Backend, Fault, FaultKind, Incident, IncidentKind, PartReport, RunReport, SimRun, TraceRow,
+};
 use crate::servo_loop::{pi_design, steps_per_period};
 use armc_cell::scene::Scene;
 use armc_fw_core::controller::{JointController, Setpoint};
@@ -108,6 +110,8 @@ pub fn run(
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
     let started = std::time::Instant::now();
+    let mut last_row = TraceRow::default();
+    let mut incidents_seen = 0;
     for n in 0..steps {
         let t = n as f64 * dt;
         if n % per_tick == 0 {
@@ -145,7 +149,7 @@ pub fn run(
             // Every column of the row is of this instant: the motors' currents as the new
             // voltages meet the measured speeds.
             let out = arm.drive(volts);
-            on_row(&TraceRow {
+            last_row = TraceRow {
                 t,
                 cmd_deg: s.joints,
                 meas_deg: meas,
@@ -153,7 +157,9 @@ pub fn run(
                 amps: Some(out.map(|o| o.i)),
                 tcp_mm: tcp,
                 magnet: magnet.is_on(),
-            });
+                incident: new_incident(&report, &watch, &mut incidents_seen),
+            };
+            on_row(&last_row);
             progress(t, end);
             if report.fault.is_some() {
                 report.duration_s = t;
@@ -176,6 +182,10 @@ pub fn run(
             break;
         }
     }
+    // A collision found after the last row's step stops the run: its row closes the trace.
+    if let Some(kind) = new_incident(&report, &watch, &mut incidents_seen) {
+        on_row(&TraceRow { t: report.duration_s, incident: Some(kind), ..last_row });
+    }
     report.backend = Backend::Sim(SimRun { physics_steps });
     report.max_tcp_error_mm = Some(max_tcp_error_mm);
     report.final_joints_deg = arm.coordinates().joints_deg();
@@ -197,4 +207,19 @@ pub fn run(
         })
         .collect();
     Ok(report)
+}
+
+/// The kind of the latest incident if any happened since `seen` were counted (collisions go to
+/// the report at once, the parts' incidents to the watch).
+fn new_incident(report: &RunReport, watch: &Watch, seen: &mut usize) -> Option<IncidentKind> {
+    let now = report.incidents.len() + watch.incidents.len();
+    if now == *seen {
+        return None;
+    }
+    *seen = now;
+    let latest = |v: &[Incident]| v.last().map(|i| (i.t_s, i.kind));
+    match (latest(&report.incidents), latest(&watch.incidents)) {
+        (Some(a), Some(b)) => Some(if a.0 >= b.0 { a.1 } else { b.1 }),
+        (a, b) => a.or(b).map(|x| x.1),
+    }
 }

@@ -318,6 +318,7 @@ fn play(
                                 amps: None,
                                 tcp_mm: robot.fk(meas),
                                 magnet: t.magnet,
+                                incident: None,
                             },
                             index,
                             program_tick,
