@@ -10,10 +10,18 @@
 //! for an acceleration).
 //!
 //! It uses only what every version of the state machine had (`Machine::new`, `on_payload`,
-//! `tick`, `joints_deg`, `state`, `telemetry`), so it can be run against an older one.
+//! `tick`, `joints_deg`, `state`, `telemetry`), so it can be run against an older one. A second
+//! property runs a build that measures its motors and runs motor tests (protocol 4), with a
+//! crude motor three times quicker than the acceleration limit: the tested joint's speed is the
+//! motor's own while the test runs (the contract's one exception), and everything else holds —
+//! before this test, a test ending at 144°/s 17° short of j2's limit was stopped by the
+//! last-resort clamp.
 
+use armc_fw_core::machine::test_mode::TestLimits;
 use armc_fw_core::machine::{to_mdeg, Config, Machine, LIMIT_TOLERANCE_DEG};
-use armc_fw_core::protocol::{Command, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
+use armc_fw_core::protocol::{
+    Command, Reply, Setpoint, State, TestDrive, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION, TEST_MAX_MS,
+};
 use armc_robot::{Actuated, Joints};
 use proptest::prelude::*;
 
@@ -73,7 +81,24 @@ enum Op {
         flip: usize,
         xor: u8,
     },
+    /// A motor test (builds that measure): motor, a step as a fraction of the full voltage or of
+    /// a speed, its length (any, even past what the firmware allows).
+    Test {
+        motor: u8,
+        fraction: f64,
+        speed: bool,
+        ms: u16,
+    },
 }
+
+/// A motor test, for the builds that can run one.
+fn test_op() -> impl Strategy<Value = Op> {
+    (0u8..4, fraction(), any::<bool>(), prop_oneof![Just(TEST_MAX_MS), 1u16..=TEST_MAX_MS, any::<u16>()])
+        .prop_map(|(motor, fraction, speed, ms)| Op::Test { motor, fraction, speed, ms })
+}
+
+/// The bench's motor limits for a build that can run the test.
+const TEST_LIMITS: TestLimits = TestLimits { max_volts: [3.9, 4.0, 4.0], gear: [2.0, 1.0, 1.0] };
 
 fn fraction() -> impl Strategy<Value = f64> {
     prop_oneof![Just(-1.0), Just(1.0), Just(0.0), -1.0..1.0f64]
@@ -120,6 +145,11 @@ struct Harness {
     /// The commanded positions at the last two ticks.
     history: [Actuated; 2],
     ticks: u64,
+    /// A build that measures and runs motor tests: the tested motor's speed (°/s), and for how
+    /// many more ticks its speed and acceleration are the motor's own (the contract's exception).
+    motor_speed: f64,
+    motor_target: f64,
+    exempt: Option<(usize, u8)>,
 }
 
 impl Harness {
@@ -136,7 +166,17 @@ impl Harness {
             tail: None,
             history: [a, a],
             ticks: 0,
+            motor_speed: 0.0,
+            motor_target: 0.0,
+            exempt: None,
         }
+    }
+
+    /// The same, on a build that measures its motors and runs motor tests.
+    fn measuring(start: Joints) -> Harness {
+        let mut h = Harness::new(start);
+        h.m.enable_motor_test(TEST_LIMITS);
+        h
     }
 
     fn send(&mut self, c: Command) -> Option<Reply> {
@@ -158,6 +198,22 @@ impl Harness {
         self.now = self.now.wrapping_add(10);
         self.m.tick(self.now);
         self.ticks += 1;
+        // During a motor test the tested joint is where the motor took it: a crude motor that
+        // accelerates three times harder than the firmware's limit toward the step's speed.
+        if let Some(run) = self.m.test().copied() {
+            let k = run.motor;
+            let target = self.motor_target;
+            let a = 3.0 * self.cfg.max_accel_deg_s2[k] * DT;
+            self.motor_speed += (target - self.motor_speed).clamp(-a, a);
+            let mut p = self.m.commanded().position;
+            let mut v = Actuated::default();
+            p[k] += self.motor_speed * DT;
+            v[k] = self.motor_speed;
+            self.m.observe_test(p, v, self.now);
+            self.exempt = Some((k, 3));
+        } else {
+            self.motor_speed = 0.0;
+        }
         let q = self.m.joints_deg();
         let a = q.actuated();
         let [p1, p0] = self.history;
@@ -168,7 +224,15 @@ impl Harness {
             q,
             self.m.state()
         );
+        let exempt = self.exempt.map(|(k, _)| k);
+        self.exempt = match self.exempt {
+            Some((k, n)) if n > 1 => Some((k, n - 1)),
+            _ => None,
+        };
         for k in 0..3 {
+            if exempt == Some(k) {
+                continue; // the contract's exception: its speed is the motor's own
+            }
             let v = (a[k] - p1[k]) / DT;
             let v_before = (p1[k] - p0[k]) / DT;
             let accel = (v - v_before) / DT;
@@ -380,6 +444,17 @@ impl Harness {
             Op::Garbage(bytes) => {
                 let _ = self.m.on_payload(bytes, self.now);
             }
+            Op::Test { motor, fraction, speed, ms } => {
+                let drive = if *speed {
+                    TestDrive::SpeedMradS((fraction * i16::MAX as f64) as i16)
+                } else {
+                    TestDrive::Millivolts((fraction * 5000.0) as i16)
+                };
+                let k = (*motor as usize).min(2);
+                // The motor heads for a speed past the joint's limit: the firmware must cut it.
+                self.motor_target = fraction * 1.5 * self.cfg.max_speed_deg_s[k];
+                let _ = self.send(Command::Test { session: self.session, motor: *motor, drive, duration_ms: *ms });
+            }
             Op::Mangled { flip, xor } => {
                 let mut buf = [0u8; 256];
                 let c = self.commanded();
@@ -421,6 +496,22 @@ proptest! {
             h.tick()?;
         }
         // And whatever it was, the arm comes to rest within the limits.
+        for _ in 0..400 {
+            h.tick()?;
+        }
+    }
+
+    #[test]
+    fn a_build_that_runs_motor_tests_keeps_every_position_limit_whatever_the_host_sends(
+        start in start(),
+        ops in proptest::collection::vec(prop_oneof![6 => op(), 1 => test_op()], 1..120),
+    ) {
+        let mut h = Harness::measuring(start);
+        h.run(&Op::Hello(1))?;
+        for op in &ops {
+            h.run(op)?;
+            h.tick()?;
+        }
         for _ in 0..400 {
             h.tick()?;
         }

@@ -73,10 +73,12 @@ pub fn travel(limits: &Limits, at: Actuated, k: usize) -> [f64; 2] {
 }
 
 /// Whether coordinate `k` at `position` moving at `speed` (°/s) in direction `sign` must stop
-/// now: braking from the next tick's position at its acceleration limit would bring it within the
-/// margin of the end of its travel.
-fn must_stop(cfg: &Config, at: Actuated, k: usize, speed: f64, sign: f64, stop_deg: f64) -> bool {
-    let v = speed.abs();
+/// now: braking from the next tick at its acceleration limit would bring it within the margin of
+/// the end of its travel. The motor is not bound by that limit while the test drives it: `gain`
+/// is how much faster it got over the last tick, and the next tick is taken to add twice as much
+/// (a DC motor's acceleration only falls as its speed rises, so this is on the safe side).
+fn must_stop(cfg: &Config, at: Actuated, k: usize, speed: f64, gain: f64, sign: f64, stop_deg: f64) -> bool {
+    let v = speed.abs() + 2.0 * gain.max(0.0);
     let braking = v * DT + v * v / (2.0 * cfg.max_accel_deg_s2[k]);
     let ahead = at[k] + sign * braking;
     // NaN from a broken encoder stops it too.
@@ -122,7 +124,7 @@ pub fn start(
     let margin = TRAVEL_MARGIN * (hi - lo).abs();
     let stop_deg = if sign > 0.0 { hi - margin } else { lo + margin };
     // At least another margin of room to move: a step that would end at once is no test.
-    if must_stop(cfg, commanded.position, k, 0.0, sign, stop_deg - sign * margin) {
+    if must_stop(cfg, commanded.position, k, 0.0, 0.0, sign, stop_deg - sign * margin) {
         return None;
     }
     Some(TestRun { motor: k, drive, started_ms: now_ms, duration_ms: u32::from(duration_ms), stop_deg, sign })
@@ -140,6 +142,8 @@ impl TestRun {
         now_ms: u32,
     ) -> (Motion, TestEnd) {
         let k = self.motor;
+        // The speed measured at the tick before is the commanded one now.
+        let gain = speed.abs() - commanded.speed[k].abs();
         let mut m = commanded;
         // A broken encoder (NaN) leaves the commanded position as it was, and ends the test.
         if position.is_finite() {
@@ -147,10 +151,10 @@ impl TestRun {
         }
         m.speed[k] = speed;
         let elapsed = now_ms.wrapping_sub(self.started_ms);
-        let end = if must_stop(cfg, m.position, k, speed, self.sign, self.stop_deg) {
-            TestEnd::Travel
-        } else if speed.is_nan() || speed.abs() > cfg.max_speed_deg_s[k] * (1.0 + super::admission::RATE_TOLERANCE) {
+        let end = if speed.is_nan() || speed.abs() > cfg.max_speed_deg_s[k] * (1.0 + super::admission::RATE_TOLERANCE) {
             TestEnd::Speed
+        } else if must_stop(cfg, m.position, k, speed, gain, self.sign, self.stop_deg) {
+            TestEnd::Travel
         } else if elapsed >= self.duration_ms {
             TestEnd::Time
         } else {
