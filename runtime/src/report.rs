@@ -203,6 +203,24 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// The report of a run of `plan` on `backend` before anything has happened: the arm at
+    /// HOME, nothing measured, no fault.
+    pub fn start(backend: Backend, plan: &armc_planner::plan::Plan) -> RunReport {
+        RunReport {
+            backend,
+            duration_s: 0.0,
+            motions: motion_count(plan),
+            max_tracking_error_deg: [0.0; 3],
+            max_tcp_error_mm: None,
+            final_joints_deg: plan.robot.home.joints_deg,
+            fault: None,
+            parts: Vec::new(),
+            mirror: None,
+            incidents: Vec::new(),
+            goals: None,
+        }
+    }
+
     /// No fault, no incident, every goal met: what `ok` (exit status 0) means.
     pub fn ok(&self) -> bool {
         self.fault.is_none() && self.incidents.is_empty() && self.goals.is_none_or(|g| g.met == g.total)

@@ -480,6 +480,21 @@ fn start() -> impl Strategy<Value = Joints> {
     ]
 }
 
+/// Plays `ops` with a tick after each, the invariant checked at every tick.
+fn play(mut h: Harness, ops: &[Op]) -> Result<(), TestCaseError> {
+    // Most sequences begin with a session, as every host does.
+    h.run(&Op::Hello(1))?;
+    for op in ops {
+        h.run(op)?;
+        h.tick()?;
+    }
+    // And whatever it was, the arm comes to rest within the limits.
+    for _ in 0..400 {
+        h.tick()?;
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, max_shrink_iters: 4000, ..ProptestConfig::default() })]
 
@@ -488,17 +503,7 @@ proptest! {
         start in start(),
         ops in proptest::collection::vec(op(), 1..120),
     ) {
-        let mut h = Harness::new(start);
-        // Most sequences begin with a session, as every host does.
-        h.run(&Op::Hello(1))?;
-        for op in &ops {
-            h.run(op)?;
-            h.tick()?;
-        }
-        // And whatever it was, the arm comes to rest within the limits.
-        for _ in 0..400 {
-            h.tick()?;
-        }
+        play(Harness::new(start), &ops)?;
     }
 
     #[test]
@@ -506,14 +511,6 @@ proptest! {
         start in start(),
         ops in proptest::collection::vec(prop_oneof![6 => op(), 1 => test_op()], 1..120),
     ) {
-        let mut h = Harness::measuring(start);
-        h.run(&Op::Hello(1))?;
-        for op in &ops {
-            h.run(op)?;
-            h.tick()?;
-        }
-        for _ in 0..400 {
-            h.tick()?;
-        }
+        play(Harness::measuring(start), &ops)?;
     }
 }

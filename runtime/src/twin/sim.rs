@@ -7,9 +7,7 @@ use super::arm::{Arm, FIXTURES, PARTS};
 use super::contact;
 use super::incidents::{self, Watch};
 use super::magnet::{Magnet, PartBody};
-use crate::report::{
-    motion_count, Backend, Fault, FaultKind, Incident, IncidentKind, PartReport, RunReport, SimRun, TraceRow,
-};
+use crate::report::{Backend, Fault, FaultKind, Incident, IncidentKind, PartReport, RunReport, SimRun, TraceRow};
 use crate::servo_loop::{pi_design, steps_per_period};
 use armc_cell::scene::Scene;
 use armc_fw_core::controller::{JointController, Setpoint};
@@ -94,19 +92,7 @@ pub fn run(
     let mut sensors = crate::servo_loop::Sensors::new(robot);
 
     let mut volts = [0.0; 3];
-    let mut report = RunReport {
-        backend: Backend::Sim(SimRun { physics_steps: 0 }),
-        duration_s: 0.0,
-        motions: motion_count(plan),
-        max_tracking_error_deg: [0.0; 3],
-        max_tcp_error_mm: None,
-        final_joints_deg: robot.home.joints_deg,
-        fault: None,
-        parts: Vec::new(),
-        mirror: None,
-        incidents: Vec::new(),
-        goals: None,
-    };
+    let mut report = RunReport::start(Backend::Sim(SimRun { physics_steps: 0 }), plan);
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
     let started = std::time::Instant::now();

@@ -20,7 +20,7 @@ mod watch;
 pub use handshake::{new_session, IDLE_WAIT_MS};
 pub use watch::{ARRIVAL_FRACTION, RESEND_BOUND, SETTLE_MS, STALL_MS};
 
-use crate::report::{motion_count, Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
+use crate::report::{Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
 use crate::serial::link::Link;
 use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{Command, Reason, Reply, MAX_NAME};
@@ -162,19 +162,7 @@ fn session(
     let robot = &plan.robot;
     let t0 = Instant::now();
     let session = new_session();
-    let mut report = RunReport {
-        backend: Backend::Serial(SerialRun::default()),
-        duration_s: 0.0,
-        motions: motion_count(plan),
-        max_tracking_error_deg: [0.0; 3],
-        max_tcp_error_mm: None,
-        final_joints_deg: robot.home.joints_deg,
-        fault: None,
-        parts: Vec::new(),
-        mirror: None,
-        incidents: Vec::new(),
-        goals: None,
-    };
+    let mut report = RunReport::start(Backend::Serial(SerialRun::default()), plan);
     let ready = match handshake::connect(link, session, robot, opts, events)? {
         handshake::Outcome::Ready(r) => r,
         handshake::Outcome::Refused(kind, message) => {
