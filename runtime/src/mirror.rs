@@ -16,6 +16,7 @@
 //! end (or a hostile tick) costs nothing.
 
 use crate::report::MirrorGap;
+use crate::serial::host::stream::{tick_time, ticks_of, TICK_S};
 use crate::twin::rig::TwinRig;
 use crate::twin::sim::SETTLE_S;
 use armc_fw_core::machine::to_mdeg;
@@ -31,33 +32,15 @@ const SESSION: u16 = 1;
 const LEAD: usize = 2 * MAX_SETPOINTS_PER_FRAME;
 /// A heartbeat this often (ms) keeps the twin's firmware watchdog quiet when no frame is due.
 const HEARTBEAT_MS: u32 = 100;
-/// The plan's setpoint period, in seconds (as `Plan::samples(0.01)` in the host).
-const PERIOD_S: f64 = SETPOINT_PERIOD_MS as f64 / 1000.0;
-
-/// The setpoints the host streams for a plan of `duration` s (the rule of `Plan::samples`): one
-/// every 10 ms from 0 up to the last grid point `n`, and one at exactly the end unless a grid
-/// point falls there. Returns `n` and the count.
-fn setpoint_grid(duration: f64) -> (usize, usize) {
-    let n = (duration / PERIOD_S).floor() as usize;
-    let on_grid = (n as f64 * PERIOD_S - duration).abs() < 1e-9;
-    (n, if on_grid { n + 1 } else { n + 2 })
-}
-
-/// The time of setpoint `k` on a grid ending at `n`.
-fn setpoint_time(duration: f64, n: usize, k: usize) -> f64 {
-    if k <= n {
-        k as f64 * PERIOD_S
-    } else {
-        duration
-    }
-}
+/// The plan's setpoint period, in seconds.
+const PERIOD_S: f64 = TICK_S;
 
 /// The digital twin beside the real arm: see the module's documentation.
 pub struct Mirror {
     plan: Plan,
     rig: TwinRig,
-    /// Setpoints of the program (the last grid point, and the count), and how many were sent.
-    grid: usize,
+    /// Setpoints of the program (as the host streams them: `stream::ticks_of`), and how many
+    /// were sent.
     setpoints: usize,
     sent: usize,
     /// The tick the twin stands at, and the last it will run to (the plan's end, settled).
@@ -78,7 +61,7 @@ impl Mirror {
         if !plan.duration.is_finite() || plan.duration < 0.0 {
             return Err(format!("the mirror cannot follow a plan of {} s", plan.duration));
         }
-        let (grid, setpoints) = setpoint_grid(plan.duration);
+        let setpoints = ticks_of(plan) as usize;
         let settle = (SETTLE_S / PERIOD_S).ceil() as usize;
         let last_tick = setpoints + settle;
         if last_tick.checked_mul(SETPOINT_PERIOD_MS as usize).is_none_or(|ms| ms > u32::MAX as usize) {
@@ -89,7 +72,6 @@ impl Mirror {
         let mut m = Mirror {
             plan: plan.clone(),
             rig,
-            grid,
             setpoints,
             sent: 0,
             tick: 0,
@@ -115,7 +97,7 @@ impl Mirror {
             let count = (want - self.sent).min(MAX_SETPOINTS_PER_FRAME);
             let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
             for (i, p) in points.iter_mut().take(count).enumerate() {
-                let s = self.plan.sample(setpoint_time(self.plan.duration, self.grid, self.sent + i));
+                let s = self.plan.sample(tick_time(&self.plan, (self.sent + i) as u32));
                 *p = Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet };
             }
             let first = self.sent as u32;

@@ -22,14 +22,8 @@ pub fn emulate(
         Ok(r) => r,
         Err(status) => return status,
     };
-    let max = armc_runtime::serial::MAX_NAME;
-    if robot.name.len() > max {
-        eprintln!(
-            "armc emulate: the robot description's name '{}' is {} bytes long; the serial protocol carries at most \
-             {max}, so no host could recognise this firmware: shorten the name",
-            robot.name,
-            robot.name.len()
-        );
+    if let Err(e) = armc_runtime::serial::check_name(&robot) {
+        eprintln!("armc emulate: {e}");
         return ExitCode::UsageOrIo;
     }
     if spec_is_file(robot_spec) {

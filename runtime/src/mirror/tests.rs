@@ -59,22 +59,22 @@ fn close(a: Joints, b: Joints, tol: f64) -> bool {
 #[test]
 fn the_setpoint_grid_is_the_hosts() {
     let p = planned(PROGRAM);
-    let (n, count) = setpoint_grid(p.duration);
+    // The mirror and the host cut a plan into the same ticks, those of `Plan::samples`.
     let host: Vec<f64> = p.samples(0.01).map(|s| s.t).collect();
-    assert_eq!(count, host.len());
+    assert_eq!(ticks_of(&p) as usize, host.len());
     for (k, t) in host.iter().enumerate() {
-        assert_eq!(setpoint_time(p.duration, n, k), *t, "setpoint {k}");
+        assert_eq!(tick_time(&p, k as u32), *t, "setpoint {k}");
     }
     for d in [0.0, 0.01, 0.3, 1.005, 2.0] {
         let p = Plan { duration: d, ..p.clone() };
-        assert_eq!(setpoint_grid(d).1, p.samples(0.01).count(), "{d} s");
+        assert_eq!(ticks_of(&p) as usize, p.samples(0.01).count(), "{d} s");
     }
 }
 
 #[test]
 fn against_the_nominal_twins_own_run_the_gap_is_zero_and_against_a_shifted_one_the_shift() {
     let p = planned(PROGRAM);
-    let ticks = setpoint_grid(p.duration).1 + 20;
+    let ticks = ticks_of(&p) as usize + 20;
     let nominal = nominal_run(&p, ticks);
     // The twin really moves: the reference is not the arm standing at HOME.
     assert!(nominal.iter().any(|q| (q[0] - 0.0).abs() > 20.0), "the reference run moves j1");
@@ -122,7 +122,7 @@ fn late_irregular_and_repeated_ticks_never_run_the_twin_ahead_or_back() {
 #[test]
 fn beyond_the_plans_end_the_twin_settles_then_holds_its_final_state() {
     let p = planned(PROGRAM);
-    let end = setpoint_grid(p.duration).1;
+    let end = ticks_of(&p) as usize;
     let mut m = Mirror::new(&p.robot, &p).unwrap();
     let home = p.robot.home.joints_deg;
     m.observe(end + 10_000, home);

@@ -12,6 +12,20 @@ use armc_fw_core::machine::Config;
 pub use armc_fw_core::protocol::MAX_NAME;
 use armc_robot::{Actuated, Joints, Robot};
 
+/// Refuses a description whose name the handshake cannot carry: no firmware could answer to it,
+/// and no host could recognise one built for it.
+pub fn check_name(robot: &Robot) -> Result<(), String> {
+    if robot.name.len() > MAX_NAME {
+        return Err(format!(
+            "the robot description's name '{}' is {} bytes long; the serial protocol carries at most {MAX_NAME}: \
+             shorten the name in the description (and the board's)",
+            robot.name,
+            robot.name.len()
+        ));
+    }
+    Ok(())
+}
+
 /// What the firmware enforces for a robot description (its limits, speeds, servos and name).
 pub fn firmware_config(robot: &Robot, start_deg: Joints) -> Config {
     let mut name = [0u8; MAX_NAME];

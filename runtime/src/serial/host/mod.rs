@@ -23,7 +23,7 @@ pub use watch::{ARRIVAL_FRACTION, RESEND_BOUND, SETTLE_MS, STALL_MS};
 use crate::report::{Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
 use crate::serial::link::Link;
 use armc_fw_core::machine::to_mdeg;
-use armc_fw_core::protocol::{Command, Reason, Reply, MAX_NAME};
+use armc_fw_core::protocol::{Command, Reason, Reply};
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
 use armc_planner::plan::{plan as make_plan, Plan};
@@ -136,14 +136,7 @@ pub fn run(
     events: &mut dyn FnMut(Event),
 ) -> Result<RunReport, StartError> {
     let robot = &plan.robot;
-    if robot.name.len() > MAX_NAME {
-        return Err(StartError::Link(format!(
-            "the robot description's name '{}' is {} bytes long; the serial protocol carries at most {MAX_NAME}, \
-             so no firmware can answer to it: shorten the name in the description (and the board's)",
-            robot.name,
-            robot.name.len()
-        )));
-    }
+    super::check_name(robot).map_err(StartError::Link)?;
     let mut port = serialport::new(path, baud)
         .timeout(Duration::from_millis(2))
         .open()

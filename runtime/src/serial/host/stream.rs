@@ -22,6 +22,11 @@ pub fn ticks_of(plan: &Plan) -> u32 {
     n + 1 + u32::from(!on_grid)
 }
 
+/// The plan's time at its tick `k` (the last tick is at exactly the end).
+pub fn tick_time(plan: &Plan, k: u32) -> f64 {
+    (k as f64 * TICK_S).min(plan.duration)
+}
+
 struct Leg<'a> {
     plan: &'a Plan,
     /// The stream index of its tick 0.
@@ -33,7 +38,7 @@ struct Leg<'a> {
 
 impl Leg<'_> {
     fn time(&self, k: u32) -> f64 {
-        (k as f64 * TICK_S).min(self.plan.duration)
+        tick_time(self.plan, k)
     }
 
     /// The index of the last segment of positive duration that has started by `t`.
