@@ -64,6 +64,15 @@ fn nonsense_is_refused_with_usage_errors() {
         let o = armc(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     }
+    // Steps the motor cannot make are refused, not reported as if they had run.
+    for (args, says) in [
+        (&["experiment", "step", "--joint", "1", "--volts", "1e308", "--sim"][..], "supply"),
+        (&["experiment", "velocity-step", "--joint", "1", "--speed", "1e308", "--sim"], "supply"),
+    ] {
+        let o = armc(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+    }
 }
 
 fn run_json(args: &[&str]) -> (Option<i32>, serde_json::Value, String) {

@@ -162,6 +162,14 @@ pub fn volts_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
     u.min(m.supply_v)
 }
 
+/// The fastest the identified motor turns its shaft at the supply voltage (rad/s): eq. 3.11 at
+/// steady state solved for ω at `u = supply_v`. No speed step can ask for more.
+pub fn top_speed(robot: &Robot) -> f64 {
+    let m = &robot.motor;
+    let k = m.back_emf_v_s_rad;
+    (m.supply_v - m.resistance_ohm * m.coulomb_friction_nm / k) / (m.resistance_ohm * m.viscous_friction / k + k)
+}
+
 /// The largest step voltage of each motor a firmware's motor test allows (its
 /// `MotorControl::test_max_volts`): the identified motor's steady speed at it is
 /// `TEST_SPEED_FRACTION` of the joint's speed limit.

@@ -32,6 +32,22 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
         Ok(r) => r,
         Err(status) => return status,
     };
+    // Past the supply the motor cannot go: a step beyond it would be reported as asked, not as run.
+    let (supply, top) = (robot.motor.supply_v, armc_runtime::experiment::top_speed(&robot));
+    match drive {
+        Drive::Volts(v) if v.abs() > supply => {
+            eprintln!("armc experiment: --volts {v} is beyond the motors' {supply} V supply");
+            return ExitCode::UsageOrIo;
+        }
+        Drive::Speed(w) if w.abs() > top => {
+            eprintln!(
+                "armc experiment: --speed {w} rad/s is beyond what the motor reaches at its {supply} V supply \
+                 ({top:.2} rad/s at the shaft)"
+            );
+            return ExitCode::UsageOrIo;
+        }
+        Drive::Volts(_) | Drive::Speed(_) => {}
+    }
     if let Some(plot) = &opts.plot {
         let inputs: Vec<_> = robot_file(Some(&opts.robot)).map(|p| ("the robot description", p)).into_iter().collect();
         if let Err(status) = check_outputs("experiment", &inputs, &[("--plot", plot.as_path())]) {
