@@ -17,7 +17,7 @@ impl Jet {
         self.0[0]
     }
     /// h(f) from h and its first three derivatives at f (Faà di Bruno, order 3).
-    fn compose(self, h: [f64; 4]) -> Jet {
+    pub fn compose(self, h: [f64; 4]) -> Jet {
         let [_, f1, f2, f3] = self.0;
         Jet([h[0], h[1] * f1, h[2] * f1 * f1 + h[1] * f2, h[3] * f1 * f1 * f1 + 3.0 * h[2] * f1 * f2 + h[1] * f3])
     }

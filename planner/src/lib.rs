@@ -3,6 +3,11 @@
 // Joint-by-joint arithmetic reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bounds;
+pub mod chain;
+pub mod corner;
+pub mod curve;
 pub mod jet;
 pub mod plan;
+pub mod profile;
 pub mod scurve;

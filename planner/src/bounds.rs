@@ -1,0 +1,123 @@
+//! The limits of a piece of path in its own parameter: the highest constant speed, acceleration
+//! and jerk along σ that keep every actuated coordinate (and, on TCP-space curves, the TCP) within
+//! its limits anywhere on the piece.
+//!
+//! With d1, d2, d3 the largest first, second and third derivatives of a coordinate along σ, its
+//! speed is at most d1·v, its acceleration d2·v² + d1·a and its jerk d3·v³ + 3·d2·v·a + d1·j.
+//! On a curve the TCP's second derivative is its curvature, so the centripetal demand is in d2.
+//! Acceleration and jerk are lowered first; the speed only when that is not enough.
+
+use crate::curve::Curve;
+use crate::jet::Jet;
+use crate::scurve::Limits;
+use armc_robot::Robot;
+
+/// Derivatives along a path are sampled at least this densely (σ units of TCP curves: mm).
+const STEP_MM: f64 = 2.0;
+/// The sampled maxima carry this margin (derivatives vary smoothly between samples).
+const MARGIN: f64 = 1.05;
+/// A move keeps at least this share of its acceleration and jerk before its speed is lowered: it
+/// must speed up and slow down along its own length.
+pub const KEEP_MOVE: f64 = 0.25;
+/// A corner path is crossed at an almost constant speed (the speed changes on the paths either
+/// side), so its speed comes first: the curvature may take all but this share.
+pub const KEEP_CORNER: f64 = 0.02;
+
+/// What a piece may demand: per actuated coordinate (j1, j2, φ) speed, acceleration and jerk in
+/// degrees, and on TCP-space curves the TCP's in millimetres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Caps {
+    pub joint: [Limits; 3],
+    pub tcp: Option<Limits>,
+}
+
+/// Largest |d1|, |d2|, |d3| of one coordinate (or of the TCP vector's norm).
+type Reach = [f64; 3];
+
+/// The derivative maxima of a curve over [0, len]: the three actuated coordinates and the TCP;
+/// `None` where some point is unreachable (the inverse kinematics has no solution).
+fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 3], Reach)> {
+    let n = match curve {
+        Curve::Joint { .. } | Curve::Rest(_) => 1,
+        Curve::JointQuintic { .. } => 24,
+        Curve::TcpQuintic(_) => ((len / STEP_MM).ceil() as usize).max(24),
+        _ => ((len / STEP_MM).ceil() as usize).max(8),
+    };
+    // Exact where the derivatives are constant (a joint-space line; the TCP on a line or an arc).
+    let joint_margin = if matches!(curve, Curve::Joint { .. }) { 1.0 } else { MARGIN };
+    let tcp_margin = if matches!(curve, Curve::TcpQuintic(_)) { MARGIN } else { 1.0 };
+    let mut joint = [[0.0f64; 3]; 3];
+    let mut tcp = [0.0f64; 3];
+    for i in 0..=n {
+        let s = len * i as f64 / n as f64;
+        let jets = curve.actuated(robot, Jet([s, 1.0, 0.0, 0.0]));
+        for k in 0..3 {
+            for o in 0..3 {
+                let d = jets[k].0[o + 1];
+                if !d.is_finite() || !jets[k].0[0].is_finite() {
+                    return None;
+                }
+                joint[k][o] = joint[k][o].max(d.abs() * joint_margin);
+            }
+        }
+        if let Some(p) = curve.tcp(Jet([s, 1.0, 0.0, 0.0])) {
+            for o in 0..3 {
+                let norm = (0..3).map(|k| p[k].0[o + 1].powi(2)).sum::<f64>().sqrt();
+                tcp[o] = tcp[o].max(norm * tcp_margin);
+            }
+        }
+    }
+    Some((joint, tcp))
+}
+
+/// The limits along σ for a curve under `caps`, and the speed it would have had without the
+/// joints (to tell a slowed move); `None` where the curve leaves the workspace. `keep`: the share
+/// of acceleration and jerk kept for changes of speed.
+pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64) -> Option<(Limits, f64)> {
+    if len <= 1e-12 {
+        let v = caps.tcp.map_or(1.0, |t| t.v);
+        return Some((Limits { v, a: 1.0, j: 1.0 }, v));
+    }
+    let (joint, tcp) = derivative_maxima(robot, curve, len)?;
+    let mut coords: Vec<(Reach, Limits)> = (0..3).map(|k| (joint[k], caps.joint[k])).collect();
+    if let Some(t) = caps.tcp.filter(|_| curve.is_tcp()) {
+        coords.push((tcp, t));
+    }
+    let coords: Vec<_> = coords.into_iter().filter(|(d, _)| d[0] > 1e-12).collect();
+    if coords.is_empty() {
+        return Some((Limits { v: 1.0, a: 1.0, j: 1.0 }, 1.0));
+    }
+    // Without the curvature terms: the speed, acceleration and jerk each coordinate allows alone.
+    let min = |f: &dyn Fn(&(Reach, Limits)) -> f64| coords.iter().map(f).fold(f64::INFINITY, f64::min);
+    let v_free = min(&|(d, l)| l.v / d[0]);
+    let a_free = min(&|(d, l)| l.a / d[0]);
+    let j_free = min(&|(d, l)| l.j / d[0]);
+    let tcp_v = caps.tcp.filter(|_| curve.is_tcp()).map_or(v_free, |t| t.v / tcp[0].max(1e-12));
+    // At a speed v: the most acceleration the coordinates allow, lowered where the jerk the
+    // curvature leaves would fall under the kept share; then the jerk that is left. Lower
+    // speeds only make this easier, so the highest speed that fits is found by bisection.
+    let (a_keep, j_keep) = (keep * a_free, keep * j_free);
+    let at = |v: f64| -> Option<Limits> {
+        let mut a = min(&|(d, l)| (l.a - d[1] * v * v) / d[0]);
+        for (d, l) in &coords {
+            if d[1] > 1e-12 && v > 0.0 {
+                a = a.min((l.j - d[2] * v * v * v - d[0] * j_keep) / (3.0 * d[1] * v));
+            }
+        }
+        let j = min(&|(d, l)| (l.j - d[2] * v * v * v - 3.0 * d[1] * v * a) / d[0]);
+        (a >= a_keep && j >= j_keep * (1.0 - 1e-9)).then_some(Limits { v, a: a.min(a_free), j: j.min(j_free) })
+    };
+    if let Some(lim) = at(v_free) {
+        return Some((lim, tcp_v));
+    }
+    let (mut lo, mut hi) = (0.0, v_free);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if at(mid).is_some() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some((at(lo).unwrap_or(Limits { v: lo, a: a_keep, j: j_keep }), tcp_v))
+}

@@ -1,0 +1,436 @@
+//! Building the plan: each statement becomes a segment, each move a curve with its limits; the
+//! zones become corner paths; then one speed profile per chain of moves joined by corners.
+//!
+//! Along a chain, the speed where two pieces join is as high as both pieces' limits and the
+//! distances before and after allow (a backward pass, then a forward pass, as a CNC look-ahead
+//! does); within a piece the speed rises from its entry speed to the highest peak the length
+//! allows and falls to its exit speed. Planning is linear in the number of moves.
+
+use crate::bounds::{self, Caps};
+use crate::corner;
+use crate::curve::{self, Curve};
+use crate::plan::{Piece, Segment, SegmentKind};
+use crate::profile::{self, Profile};
+use crate::scurve::Limits;
+use armc_lang::ast::MoveKind;
+use armc_lang::diag::{Code, Diagnostic};
+use armc_lang::motion::{JointSpeed, MotionKind, MotionProgram, MoveCmd};
+use armc_lang::span::Span;
+use armc_robot::fmt::number;
+use armc_robot::geometry::{self, Arc};
+use armc_robot::{Joints, Robot};
+
+/// A zone that cannot be built at its size (it leaves the workspace or breaks a joint limit) is
+/// tried this many times, each smaller by [`SHRINK`], before it is dropped.
+const TRIES: usize = 6;
+const SHRINK: f64 = 0.7;
+
+/// What happened to the program's zones, reported once for the whole program (W304).
+#[derive(Default)]
+struct ZoneReport {
+    /// Shrunk to half a neighbouring move: the first move's span, how many, the largest cut (mm).
+    halved: Option<(Span, usize, f64)>,
+    /// Shrunk or dropped because the corner path would leave the workspace or break a limit.
+    limited: Option<(Span, usize, ())>,
+    /// Not used: stopping at the target is faster than the corner path the limits allow.
+    stopped: Option<(Span, usize, ())>,
+}
+
+fn count<T: Copy>(slot: &mut Option<(Span, usize, T)>, span: Span, v: T, merge: fn(T, T) -> T) {
+    *slot = Some(match *slot {
+        None => (span, 1, v),
+        Some((s, n, w)) => (s, n + 1, merge(w, v)),
+    });
+}
+
+/// A move's own path and what it may demand along it.
+struct Body {
+    curve: Curve,
+    len: f64,
+    lim: Limits,
+    caps: Caps,
+}
+
+fn caps_for(robot: &Robot, cmd: &MoveCmd) -> Caps {
+    let m = &robot.motion;
+    let joint = [0, 1, 2].map(|k| {
+        let v = match (cmd.kind, cmd.joint_speed) {
+            (MoveKind::Joint, JointSpeed::Fraction(f)) => f * m.max_speed_deg_s[k],
+            (MoveKind::Joint, JointSpeed::Cap(w)) => w.min(m.max_speed_deg_s[k]),
+            _ => m.max_speed_deg_s[k],
+        };
+        Limits { v, a: cmd.acc * m.max_accel_deg_s2[k], j: cmd.acc * m.max_jerk_deg_s3[k] }
+    });
+    let tcp = (cmd.kind != MoveKind::Joint).then(|| Limits {
+        v: cmd.tcp_speed,
+        a: cmd.acc * m.max_tcp_accel_mm_s2,
+        j: cmd.acc * m.max_tcp_jerk_mm_s3,
+    });
+    Caps { joint, tcp }
+}
+
+/// The caps of a corner between two moves: the lower of each.
+fn corner_caps(a: &Caps, b: &Caps) -> Caps {
+    let min = |x: Limits, y: Limits| Limits { v: x.v.min(y.v), a: x.a.min(y.a), j: x.j.min(y.j) };
+    let joint = [0, 1, 2].map(|k| min(a.joint[k], b.joint[k]));
+    let tcp = match (a.tcp, b.tcp) {
+        (Some(x), Some(y)) => Some(min(x, y)),
+        (x, y) => x.or(y),
+    };
+    Caps { joint, tcp }
+}
+
+fn move_curve(cmd: &MoveCmd) -> (Curve, f64, SegmentKind) {
+    match cmd.kind {
+        MoveKind::Joint => {
+            let (c0, c1) = (cmd.start_joints.actuated(), cmd.target_joints.actuated());
+            let d = armc_robot::Actuated::new(c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]);
+            let len = if (0..3).any(|k| d[k].abs() > 1e-12) { 1.0 } else { 0.0 };
+            (Curve::Joint { c0, d, u0: 0.0 }, len, SegmentKind::Movj)
+        }
+        MoveKind::Circular => match cmd.via.map(|via| Arc::through(cmd.start, via, cmd.target)) {
+            Some(Ok(arc)) => (Curve::Arc { arc, s0: 0.0 }, arc.length(), SegmentKind::Movc),
+            _ => {
+                let (c, len) = curve::line(cmd.start, cmd.target);
+                (c, len, SegmentKind::Movc)
+            }
+        },
+        MoveKind::Linear => {
+            let (c, len) = curve::line(cmd.start, cmd.target);
+            (c, len, SegmentKind::Movl)
+        }
+    }
+}
+
+/// The same curve without its first `by` units of parameter.
+fn cut_start(c: &Curve, by: f64) -> Curve {
+    match c.clone() {
+        Curve::Joint { c0, d, u0 } => Curve::Joint { c0, d, u0: u0 + by },
+        Curve::Line { p0, dir, s0 } => Curve::Line { p0, dir, s0: s0 + by },
+        Curve::Arc { arc, s0 } => Curve::Arc { arc, s0: s0 + by },
+        other => other,
+    }
+}
+
+/// A piece as the speed passes see it: its length, limits and junction factor to the next.
+type Item = (f64, Limits, f64);
+
+/// Entry and exit speed of each piece of a chain that starts at most at `v_start` and ends at
+/// most at `v_end`: a backward pass (each piece can slow to what follows), then a forward pass
+/// (each can speed up from what precedes), as a CNC look-ahead does.
+fn junction_speeds(items: &[Item], v_start: f64, v_end: f64) -> Vec<(f64, f64)> {
+    let n = items.len();
+    let mut v = vec![(0.0, 0.0); n];
+    let mut next_in = 0.0;
+    for i in (0..n).rev() {
+        let (len, lim, rho) = items[i];
+        let out = if i + 1 == n { v_end.min(lim.v) } else { lim.v.min(next_in / rho) };
+        v[i] = (profile::reachable(out, len, lim.v, lim), out);
+        next_in = v[i].0;
+    }
+    let mut prev_out = 0.0;
+    for i in 0..n {
+        let (len, lim, _) = items[i];
+        let inn = if i == 0 { v[0].0.min(v_start) } else { v[i].0.min(prev_out * items[i - 1].2) };
+        let out = v[i].1.min(profile::reachable(inn, len, lim.v, lim));
+        v[i] = (inn, out);
+        prev_out = out;
+    }
+    v
+}
+
+/// The time a chain takes (see [`junction_speeds`]).
+fn chain_time(items: &[Item], v_start: f64, v_end: f64) -> f64 {
+    items.iter().zip(junction_speeds(items, v_start, v_end)).map(|(&(len, lim, _), (a, b))| Profile::new(len, a, b, lim).duration).sum()
+}
+
+/// Whether a corner saves time over stopping at the target, judged on the second half of the
+/// move before and the first half of the move after, entered and left as fast as stopping allows.
+/// Where the curvature would force the corner path slower than a stop costs (a tight zone at a
+/// high speed), the robot stops at the target instead — still within the zone.
+fn corner_pays(a: &Body, b: &Body, c: &corner::Corner) -> bool {
+    let a_tail = (c.entry - 0.5 * a.len).max(0.0);
+    let a_fine = a_tail + (a.len - c.entry);
+    let b_head = (0.5 * b.len - c.exit).max(0.0);
+    let b_fine = b_head + c.exit;
+    let ua = profile::reachable(0.0, a_fine, a.lim.v, a.lim);
+    let ub = profile::reachable(0.0, b_fine, b.lim.v, b.lim);
+    let fine = Profile::new(a_fine, ua, 0.0, a.lim).duration + Profile::new(b_fine, 0.0, ub, b.lim).duration;
+    let zone = chain_time(&[(a_tail, a.lim, 1.0), (c.len, c.lim, c.rho), (b_head, b.lim, 1.0)], ua, ub);
+    zone < fine
+}
+
+struct Builder<'a> {
+    robot: &'a Robot,
+    segments: Vec<Segment>,
+    /// For each segment that is a move: its body (the part not replaced by corners).
+    bodies: Vec<Option<Body>>,
+    diagnostics: Vec<Diagnostic>,
+    zones: ZoneReport,
+}
+
+/// Builds the timed segments of a program and what planning found.
+pub fn build(program: &MotionProgram) -> (Vec<Segment>, Vec<Diagnostic>) {
+    let mut b = Builder {
+        robot: &program.robot,
+        segments: Vec::with_capacity(program.motions.len()),
+        bodies: Vec::with_capacity(program.motions.len()),
+        diagnostics: Vec::new(),
+        zones: ZoneReport::default(),
+    };
+    let blends = b.segments_of(program);
+    b.corners(&blends);
+    b.time();
+    b.report_zones();
+    (b.segments, b.diagnostics)
+}
+
+impl Builder<'_> {
+    /// One segment per statement, each move with its body; returns for each segment the zone it
+    /// blends into the next move with, if any.
+    fn segments_of(&mut self, program: &MotionProgram) -> Vec<Option<f64>> {
+        let motions = &program.motions;
+        let mut q = self.robot.home.joints_deg;
+        let mut magnet = false;
+        let mut blends = Vec::with_capacity(motions.len());
+        let mut warned_w303 = std::collections::HashSet::new();
+        for (i, m) in motions.iter().enumerate() {
+            let rest = |kind, duration: f64, q: Joints, magnet, print| Segment {
+                kind,
+                span: m.span,
+                line: m.line,
+                t_start: 0.0,
+                t_end: duration,
+                pieces: Vec::new(),
+                q_start: q,
+                q_end: q,
+                v_mm_s: None,
+                zone_mm: None,
+                magnet,
+                print,
+            };
+            let (seg, body, blend) = match &m.kind {
+                MotionKind::Wait(d) => (rest(SegmentKind::Wait, *d, q, magnet, None), None, None),
+                MotionKind::Magnet(on) => {
+                    magnet = *on;
+                    (rest(SegmentKind::Magnet, 0.0, q, *on, None), None, None)
+                }
+                MotionKind::Print(text) => (rest(SegmentKind::Print, 0.0, q, magnet, Some(text.clone())), None, None),
+                MotionKind::Move(cmd) => {
+                    // A zone needs a move to blend into; the next statement that is not a PRINT decides.
+                    let next = motions[i + 1..].iter().find(|n| !matches!(n.kind, MotionKind::Print(_)));
+                    let zone = cmd.zone.filter(|z| *z > 0.0);
+                    let blends_out = zone.is_some() && matches!(next.map(|n| &n.kind), Some(MotionKind::Move(_)));
+                    if let (Some(z), false) = (zone, blends_out) {
+                        self.diagnostics.push(
+                            Diagnostic::new(
+                                Code::W305,
+                                m.span,
+                                format!(
+                                    "ZONE={}mm is ignored: {} needs the robot at rest",
+                                    number(z),
+                                    match next.map(|n| &n.kind) {
+                                        Some(MotionKind::Wait(_)) => "the WAIT that follows",
+                                        Some(MotionKind::Magnet(_)) => "the MAGNET that follows",
+                                        _ => "the end of the program",
+                                    }
+                                ),
+                            )
+                            .with_help("the move stops exactly at its target (FINE)"),
+                        );
+                    }
+                    let (curve, len, kind) = move_curve(cmd);
+                    let caps = caps_for(self.robot, cmd);
+                    // The evaluator checked every point of the path, so the bounds exist.
+                    let (lim, tcp_v) = bounds::limits(self.robot, &curve, len, &caps, bounds::KEEP_MOVE)
+                        .unwrap_or((Limits { v: 1.0, a: 1.0, j: 1.0 }, 1.0));
+                    if kind != SegmentKind::Movj && lim.v < tcp_v * (1.0 - 1e-9) && warned_w303.insert(m.span.start) {
+                        self.diagnostics.push(
+                            Diagnostic::new(
+                                Code::W303,
+                                m.span,
+                                format!(
+                                    "{} slowed from V={}mm/s to {}mm/s ({:.0}%) to respect the joint limits",
+                                    cmd.kind.keyword(),
+                                    number(cmd.tcp_speed),
+                                    number((lim.v * 10.0).floor() / 10.0),
+                                    100.0 * lim.v / cmd.tcp_speed
+                                ),
+                            )
+                            .with_help("near the edge of the workspace the joints turn fast for a small TCP motion; lower V or move the path inward"),
+                        );
+                    }
+                    let v_mm_s = (kind != SegmentKind::Movj).then_some(lim.v);
+                    let seg = Segment {
+                        kind,
+                        span: m.span,
+                        line: m.line,
+                        t_start: 0.0,
+                        t_end: 0.0,
+                        pieces: Vec::new(),
+                        q_start: cmd.start_joints,
+                        q_end: cmd.target_joints,
+                        v_mm_s,
+                        zone_mm: None,
+                        magnet,
+                        print: None,
+                    };
+                    q = cmd.target_joints;
+                    (seg, Some(Body { curve, len, lim, caps }), zone.filter(|_| blends_out))
+                }
+            };
+            self.segments.push(seg);
+            self.bodies.push(body);
+            blends.push(blend);
+        }
+        blends
+    }
+
+    /// Replaces each zone's corner by a corner path: cuts the two moves' bodies and puts the corner
+    /// first in the second move's pieces.
+    fn corners(&mut self, blends: &[Option<f64>]) {
+        let robot = self.robot;
+        for i in 0..self.segments.len() {
+            let Some(zone) = blends[i] else { continue };
+            let Some(j) = (i + 1..self.segments.len()).find(|&j| self.segments[j].kind != SegmentKind::Print) else {
+                continue;
+            };
+            // A zone is at most half of either neighbouring move (measured between its targets).
+            let chord = |s: &Segment| geometry::dist(robot.fk(s.q_start), robot.fk(s.q_end));
+            let half = 0.5 * chord(&self.segments[i]).min(chord(&self.segments[j]));
+            let mut z = zone;
+            if z > half {
+                count(&mut self.zones.halved, self.segments[i].span, zone - half, f64::max);
+                z = half;
+            }
+            if z < 0.05 {
+                continue;
+            }
+            let (Some(a), Some(b)) = (&self.bodies[i], &self.bodies[j]) else { continue };
+            let caps = corner_caps(&a.caps, &b.caps);
+            let mut found = None;
+            for k in 0..TRIES {
+                let zk = z * SHRINK.powi(k as i32);
+                if let Some(c) = corner::build(robot, (&a.curve, a.len), (&b.curve, b.len), zk, &caps) {
+                    found = Some((c, zk));
+                    break;
+                }
+            }
+            let Some((c, zk)) = found else {
+                count(&mut self.zones.limited, self.segments[i].span, (), |_, _| ());
+                continue;
+            };
+            let (Some(a), Some(b)) = (&self.bodies[i], &self.bodies[j]) else { continue };
+            if !corner_pays(a, b, &c) {
+                count(&mut self.zones.stopped, self.segments[i].span, (), |_, _| ());
+                continue;
+            }
+            if zk < z {
+                count(&mut self.zones.limited, self.segments[i].span, (), |_, _| ());
+            }
+            let a = self.bodies[i].as_mut().expect("checked above");
+            a.len = c.entry;
+            let b = self.bodies[j].as_mut().expect("checked above");
+            b.curve = cut_start(&b.curve, c.exit);
+            b.len -= c.exit;
+            self.segments[i].zone_mm = Some(zk);
+            let unset = Profile::new(0.0, 0.0, 0.0, c.lim);
+            let piece = Piece { curve: c.curve, len: c.len, lim: c.lim, profile: unset, t0: 0.0, corner: true, rho: c.rho };
+            self.segments[j].pieces.push(piece);
+        }
+    }
+
+    /// Puts each move's body after its corner, runs one speed profile along each chain of pieces
+    /// joined by corners, and places every segment in time.
+    fn time(&mut self) {
+        for (seg, body) in self.segments.iter_mut().zip(self.bodies.drain(..)) {
+            if let Some(b) = body {
+                let unset = Profile::new(0.0, 0.0, 0.0, b.lim);
+                seg.pieces.push(Piece { curve: b.curve, len: b.len, lim: b.lim, profile: unset, t0: 0.0, corner: false, rho: 1.0 });
+            }
+        }
+        // Chains: runs of pieces where each one after the first is a corner or follows one.
+        let mut chain: Vec<(usize, usize)> = Vec::new();
+        for i in 0..self.segments.len() {
+            for k in 0..self.segments[i].pieces.len() {
+                let joins = self.segments[i].pieces[k].corner || (k > 0 && self.segments[i].pieces[k - 1].corner);
+                if !joins && !chain.is_empty() {
+                    self.profile_chain(&chain);
+                    chain.clear();
+                }
+                chain.push((i, k));
+            }
+            if !self.segments[i].is_move() && self.segments[i].kind != SegmentKind::Print && !chain.is_empty() {
+                self.profile_chain(&chain);
+                chain.clear();
+            }
+        }
+        if !chain.is_empty() {
+            self.profile_chain(&chain);
+        }
+        let mut t = 0.0;
+        for seg in &mut self.segments {
+            seg.t_start = t;
+            if seg.pieces.is_empty() {
+                t += seg.t_end;
+            }
+            for p in &mut seg.pieces {
+                p.t0 = t;
+                t += p.profile.duration;
+            }
+            seg.t_end = t;
+        }
+    }
+
+    /// Speeds where the chain's pieces join, then each piece's profile.
+    fn profile_chain(&mut self, chain: &[(usize, usize)]) {
+        let items: Vec<Item> = chain
+            .iter()
+            .map(|&(i, k)| {
+                let p = &self.segments[i].pieces[k];
+                (p.len, p.lim, p.rho)
+            })
+            .collect();
+        for (&(i, k), (v_in, v_out)) in chain.iter().zip(junction_speeds(&items, 0.0, 0.0)) {
+            let p = &mut self.segments[i].pieces[k];
+            p.profile = Profile::new(p.len, v_in, v_out, p.lim);
+        }
+    }
+
+    /// One W304 for the whole program per reason, naming the first move and how many.
+    fn report_zones(&mut self) {
+        if let Some((span, n, ())) = self.zones.stopped {
+            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::W304,
+                    span,
+                    format!("ZONE not used on {moves}, the first here: stopping at the target is faster than a corner path this tight at this speed"),
+                )
+                .with_help("the curve's centripetal acceleration and jerk limit its speed; a larger zone or a lower speed lets the robot fly by"),
+            );
+        }
+        if let Some((span, n, cut)) = self.zones.halved {
+            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::W304,
+                    span,
+                    format!("ZONE shrunk to fit its segments on {moves} (by up to {:.1}mm), the first here", cut),
+                )
+                .with_help("a zone may be at most half of the move before it and of the move after it"),
+            );
+        }
+        if let Some((span, n, ())) = self.zones.limited {
+            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
+            self.diagnostics.push(
+                Diagnostic::new(
+                    Code::W304,
+                    span,
+                    format!("ZONE shrunk or dropped on {moves}, the first here: its corner path would leave the workspace or break a joint limit"),
+                )
+                .with_help("a smaller zone, or targets farther from the edge of the workspace, avoids this"),
+            );
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! A zone's corner path: where the programmed path enters the zone's sphere to where the next
+//! path leaves it, a quintic matching both paths' position, tangent and curvature at its ends
+//! (so speed and acceleration stay continuous and the jerk limit can hold through it).
+//!
+//! Between two TCP-space moves (MOVL, MOVC) the quintic lies in TCP space and is bound by the TCP
+//! limits; next to a MOVJ it lies in actuated space (joint-interpolated, like MOVJ). Either way
+//! every point of it must stay inside the sphere, reachable and within the joint limits. Of a few
+//! candidate shapes (how far the ends' tangents reach), the one traversed fastest is kept.
+
+use crate::bounds::{self, Caps};
+use crate::curve::{hermite, ArcQuintic, Curve};
+use crate::jet::Jet;
+use crate::scurve::Limits;
+use armc_robot::geometry;
+use armc_robot::kinematics::Point;
+use armc_robot::Robot;
+
+/// Tangent lengths tried, as multiples of the chord over the entry tangent's length. For a
+/// TCP corner between two lines every one up to about 1.77 keeps the control points inside the
+/// triangle entry–target–exit, hence inside the sphere.
+const SHAPES: [f64; 6] = [0.7, 0.9, 1.1, 1.3, 1.5, 1.7];
+/// Points checked along a candidate for the sphere and the joint limits.
+const CHECKS: usize = 64;
+
+/// A corner path found for a zone.
+#[derive(Clone, Debug)]
+pub struct Corner {
+    pub curve: Curve,
+    pub len: f64,
+    pub lim: Limits,
+    /// σ on the incoming curve where the corner begins (it is cut there).
+    pub entry: f64,
+    /// σ on the outgoing curve where the corner ends (it begins there).
+    pub exit: f64,
+    /// Speed along the outgoing curve per unit of speed along the corner, where they join.
+    pub rho: f64,
+}
+
+/// The last σ in [0, len] where `curve` is farther than `z` from `c` (it starts outside).
+fn entry_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
+    if let Curve::Line { .. } = curve {
+        return (len - z).max(0.0);
+    }
+    let outside = |s: f64| geometry::dist(curve.tcp_at(robot, s), c) > z;
+    let (mut lo, mut hi) = (0.0, len);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if outside(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The first σ in [0, len] where `curve` is farther than `z` from `c` (it starts at `c`).
+fn exit_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
+    if let Curve::Line { .. } = curve {
+        return z.min(len);
+    }
+    let inside = |s: f64| geometry::dist(curve.tcp_at(robot, s), c) <= z;
+    let (mut lo, mut hi) = (0.0, len);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if inside(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// Value, first and second derivative of a curve at σ, in TCP space or in actuated space.
+fn ends(robot: &Robot, curve: &Curve, s: f64, tcp: bool) -> [[f64; 3]; 3] {
+    let jets = if tcp { curve.tcp(Jet([s, 1.0, 0.0, 0.0])).expect("a TCP curve") } else { curve.actuated(robot, Jet([s, 1.0, 0.0, 0.0])) };
+    [0, 1, 2].map(|o| [0, 1, 2].map(|k| jets[k].0[o]))
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// The corner path for a zone of radius `z` around the end of `a` into `b`, under `caps`; `None`
+/// when no candidate stays inside the sphere, reachable and within the joint limits.
+pub fn build(robot: &Robot, a: (&Curve, f64), b: (&Curve, f64), z: f64, caps: &Caps) -> Option<Corner> {
+    let (ca, la) = a;
+    let (cb, lb) = b;
+    let target = ca.tcp_at(robot, la);
+    let entry = entry_param(robot, ca, la, target, z);
+    let exit = exit_param(robot, cb, lb, target, z);
+    let tcp = ca.is_tcp() && cb.is_tcp();
+    let [pa, da, aa] = ends(robot, ca, entry, tcp);
+    let [pb, db, ab] = ends(robot, cb, exit, tcp);
+    let (na, nb) = (norm(da), norm(db));
+    if na < 1e-12 || nb < 1e-12 {
+        return None;
+    }
+    let rho = na / nb;
+    let chord = geometry::dist(pa, pb);
+    if chord < 1e-9 {
+        return None;
+    }
+    let caps = Caps { tcp: caps.tcp.filter(|_| tcp), ..*caps };
+    let mut best: Option<Corner> = None;
+    for k in SHAPES {
+        let s = k * chord / na;
+        let sc = |v: [f64; 3], f: f64| v.map(|x| x * f);
+        let coef = hermite(pa, sc(da, s), sc(aa, s * s), pb, sc(db, s * rho), sc(ab, s * s * rho * rho));
+        let (curve, len) = if tcp {
+            let q = ArcQuintic::new(coef);
+            let len = q.len;
+            (Curve::TcpQuintic(Box::new(q)), len)
+        } else {
+            (Curve::JointQuintic { coef, scale: s }, s)
+        };
+        let fits = (0..=CHECKS).all(|i| {
+            let sigma = len * i as f64 / CHECKS as f64;
+            let q = curve.actuated_at(robot, sigma).joints();
+            let inside = geometry::dist(curve.tcp_at(robot, sigma), target) <= z * (1.0 + 1e-9) + 1e-9;
+            inside && q.to_array().iter().all(|v| v.is_finite()) && robot.check_limits(q).is_ok()
+        });
+        if !fits {
+            continue;
+        }
+        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, bounds::KEEP_CORNER) else { continue };
+        let better = best.as_ref().is_none_or(|c| len / lim.v < c.len / c.lim.v);
+        if better {
+            // A TCP corner is parameterised by arc length, like the lines and arcs around it.
+            let rho = if tcp { 1.0 } else { rho };
+            best = Some(Corner { curve, len, lim, entry, exit, rho });
+        }
+    }
+    best
+}
