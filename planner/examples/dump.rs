@@ -8,11 +8,25 @@ fn main() {
     for s in &p.segments {
         println!("{:?} line {} t {:.3}-{:.3} zone {:?}", s.kind, s.line, s.t_start, s.t_end, s.zone_mm);
         for pc in &s.pieces {
-            println!("   corner={} len={:.3} lim=({:.2},{:.1},{:.1}) vin={:.2} vout={:.2} peak={:.2} dur={:.3} rho={:.3}", pc.corner, pc.len, pc.lim.v, pc.lim.a, pc.lim.j, pc.profile.v_in, pc.profile.v_out, pc.profile.peak, pc.profile.duration, pc.rho);
+            println!(
+                "   corner={} len={:.3} lim=({:.2},{:.1},{:.1}) vin={:.2} vout={:.2} peak={:.2} dur={:.3} rho={:.3}",
+                pc.corner,
+                pc.len,
+                pc.lim.v,
+                pc.lim.a,
+                pc.lim.j,
+                pc.profile.v_in,
+                pc.profile.v_out,
+                pc.profile.peak,
+                pc.profile.duration,
+                pc.rho
+            );
         }
     }
     println!("duration {:.3}", p.duration);
-    for d in &p.diagnostics { println!("{:?} {}", d.code, d.message); }
+    for d in &p.diagnostics {
+        println!("{:?} {}", d.code, d.message);
+    }
     if let (Some(a), Some(b)) = (std::env::args().nth(2), std::env::args().nth(3)) {
         let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
         let mut t = a;

@@ -72,8 +72,8 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
 
 /// The limits along σ for a curve under `caps`, and the speed it would have had without the
 /// joints (to tell a slowed move); `None` where the curve leaves the workspace. `keep`: the share
-/// of acceleration and jerk kept for changes of speed.
-pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64) -> Option<(Limits, f64)> {
+/// of acceleration and jerk kept for changes of speed; `v_max`: a cap on the speed along σ.
+pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_max: f64) -> Option<(Limits, f64)> {
     if len <= 1e-12 {
         let v = caps.tcp.map_or(1.0, |t| t.v);
         return Some((Limits { v, a: 1.0, j: 1.0 }, v));
@@ -89,7 +89,7 @@ pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64) ->
     }
     // Without the curvature terms: the speed, acceleration and jerk each coordinate allows alone.
     let min = |f: &dyn Fn(&(Reach, Limits)) -> f64| coords.iter().map(f).fold(f64::INFINITY, f64::min);
-    let v_free = min(&|(d, l)| l.v / d[0]);
+    let v_free = min(&|(d, l)| l.v / d[0]).min(v_max);
     let a_free = min(&|(d, l)| l.a / d[0]);
     let j_free = min(&|(d, l)| l.j / d[0]);
     let tcp_v = caps.tcp.filter(|_| curve.is_tcp()).map_or(v_free, |t| t.v / tcp[0].max(1e-12));

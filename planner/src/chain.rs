@@ -61,7 +61,7 @@ fn caps_for(robot: &Robot, cmd: &MoveCmd) -> Caps {
         };
         Limits { v, a: cmd.acc * m.max_accel_deg_s2[k], j: cmd.acc * m.max_jerk_deg_s3[k] }
     });
-    let tcp = (cmd.kind != MoveKind::Joint).then(|| Limits {
+    let tcp = (cmd.kind != MoveKind::Joint).then_some(Limits {
         v: cmd.tcp_speed,
         a: cmd.acc * m.max_tcp_accel_mm_s2,
         j: cmd.acc * m.max_tcp_jerk_mm_s3,
@@ -141,7 +141,11 @@ fn junction_speeds(items: &[Item], v_start: f64, v_end: f64) -> Vec<(f64, f64)> 
 
 /// The time a chain takes (see [`junction_speeds`]).
 fn chain_time(items: &[Item], v_start: f64, v_end: f64) -> f64 {
-    items.iter().zip(junction_speeds(items, v_start, v_end)).map(|(&(len, lim, _), (a, b))| Profile::new(len, a, b, lim).duration).sum()
+    items
+        .iter()
+        .zip(junction_speeds(items, v_start, v_end))
+        .map(|(&(len, lim, _), (a, b))| Profile::new(len, a, b, lim).duration)
+        .sum()
 }
 
 /// Whether a corner saves time over stopping at the target, judged on the second half of the
@@ -165,6 +169,8 @@ struct Builder<'a> {
     segments: Vec<Segment>,
     /// For each segment that is a move: its body (the part not replaced by corners).
     bodies: Vec<Option<Body>>,
+    /// Each move's whole body, kept to plan a chain with stops instead when that is faster.
+    originals: Vec<Option<(Curve, f64, Limits)>>,
     diagnostics: Vec<Diagnostic>,
     zones: ZoneReport,
 }
@@ -175,6 +181,7 @@ pub fn build(program: &MotionProgram) -> (Vec<Segment>, Vec<Diagnostic>) {
         robot: &program.robot,
         segments: Vec::with_capacity(program.motions.len()),
         bodies: Vec::with_capacity(program.motions.len()),
+        originals: Vec::new(),
         diagnostics: Vec::new(),
         zones: ZoneReport::default(),
     };
@@ -242,7 +249,7 @@ impl Builder<'_> {
                     let (curve, len, kind) = move_curve(cmd);
                     let caps = caps_for(self.robot, cmd);
                     // The evaluator checked every point of the path, so the bounds exist.
-                    let (lim, tcp_v) = bounds::limits(self.robot, &curve, len, &caps, bounds::KEEP_MOVE)
+                    let (lim, tcp_v) = bounds::limits(self.robot, &curve, len, &caps, bounds::KEEP_MOVE, f64::INFINITY)
                         .unwrap_or((Limits { v: 1.0, a: 1.0, j: 1.0 }, 1.0));
                     if kind != SegmentKind::Movj && lim.v < tcp_v * (1.0 - 1e-9) && warned_w303.insert(m.span.start) {
                         self.diagnostics.push(
@@ -290,6 +297,7 @@ impl Builder<'_> {
     /// first in the second move's pieces.
     fn corners(&mut self, blends: &[Option<f64>]) {
         let robot = self.robot;
+        self.originals = self.bodies.iter().map(|b| b.as_ref().map(|b| (b.curve.clone(), b.len, b.lim))).collect();
         for i in 0..self.segments.len() {
             let Some(zone) = blends[i] else { continue };
             let Some(j) = (i + 1..self.segments.len()).find(|&j| self.segments[j].kind != SegmentKind::Print) else {
@@ -311,7 +319,8 @@ impl Builder<'_> {
             let mut found = None;
             for k in 0..TRIES {
                 let zk = z * SHRINK.powi(k as i32);
-                if let Some(c) = corner::build(robot, (&a.curve, a.len), (&b.curve, b.len), zk, &caps) {
+                if let Some(c) = corner::build(robot, (&a.curve, a.len, a.lim.v), (&b.curve, b.len, b.lim.v), zk, &caps)
+                {
                     found = Some((c, zk));
                     break;
                 }
@@ -335,7 +344,8 @@ impl Builder<'_> {
             b.len -= c.exit;
             self.segments[i].zone_mm = Some(zk);
             let unset = Profile::new(0.0, 0.0, 0.0, c.lim);
-            let piece = Piece { curve: c.curve, len: c.len, lim: c.lim, profile: unset, t0: 0.0, corner: true, rho: c.rho };
+            let piece =
+                Piece { curve: c.curve, len: c.len, lim: c.lim, profile: unset, t0: 0.0, corner: true, rho: c.rho };
             self.segments[j].pieces.push(piece);
         }
     }
@@ -346,7 +356,15 @@ impl Builder<'_> {
         for (seg, body) in self.segments.iter_mut().zip(self.bodies.drain(..)) {
             if let Some(b) = body {
                 let unset = Profile::new(0.0, 0.0, 0.0, b.lim);
-                seg.pieces.push(Piece { curve: b.curve, len: b.len, lim: b.lim, profile: unset, t0: 0.0, corner: false, rho: 1.0 });
+                seg.pieces.push(Piece {
+                    curve: b.curve,
+                    len: b.len,
+                    lim: b.lim,
+                    profile: unset,
+                    t0: 0.0,
+                    corner: false,
+                    rho: 1.0,
+                });
             }
         }
         // Chains: runs of pieces where each one after the first is a corner or follows one.
@@ -382,8 +400,43 @@ impl Builder<'_> {
         }
     }
 
-    /// Speeds where the chain's pieces join, then each piece's profile.
+    /// Speeds where the chain's pieces join, then each piece's profile. Should the chain still
+    /// take longer than its moves with a stop at every target (the corners were judged one by
+    /// one), it stops at every target instead.
     fn profile_chain(&mut self, chain: &[(usize, usize)]) {
+        self.profile_pieces(chain);
+        let corners = chain.iter().filter(|&&(i, k)| self.segments[i].pieces[k].corner).count();
+        if corners == 0 {
+            return;
+        }
+        let time: f64 = chain.iter().map(|&(i, k)| self.segments[i].pieces[k].profile.duration).sum();
+        let mut moves: Vec<usize> = chain.iter().map(|&(i, _)| i).collect();
+        moves.dedup();
+        let stopping: f64 = moves
+            .iter()
+            .filter_map(|&i| self.originals[i].as_ref())
+            .map(|(_, len, lim)| Profile::new(*len, 0.0, 0.0, *lim).duration)
+            .sum();
+        if time <= stopping {
+            return;
+        }
+        for &i in &moves {
+            let Some((curve, len, lim)) = self.originals[i].clone() else { continue };
+            let profile = Profile::new(len, 0.0, 0.0, lim);
+            self.segments[i].pieces = vec![Piece { curve, len, lim, profile, t0: 0.0, corner: false, rho: 1.0 }];
+            if self.segments[i].zone_mm.take().is_some() {
+                count(&mut self.zones.stopped, self.segments[i].span, (), |_, _| ());
+            }
+        }
+        // The move before the chain's first corner flew by too.
+        if let Some(&first) = moves.first() {
+            if self.segments[first].zone_mm.take().is_some() {
+                count(&mut self.zones.stopped, self.segments[first].span, (), |_, _| ());
+            }
+        }
+    }
+
+    fn profile_pieces(&mut self, chain: &[(usize, usize)]) {
         let items: Vec<Item> = chain
             .iter()
             .map(|&(i, k)| {
@@ -397,40 +450,35 @@ impl Builder<'_> {
         }
     }
 
-    /// One W304 for the whole program per reason, naming the first move and how many.
+    /// One W304 for the whole program: how many zones changed and why, at the first of them.
     fn report_zones(&mut self) {
-        if let Some((span, n, ())) = self.zones.stopped {
-            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
-            self.diagnostics.push(
-                Diagnostic::new(
-                    Code::W304,
-                    span,
-                    format!("ZONE not used on {moves}, the first here: stopping at the target is faster than a corner path this tight at this speed"),
-                )
-                .with_help("the curve's centripetal acceleration and jerk limit its speed; a larger zone or a lower speed lets the robot fly by"),
-            );
+        let z = &self.zones;
+        let plural = |n: usize| if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
+        let mut parts = Vec::new();
+        let mut first: Option<Span> = None;
+        let mut earliest = |s: Span| first = Some(first.map_or(s, |f: Span| if s.start < f.start { s } else { f }));
+        if let Some((span, n, cut)) = z.halved {
+            earliest(span);
+            parts.push(format!("shrunk to half of a neighbouring move on {} (by up to {cut:.1}mm)", plural(n)));
         }
-        if let Some((span, n, cut)) = self.zones.halved {
-            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
-            self.diagnostics.push(
-                Diagnostic::new(
-                    Code::W304,
-                    span,
-                    format!("ZONE shrunk to fit its segments on {moves} (by up to {:.1}mm), the first here", cut),
-                )
-                .with_help("a zone may be at most half of the move before it and of the move after it"),
-            );
+        if let Some((span, n, ())) = z.stopped {
+            earliest(span);
+            parts.push(format!(
+                "not used on {}: stopping at the target is faster than a corner path so tight at that speed",
+                plural(n)
+            ));
         }
-        if let Some((span, n, ())) = self.zones.limited {
-            let moves = if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
-            self.diagnostics.push(
-                Diagnostic::new(
-                    Code::W304,
-                    span,
-                    format!("ZONE shrunk or dropped on {moves}, the first here: its corner path would leave the workspace or break a joint limit"),
-                )
-                .with_help("a smaller zone, or targets farther from the edge of the workspace, avoids this"),
-            );
+        if let Some((span, n, ())) = z.limited {
+            earliest(span);
+            parts.push(format!(
+                "shrunk or dropped on {}: the corner path would leave the workspace or break a joint limit",
+                plural(n)
+            ));
         }
+        let Some(span) = first else { return };
+        self.diagnostics.push(
+            Diagnostic::new(Code::W304, span, format!("ZONE {} (the first here)", parts.join("; ")))
+                .with_help("a zone may be at most half of the move before it and after it, and its curve's centripetal acceleration and jerk limit its speed: a larger zone or a lower speed lets the robot fly by"),
+        );
     }
 }

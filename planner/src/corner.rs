@@ -74,7 +74,11 @@ fn exit_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
 
 /// Value, first and second derivative of a curve at σ, in TCP space or in actuated space.
 fn ends(robot: &Robot, curve: &Curve, s: f64, tcp: bool) -> [[f64; 3]; 3] {
-    let jets = if tcp { curve.tcp(Jet([s, 1.0, 0.0, 0.0])).expect("a TCP curve") } else { curve.actuated(robot, Jet([s, 1.0, 0.0, 0.0])) };
+    let jets = if tcp {
+        curve.tcp(Jet([s, 1.0, 0.0, 0.0])).expect("a TCP curve")
+    } else {
+        curve.actuated(robot, Jet([s, 1.0, 0.0, 0.0]))
+    };
     [0, 1, 2].map(|o| [0, 1, 2].map(|k| jets[k].0[o]))
 }
 
@@ -84,9 +88,11 @@ fn norm(v: [f64; 3]) -> f64 {
 
 /// The corner path for a zone of radius `z` around the end of `a` into `b`, under `caps`; `None`
 /// when no candidate stays inside the sphere, reachable and within the joint limits.
-pub fn build(robot: &Robot, a: (&Curve, f64), b: (&Curve, f64), z: f64, caps: &Caps) -> Option<Corner> {
-    let (ca, la) = a;
-    let (cb, lb) = b;
+/// `a` and `b`: each curve, its length and the speed allowed along it; the corner is never faster
+/// than either (so it can be crossed at one speed, the changes of speed happening on the moves).
+pub fn build(robot: &Robot, a: (&Curve, f64, f64), b: (&Curve, f64, f64), z: f64, caps: &Caps) -> Option<Corner> {
+    let (ca, la, va) = a;
+    let (cb, lb, vb) = b;
     let target = ca.tcp_at(robot, la);
     let entry = entry_param(robot, ca, la, target, z);
     let exit = exit_param(robot, cb, lb, target, z);
@@ -98,6 +104,8 @@ pub fn build(robot: &Robot, a: (&Curve, f64), b: (&Curve, f64), z: f64, caps: &C
         return None;
     }
     let rho = na / nb;
+    // In the corner's parameter: the incoming curve's speed carries over as it is, the outgoing's over rho.
+    let v_max = if tcp { va.min(vb) } else { va.min(vb / rho) };
     let chord = geometry::dist(pa, pb);
     if chord < 1e-9 {
         return None;
@@ -124,7 +132,7 @@ pub fn build(robot: &Robot, a: (&Curve, f64), b: (&Curve, f64), z: f64, caps: &C
         if !fits {
             continue;
         }
-        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, bounds::KEEP_CORNER) else { continue };
+        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, bounds::KEEP_CORNER, v_max) else { continue };
         let better = best.as_ref().is_none_or(|c| len / lim.v < c.len / c.lim.v);
         if better {
             // A TCP corner is parameterised by arc length, like the lines and arcs around it.
