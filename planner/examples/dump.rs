@@ -18,7 +18,7 @@ fn main() {
                 pc.profile.v_in,
                 pc.profile.v_out,
                 pc.profile.peak,
-                pc.profile.duration,
+                pc.t1 - pc.t0,
                 pc.rho
             );
         }

@@ -22,6 +22,9 @@ pub const KEEP_MOVE: f64 = 0.25;
 /// A corner path is crossed at an almost constant speed (the speed changes on the paths either
 /// side), so its speed comes first: the curvature may take all but this share.
 pub const KEEP_CORNER: f64 = 0.02;
+/// Corners that follow each other with no line between (a drawing's short lines) must change
+/// speed along themselves: this share (the fastest of 0.1–0.8 on examples/drawing.arm).
+pub const KEEP_RUN: f64 = 0.4;
 
 /// What a piece may demand: per actuated coordinate (j1, j2, φ) speed, acceleration and jerk in
 /// degrees, and on TCP-space curves the TCP's in millimetres.
@@ -63,7 +66,9 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
         if let Some(p) = curve.tcp(Jet([s, 1.0, 0.0, 0.0])) {
             for o in 0..3 {
                 let norm = (0..3).map(|k| p[k].0[o + 1].powi(2)).sum::<f64>().sqrt();
-                tcp[o] = tcp[o].max(norm * tcp_margin);
+                // Arc length is the parameter of every TCP curve: its first derivative is a unit vector.
+                let margin = if o == 0 { 1.0 } else { tcp_margin };
+                tcp[o] = tcp[o].max(norm.min(if o == 0 { 1.0 } else { f64::INFINITY }) * margin);
             }
         }
     }

@@ -43,7 +43,30 @@ fn count<T: Copy>(slot: &mut Option<(Span, usize, T)>, span: Span, v: T, merge: 
     });
 }
 
+/// What became of a zone.
+enum Outcome {
+    Built(Box<corner::Corner>, f64),
+    /// No corner path fits (it would leave the workspace or break a joint limit).
+    Limited,
+    /// Stopping at the target is faster.
+    Stopped,
+}
+
+/// Pieces in a row whose limits differ by less than this ratio share one profile.
+const SIMILAR: f64 = 0.8;
+
+/// A line left shorter than this between two corners is replaced by their meeting in its middle.
+const STUB_MM: f64 = 0.2;
+
+/// Where two corners meet on a stub line, and the curvature they share there.
+#[derive(Clone, Copy)]
+struct Stub {
+    middle: f64,
+    bend: [f64; 3],
+}
+
 /// A move's own path and what it may demand along it.
+#[derive(Clone)]
 struct Body {
     curve: Curve,
     len: f64,
@@ -170,7 +193,7 @@ struct Builder<'a> {
     /// For each segment that is a move: its body (the part not replaced by corners).
     bodies: Vec<Option<Body>>,
     /// Each move's whole body, kept to plan a chain with stops instead when that is faster.
-    originals: Vec<Option<(Curve, f64, Limits)>>,
+    originals: Vec<Option<Body>>,
     diagnostics: Vec<Diagnostic>,
     zones: ZoneReport,
 }
@@ -297,13 +320,15 @@ impl Builder<'_> {
     /// first in the second move's pieces.
     fn corners(&mut self, blends: &[Option<f64>]) {
         let robot = self.robot;
-        self.originals = self.bodies.iter().map(|b| b.as_ref().map(|b| (b.curve.clone(), b.len, b.lim))).collect();
+        self.originals = self.bodies.clone();
+        // The junctions (move, next move, zone), the zone fitted to half of either move
+        // (measured between the targets).
+        let mut junctions = Vec::new();
         for i in 0..self.segments.len() {
             let Some(zone) = blends[i] else { continue };
             let Some(j) = (i + 1..self.segments.len()).find(|&j| self.segments[j].kind != SegmentKind::Print) else {
                 continue;
             };
-            // A zone is at most half of either neighbouring move (measured between its targets).
             let chord = |s: &Segment| geometry::dist(robot.fk(s.q_start), robot.fk(s.q_end));
             let half = 0.5 * chord(&self.segments[i]).min(chord(&self.segments[j]));
             let mut z = zone;
@@ -311,43 +336,133 @@ impl Builder<'_> {
                 count(&mut self.zones.halved, self.segments[i].span, zone - half, f64::max);
                 z = half;
             }
-            if z < 0.05 {
-                continue;
+            if z >= 0.05 {
+                junctions.push((i, j, z));
             }
-            let (Some(a), Some(b)) = (&self.bodies[i], &self.bodies[j]) else { continue };
-            let caps = corner_caps(&a.caps, &b.caps);
-            let mut found = None;
-            for k in 0..TRIES {
-                let zk = z * SHRINK.powi(k as i32);
-                if let Some(c) = corner::build(robot, (&a.curve, a.len, a.lim.v), (&b.curve, b.len, b.lim.v), zk, &caps)
-                {
-                    found = Some((c, zk));
-                    break;
+        }
+        let bends = vec![None; self.segments.len()];
+        let mut done = self.try_corners(&junctions, &bends);
+        // Lines left as stubs between two corners (a drawing's short lines with zones of about
+        // half their length): the two corners meet in the stub's middle, with the tangent of the
+        // line and the curvature the polyline has there, so the curvature does not drop to zero
+        // and back at every point. Their ends move by at most half the stub (0.1 mm).
+        let mut bends = self.stub_bends(&junctions, &done);
+        for _ in 0..3 {
+            if bends.iter().all(Option::is_none) {
+                break;
+            }
+            let attempt = self.try_corners(&junctions, &bends);
+            let mut lost = false;
+            for (k, &(i, j, _)) in junctions.iter().enumerate() {
+                if matches!(done.1[k], Outcome::Built(..)) && !matches!(attempt.1[k], Outcome::Built(..)) {
+                    let (a, b) = (bends[i].take(), bends[j].take());
+                    lost |= a.is_some() || b.is_some();
                 }
             }
-            let Some((c, zk)) = found else {
-                count(&mut self.zones.limited, self.segments[i].span, (), |_, _| ());
+            if !lost {
+                done = attempt;
+                break;
+            }
+        }
+        let (bodies, outcomes) = done;
+        self.bodies = bodies;
+        for (&(i, j, z), outcome) in junctions.iter().zip(outcomes) {
+            let span = self.segments[i].span;
+            match outcome {
+                Outcome::Built(c, zk) => {
+                    if zk < z {
+                        count(&mut self.zones.limited, span, (), |_, _| ());
+                    }
+                    self.segments[i].zone_mm = Some(zk);
+                    self.segments[j].pieces.push(Piece::new(c.curve, c.len, c.lim, true, c.rho));
+                }
+                Outcome::Limited => count(&mut self.zones.limited, span, (), |_, _| ()),
+                Outcome::Stopped => count(&mut self.zones.stopped, span, (), |_, _| ()),
+            }
+        }
+    }
+
+    /// Builds the corners of `junctions` on fresh copies of the moves' bodies; a stub (see
+    /// [`Self::stub_bends`]) is met in its middle with its curvature.
+    fn try_corners(
+        &self,
+        junctions: &[(usize, usize, f64)],
+        bends: &[Option<Stub>],
+    ) -> (Vec<Option<Body>>, Vec<Outcome>) {
+        let robot = self.robot;
+        let mut bodies = self.originals.clone();
+        let mut outcomes = Vec::with_capacity(junctions.len());
+        // Stubs whose first corner ends in their middle (their body now begins there).
+        let mut met = vec![false; bodies.len()];
+        for &(i, j, z) in junctions {
+            let (Some(a), Some(b)) = (&bodies[i], &bodies[j]) else {
+                outcomes.push(Outcome::Limited);
                 continue;
             };
-            let (Some(a), Some(b)) = (&self.bodies[i], &self.bodies[j]) else { continue };
+            let caps = corner_caps(&a.caps, &b.caps);
+            let entry = bends[i].filter(|_| met[i]);
+            let exit = bends[j];
+            let ends = corner::Ends { entry: entry.map(|s| (0.0, s.bend)), exit: exit.map(|s| (s.middle, s.bend)) };
+            let found = (0..TRIES).find_map(|k| {
+                let zk = z * SHRINK.powi(k as i32);
+                let a = (&a.curve, a.len, a.lim.v);
+                corner::build(robot, a, (&b.curve, b.len, b.lim.v), zk, &caps, ends).map(|c| (c, zk))
+            });
+            let Some((c, zk)) = found else {
+                outcomes.push(Outcome::Limited);
+                continue;
+            };
             if !corner_pays(a, b, &c) {
-                count(&mut self.zones.stopped, self.segments[i].span, (), |_, _| ());
+                outcomes.push(Outcome::Stopped);
                 continue;
             }
-            if zk < z {
-                count(&mut self.zones.limited, self.segments[i].span, (), |_, _| ());
-            }
-            let a = self.bodies[i].as_mut().expect("checked above");
+            let a = bodies[i].as_mut().expect("checked above");
             a.len = c.entry;
-            let b = self.bodies[j].as_mut().expect("checked above");
+            let b = bodies[j].as_mut().expect("checked above");
             b.curve = cut_start(&b.curve, c.exit);
             b.len -= c.exit;
-            self.segments[i].zone_mm = Some(zk);
-            let unset = Profile::new(0.0, 0.0, 0.0, c.lim);
-            let piece =
-                Piece { curve: c.curve, len: c.len, lim: c.lim, profile: unset, t0: 0.0, corner: true, rho: c.rho };
-            self.segments[j].pieces.push(piece);
+            met[j] = exit.is_some();
+            outcomes.push(Outcome::Built(Box::new(c), zk));
         }
+        (bodies, outcomes)
+    }
+
+    /// Each TCP line left a stub shorter than [`STUB_MM`] between two corners: its middle (along
+    /// the whole line) and the curvature (a vector, mm⁻¹) the corners meet there — the mean of the
+    /// polyline's turning at the line's two ends.
+    fn stub_bends(
+        &self,
+        junctions: &[(usize, usize, f64)],
+        done: &(Vec<Option<Body>>, Vec<Outcome>),
+    ) -> Vec<Option<Stub>> {
+        let mut bends = vec![None; self.segments.len()];
+        let built: Vec<(usize, usize, f64)> = junctions
+            .iter()
+            .zip(&done.1)
+            .filter_map(|(&(i, j, _), o)| match o {
+                Outcome::Built(c, _) => Some((i, j, c.exit)),
+                _ => None,
+            })
+            .collect();
+        let dir = |k: usize| match self.originals[k].as_ref().map(|b| &b.curve) {
+            Some(Curve::Line { dir, .. }) => Some((*dir, self.originals[k].as_ref().map_or(0.0, |b| b.len))),
+            _ => None,
+        };
+        for w in built.windows(2) {
+            let ((i, j, exit), (j2, k, _)) = (w[0], w[1]);
+            let Some(stub) = done.0[j].as_ref().map(|b| b.len).filter(|l| j == j2 && *l < STUB_MM) else { continue };
+            let (Some((ti, li)), Some((tj, lj)), Some((tk, lk))) = (dir(i), dir(j), dir(k)) else { continue };
+            let turn =
+                |a: [f64; 3], b: [f64; 3], la: f64, lb: f64| [0, 1, 2].map(|x| (b[x] - a[x]) / (0.5 * (la + lb)));
+            let (ka, kb) = (turn(ti, tj, li, lj), turn(tj, tk, lj, lk));
+            let mut kv = [0, 1, 2].map(|x| 0.5 * (ka[x] + kb[x]));
+            let along = (0..3).map(|x| kv[x] * tj[x]).sum::<f64>();
+            for x in 0..3 {
+                kv[x] -= along * tj[x];
+            }
+            bends[j] = Some(Stub { middle: exit + 0.5 * stub, bend: kv });
+        }
+        bends
     }
 
     /// Puts each move's body after its corner, runs one speed profile along each chain of pieces
@@ -355,16 +470,7 @@ impl Builder<'_> {
     fn time(&mut self) {
         for (seg, body) in self.segments.iter_mut().zip(self.bodies.drain(..)) {
             if let Some(b) = body {
-                let unset = Profile::new(0.0, 0.0, 0.0, b.lim);
-                seg.pieces.push(Piece {
-                    curve: b.curve,
-                    len: b.len,
-                    lim: b.lim,
-                    profile: unset,
-                    t0: 0.0,
-                    corner: false,
-                    rho: 1.0,
-                });
+                seg.pieces.push(Piece::new(b.curve, b.len, b.lim, false, 1.0));
             }
         }
         // Chains: runs of pieces where each one after the first is a corner or follows one.
@@ -386,15 +492,22 @@ impl Builder<'_> {
         if !chain.is_empty() {
             self.profile_chain(&chain);
         }
+        // Until now each piece's times are relative to its profile's start.
         let mut t = 0.0;
+        let mut profile_t0 = 0.0;
         for seg in &mut self.segments {
             seg.t_start = t;
             if seg.pieces.is_empty() {
                 t += seg.t_end;
             }
             for p in &mut seg.pieces {
-                p.t0 = t;
-                t += p.profile.duration;
+                if p.s0 == 0.0 {
+                    profile_t0 = t;
+                }
+                p.profile_t0 = profile_t0;
+                p.t0 += profile_t0;
+                p.t1 += profile_t0;
+                t = p.t1;
             }
             seg.t_end = t;
         }
@@ -409,21 +522,20 @@ impl Builder<'_> {
         if corners == 0 {
             return;
         }
-        let time: f64 = chain.iter().map(|&(i, k)| self.segments[i].pieces[k].profile.duration).sum();
+        let time: f64 = chain.iter().map(|&(i, k)| &self.segments[i].pieces[k]).map(|p| p.t1 - p.t0).sum();
         let mut moves: Vec<usize> = chain.iter().map(|&(i, _)| i).collect();
         moves.dedup();
         let stopping: f64 = moves
             .iter()
             .filter_map(|&i| self.originals[i].as_ref())
-            .map(|(_, len, lim)| Profile::new(*len, 0.0, 0.0, *lim).duration)
+            .map(|b| Profile::new(b.len, 0.0, 0.0, b.lim).duration)
             .sum();
         if time <= stopping {
             return;
         }
         for &i in &moves {
-            let Some((curve, len, lim)) = self.originals[i].clone() else { continue };
-            let profile = Profile::new(len, 0.0, 0.0, lim);
-            self.segments[i].pieces = vec![Piece { curve, len, lim, profile, t0: 0.0, corner: false, rho: 1.0 }];
+            let Some(Body { curve, len, lim, .. }) = self.originals[i].clone() else { continue };
+            self.segments[i].pieces = vec![Piece::new(curve, len, lim, false, 1.0)];
             if self.segments[i].zone_mm.take().is_some() {
                 count(&mut self.zones.stopped, self.segments[i].span, (), |_, _| ());
             }
@@ -436,17 +548,46 @@ impl Builder<'_> {
         }
     }
 
+    /// Runs of similar pieces (joined with no change of parameter, limits within [`SIMILAR`] of
+    /// each other: a drawing's corners) share one profile, so speed changes smoothly across
+    /// them instead of the acceleration returning to zero at every short piece; then the speeds
+    /// where runs join, and each run's profile.
     fn profile_pieces(&mut self, chain: &[(usize, usize)]) {
-        let items: Vec<Item> = chain
-            .iter()
-            .map(|&(i, k)| {
-                let p = &self.segments[i].pieces[k];
-                (p.len, p.lim, p.rho)
-            })
-            .collect();
-        for (&(i, k), (v_in, v_out)) in chain.iter().zip(junction_speeds(&items, 0.0, 0.0)) {
-            let p = &mut self.segments[i].pieces[k];
-            p.profile = Profile::new(p.len, v_in, v_out, p.lim);
+        let mut runs: Vec<(Vec<(usize, usize)>, Item)> = Vec::new();
+        for &(i, k) in chain {
+            let p = &self.segments[i].pieces[k];
+            let similar = |a: f64, b: f64| a.min(b) >= SIMILAR * a.max(b);
+            // A piece of no length (a stub both corners met in its middle) joins any run as it is.
+            let empty = p.len < 1e-9;
+            match runs.last_mut() {
+                Some((members, (len, lim, rho)))
+                    if (*rho - 1.0).abs() < 1e-12
+                        && (empty
+                            || (similar(lim.v, p.lim.v) && similar(lim.a, p.lim.a) && similar(lim.j, p.lim.j))) =>
+                {
+                    members.push((i, k));
+                    *len += p.len;
+                    if !empty {
+                        *lim = Limits { v: lim.v.min(p.lim.v), a: lim.a.min(p.lim.a), j: lim.j.min(p.lim.j) };
+                    }
+                    *rho = p.rho;
+                }
+                _ => runs.push((vec![(i, k)], (p.len, p.lim, p.rho))),
+            }
+        }
+        let items: Vec<Item> = runs.iter().map(|r| r.1).collect();
+        for ((members, (len, lim, _)), (v_in, v_out)) in runs.iter().zip(junction_speeds(&items, 0.0, 0.0)) {
+            let profile = Profile::new(*len, v_in, v_out, *lim);
+            let mut s0 = 0.0;
+            for &(i, k) in members {
+                let p = &mut self.segments[i].pieces[k];
+                p.profile = profile;
+                p.lim = *lim;
+                p.s0 = s0;
+                p.t0 = profile.time_at(s0);
+                s0 += p.len;
+                p.t1 = if s0 >= *len { profile.duration } else { profile.time_at(s0) };
+            }
         }
     }
 

@@ -18,9 +18,29 @@ use armc_robot::Robot;
 /// Tangent lengths tried, as multiples of the chord over the entry tangent's length. For a
 /// TCP corner between two lines every one up to about 1.77 keeps the control points inside the
 /// triangle entry–target–exit, hence inside the sphere.
-const SHAPES: [f64; 6] = [0.7, 0.9, 1.1, 1.3, 1.5, 1.7];
+const SHAPES: [f64; 8] = [0.7, 0.9, 0.95, 1.0, 1.1, 1.3, 1.5, 1.7];
 /// Points checked along a candidate for the sphere and the joint limits.
 const CHECKS: usize = 64;
+
+/// Where a corner begins and ends when not on the sphere: σ on the curve and the curvature
+/// vector to meet there (the middle of a stub line, see `chain`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ends {
+    pub entry: Option<(f64, [f64; 3])>,
+    pub exit: Option<(f64, [f64; 3])>,
+}
+
+impl Ends {
+    /// A corner that meets a stub is one of a run of corners with no line between them to change
+    /// speed on, so it keeps a share of acceleration and jerk for that.
+    fn keep(&self) -> f64 {
+        if self.entry.is_some() || self.exit.is_some() {
+            bounds::KEEP_RUN
+        } else {
+            bounds::KEEP_CORNER
+        }
+    }
+}
 
 /// A corner path found for a zone.
 #[derive(Clone, Debug)]
@@ -73,7 +93,7 @@ fn exit_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
 }
 
 /// Value, first and second derivative of a curve at σ, in TCP space or in actuated space.
-fn ends(robot: &Robot, curve: &Curve, s: f64, tcp: bool) -> [[f64; 3]; 3] {
+fn derivatives(robot: &Robot, curve: &Curve, s: f64, tcp: bool) -> [[f64; 3]; 3] {
     let jets = if tcp {
         curve.tcp(Jet([s, 1.0, 0.0, 0.0])).expect("a TCP curve")
     } else {
@@ -90,15 +110,28 @@ fn norm(v: [f64; 3]) -> f64 {
 /// when no candidate stays inside the sphere, reachable and within the joint limits.
 /// `a` and `b`: each curve, its length and the speed allowed along it; the corner is never faster
 /// than either (so it can be crossed at one speed, the changes of speed happening on the moves).
-pub fn build(robot: &Robot, a: (&Curve, f64, f64), b: (&Curve, f64, f64), z: f64, caps: &Caps) -> Option<Corner> {
+/// `ends`: where to begin and end instead of the sphere, with what curvature (TCP corners only).
+pub fn build(
+    robot: &Robot,
+    a: (&Curve, f64, f64),
+    b: (&Curve, f64, f64),
+    z: f64,
+    caps: &Caps,
+    ends: Ends,
+) -> Option<Corner> {
     let (ca, la, va) = a;
     let (cb, lb, vb) = b;
     let target = ca.tcp_at(robot, la);
-    let entry = entry_param(robot, ca, la, target, z);
-    let exit = exit_param(robot, cb, lb, target, z);
     let tcp = ca.is_tcp() && cb.is_tcp();
-    let [pa, da, aa] = ends(robot, ca, entry, tcp);
-    let [pb, db, ab] = ends(robot, cb, exit, tcp);
+    let (entry_at, exit_at) = if tcp { (ends.entry, ends.exit) } else { (None, None) };
+    let entry = entry_at.map_or_else(|| entry_param(robot, ca, la, target, z), |e| e.0);
+    let exit = exit_at.map_or_else(|| exit_param(robot, cb, lb, target, z), |e| e.0);
+    let [pa, da, mut aa] = derivatives(robot, ca, entry, tcp);
+    let [pb, db, mut ab] = derivatives(robot, cb, exit, tcp);
+    aa = entry_at.map_or(aa, |e| e.1);
+    ab = exit_at.map_or(ab, |e| e.1);
+    // The sphere, or as far as a moved end lies (at most half a stub beyond it).
+    let radius = z.max(geometry::dist(pa, target)).max(geometry::dist(pb, target));
     let (na, nb) = (norm(da), norm(db));
     if na < 1e-12 || nb < 1e-12 {
         return None;
@@ -126,13 +159,13 @@ pub fn build(robot: &Robot, a: (&Curve, f64, f64), b: (&Curve, f64, f64), z: f64
         let fits = (0..=CHECKS).all(|i| {
             let sigma = len * i as f64 / CHECKS as f64;
             let q = curve.actuated_at(robot, sigma).joints();
-            let inside = geometry::dist(curve.tcp_at(robot, sigma), target) <= z * (1.0 + 1e-9) + 1e-9;
+            let inside = geometry::dist(curve.tcp_at(robot, sigma), target) <= radius * (1.0 + 1e-9) + 1e-9;
             inside && q.to_array().iter().all(|v| v.is_finite()) && robot.check_limits(q).is_ok()
         });
         if !fits {
             continue;
         }
-        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, bounds::KEEP_CORNER, v_max) else { continue };
+        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, ends.keep(), v_max) else { continue };
         let better = best.as_ref().is_none_or(|c| len / lim.v < c.len / c.lim.v);
         if better {
             // A TCP corner is parameterised by arc length, like the lines and arcs around it.

@@ -56,9 +56,14 @@ pub struct Piece {
     pub len: f64,
     /// Speed, acceleration and jerk allowed along that parameter.
     pub lim: Limits,
+    /// The speed profile the piece runs on: its own, or one shared by a run of similar pieces.
     pub profile: Profile,
-    /// When the piece begins (plan time, s).
+    /// Where the piece begins along that profile, and when the profile begins (plan time, s).
+    pub s0: f64,
+    pub profile_t0: f64,
+    /// When the piece begins and ends (plan time, s).
     pub t0: f64,
+    pub t1: f64,
     /// Whether this piece is a corner path (the zone of the move before).
     pub corner: bool,
     /// Speed along the next piece per unit of speed along this one, where they join.
@@ -121,8 +126,9 @@ impl Segment {
 impl Piece {
     /// Actuated coordinates and their first three time derivatives at plan time `t`.
     pub fn actuated_at(&self, robot: &Robot, t: f64) -> [Actuated; 4] {
-        let st = self.profile.at(t - self.t0);
-        let jets = self.curve.actuated(robot, Jet([st.s, st.v, st.a, st.j]));
+        let st = self.profile.at(t - self.profile_t0);
+        let s = (st.s - self.s0).clamp(0.0, self.len);
+        let jets = self.curve.actuated(robot, Jet([s, st.v, st.a, st.j]));
         let mut out = [Actuated::default(); 4];
         for k in 0..3 {
             for o in 0..4 {
@@ -132,8 +138,10 @@ impl Piece {
         out
     }
 
-    pub fn t_end(&self) -> f64 {
-        self.t0 + self.profile.duration
+    /// A piece not yet placed in time, on a profile of its own.
+    pub fn new(curve: crate::curve::Curve, len: f64, lim: Limits, corner: bool, rho: f64) -> Piece {
+        let profile = Profile::new(len, 0.0, 0.0, lim);
+        Piece { curve, len, lim, profile, s0: 0.0, profile_t0: 0.0, t0: 0.0, t1: profile.duration, corner, rho }
     }
 }
 

@@ -105,6 +105,26 @@ impl Profile {
         Profile { distance: d, duration: durations.iter().sum(), v_in, v_out, peak, durations, jerks, starts }
     }
 
+    /// When the profile has covered `s` (its speed is never negative, so this is one time).
+    pub fn time_at(&self, s: f64) -> f64 {
+        if s <= 0.0 {
+            return 0.0;
+        }
+        if s >= self.distance {
+            return self.duration;
+        }
+        let (mut lo, mut hi) = (0.0, self.duration);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.at(mid).s < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// The state at time `t` (clamped to the profile); the end is exactly `distance`.
     pub fn at(&self, t: f64) -> State {
         if t >= self.duration {

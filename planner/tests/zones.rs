@@ -235,3 +235,35 @@ proptest! {
         }
     }
 }
+
+/// A drawing's short lines with zones of nearly half their length: the corners meet in the
+/// middle of what is left of each line (within 0.1 mm of their spheres), keep every limit, and
+/// the curvature stays up between them, so the path is drawn near its speed.
+#[test]
+fn short_lines_with_zones_of_half_their_length_are_drawn_smoothly_and_fast() {
+    let mut s = String::from("PROC main()\n  MOVL POSE(255mm, 0mm, 100mm)\n");
+    let n = 400;
+    for k in 1..=n {
+        let a = k as f64 * 0.032;
+        let zone = if k < n { " ZONE=0.39mm" } else { "" };
+        s += &format!("  MOVL POSE({:.4}mm, {:.4}mm, 100mm) V=60mm/s{zone}\n", 230.0 + 25.0 * a.cos(), 25.0 * a.sin());
+    }
+    s += "END\n";
+    let p = plan_src(&s);
+    assert!(p.diagnostics.iter().all(|d| d.code != Code::W304), "{:?}", p.diagnostics);
+    assert_limits(&p);
+    let mut corners = 0;
+    for (i, seg) in p.segments.iter().enumerate() {
+        let Some(c) = seg.pieces.first().filter(|c| c.corner) else { continue };
+        corners += 1;
+        let z = p.segments[i - 1].zone_mm.unwrap();
+        let target = p.robot.fk(seg.q_start);
+        assert!((dist(c.curve.tcp_at(&p.robot, 0.0), target) - z).abs() < 0.1);
+        assert!((dist(c.curve.tcp_at(&p.robot, c.len), target) - z).abs() < 0.1);
+    }
+    assert_eq!(corners, n - 1);
+    // 320 mm of circle at 60 mm/s: within a fifth of the time cruising would take.
+    let cruise = 0.032 * 25.0 * n as f64 / 60.0;
+    let drawing = p.segments.last().unwrap().t_end - p.segments[1].t_start;
+    assert!(drawing < 1.2 * cruise, "{drawing} s against {cruise} s at full speed");
+}
