@@ -78,9 +78,16 @@ fn zones_blend_and_warnings_match_check() {
     let json = armc(&["plan", "--format", "json", path]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&json)).unwrap();
     let segs = v["segments"].as_array().unwrap();
-    // The second line blends into the third: it starts before the second ends.
+    // The second line flies by its target into the third: the third begins (with the corner
+    // path) where the second leaves its line, 10 mm before the target, and the whole is faster
+    // than stopping there.
     assert_eq!(segs[1]["zone_mm"], 10.0);
-    assert!(segs[2]["t_start_s"].as_f64().unwrap() < segs[1]["t_end_s"].as_f64().unwrap());
+    assert_eq!(segs[2]["t_start_s"], segs[1]["t_end_s"]);
+    let fine = tmp("zones_fine.arm");
+    std::fs::write(&fine, std::fs::read_to_string(&f).unwrap().replace(" ZONE=10mm", "")).unwrap();
+    let stopping: serde_json::Value =
+        serde_json::from_str(&stdout(&armc(&["plan", "--format", "json", fine.to_str().unwrap()]))).unwrap();
+    assert!(v["duration_s"].as_f64().unwrap() < stopping["duration_s"].as_f64().unwrap());
     // The zone before WAIT is ignored, in plan and check alike.
     assert!(segs[2]["zone_mm"].is_null());
     assert!(stderr(&json).contains("W305"));

@@ -23,8 +23,8 @@ pub const KEEP_MOVE: f64 = 0.25;
 /// side), so its speed comes first: the curvature may take all but this share.
 pub const KEEP_CORNER: f64 = 0.02;
 /// Corners that follow each other with no line between (a drawing's short lines) must change
-/// speed along themselves: this share (the fastest of 0.1–0.8 on examples/drawing.arm).
-pub const KEEP_RUN: f64 = 0.4;
+/// speed along themselves: this share (the fastest of 0.1–0.8 on examples/drawing.arm, tried by hand).
+pub const KEEP_RUN: f64 = 0.15;
 
 /// What a piece may demand: per actuated coordinate (j1, j2, φ) speed, acceleration and jerk in
 /// degrees, and on TCP-space curves the TCP's in millimetres.
