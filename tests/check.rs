@@ -173,3 +173,32 @@ fn check_takes_another_robot() {
     let o = armc(&["check", "--robot", "eezybot-mk2", "examples/pick_and_place.arm"]);
     assert_eq!(o.status.code(), Some(0));
 }
+
+/// A path of thousands of short lines (a CAD export) with zones larger than half of them: one
+/// W304 for the program, in the terminal and in JSON alike, at the first such move.
+#[test]
+fn thousands_of_shrunk_zones_are_one_w304() {
+    let f = common::tmp("check", "cad_path.arm");
+    let mut src = String::from("PROC main()\n  MOVL POSE(255mm, 0mm, 100mm)\n");
+    for k in 1..=3000 {
+        let a = k as f64 * 0.006;
+        src += &format!(
+            "  MOVL POSE({:.3}mm, {:.3}mm, 100mm) V=50mm/s ZONE=2mm\n",
+            230.0 + 25.0 * a.cos(),
+            25.0 * a.sin()
+        );
+    }
+    src += "  MOVL POSE(240mm, 0mm, 100mm)\nEND\n";
+    std::fs::write(&f, src).unwrap();
+    let path = f.to_str().unwrap();
+    let json = armc(&["check", "--format", "json", path]);
+    assert_eq!(json.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&json)).unwrap();
+    let w304: Vec<_> =
+        v["files"][0]["diagnostics"].as_array().unwrap().iter().filter(|d| d["code"] == "W304").collect();
+    assert_eq!(w304.len(), 1, "{w304:?}");
+    assert_eq!(w304[0]["line"].as_u64(), Some(3), "the first move with a zone");
+    assert!(w304[0]["message"].as_str().unwrap().contains("3000 moves"), "{}", w304[0]["message"]);
+    let text = armc(&["check", path]);
+    assert_eq!(stderr(&text).matches("W304").count(), 1, "{}", stderr(&text));
+}

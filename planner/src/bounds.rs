@@ -42,8 +42,8 @@ type Reach = [f64; 3];
 fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 3], Reach)> {
     let n = match curve {
         Curve::Joint { .. } | Curve::Rest(_) => 1,
-        Curve::JointQuintic { .. } => 24,
-        Curve::TcpQuintic(_) => ((len / STEP_MM).ceil() as usize).max(24),
+        Curve::JointQuintic { .. } => 16,
+        Curve::TcpQuintic(_) => ((len / STEP_MM).ceil() as usize).max(12),
         _ => ((len / STEP_MM).ceil() as usize).max(8),
     };
     // Exact where the derivatives are constant (a joint-space line; the TCP on a line or an arc).

@@ -19,8 +19,9 @@ use armc_robot::Robot;
 /// TCP corner between two lines every one up to about 1.77 keeps the control points inside the
 /// triangle entry–target–exit, hence inside the sphere.
 const SHAPES: [f64; 8] = [0.7, 0.9, 0.95, 1.0, 1.1, 1.3, 1.5, 1.7];
-/// Points checked along a candidate for the sphere and the joint limits.
-const CHECKS: usize = 64;
+/// Points checked along a candidate for the sphere and the joint limits: one every half
+/// millimetre of it (as E302 checks paths), at least 8 and at most 64.
+const CHECK_STEP_MM: f64 = 0.5;
 
 /// Where a corner begins and ends when not on the sphere: σ on the curve and the curvature
 /// vector to meet there (the middle of a stub line, see `chain`).
@@ -156,8 +157,10 @@ pub fn build(
         } else {
             (Curve::JointQuintic { coef, scale: s }, s)
         };
-        let fits = (0..=CHECKS).all(|i| {
-            let sigma = len * i as f64 / CHECKS as f64;
+        let tcp_len = if tcp { len } else { chord };
+        let checks = ((tcp_len / CHECK_STEP_MM).ceil() as usize).clamp(8, 64);
+        let fits = (0..=checks).all(|i| {
+            let sigma = len * i as f64 / checks as f64;
             let q = curve.actuated_at(robot, sigma).joints();
             let inside = geometry::dist(curve.tcp_at(robot, sigma), target) <= radius * (1.0 + 1e-9) + 1e-9;
             inside && q.to_array().iter().all(|v| v.is_finite()) && robot.check_limits(q).is_ok()

@@ -97,7 +97,7 @@ const GL5: [(f64, f64); 5] = [
     (0.953_089_922_969_332, 0.118_463_442_528_095),
 ];
 /// Intervals of the arc-length table.
-const TABLE: usize = 64;
+const TABLE: usize = 16;
 
 /// A quintic of u ∈ [0, 1] in TCP space, parameterised by its arc length (a table of u against
 /// length, refined by Newton's method), so the TCP speed along it is the profile's speed.
@@ -123,14 +123,32 @@ impl ArcQuintic {
         q
     }
 
-    /// P and its first three derivatives in u.
+    /// P and its first three derivatives in u (plain Horner's rule on each axis: this is the
+    /// inner loop of the arc-length table and its inversion).
     fn derivatives(&self, u: f64) -> [[f64; 3]; 4] {
-        let jets = quintic(&self.coef, Jet([u, 1.0, 0.0, 0.0]));
-        [0, 1, 2, 3].map(|o| [0, 1, 2].map(|k| jets[k].0[o]))
+        let mut out = [[0.0; 3]; 4];
+        for k in 0..3 {
+            let c = &self.coef[k];
+            let mut d = [c[5], 0.0, 0.0, 0.0];
+            for i in (0..5).rev() {
+                d[3] = d[3] * u + 3.0 * d[2];
+                d[2] = d[2] * u + 2.0 * d[1];
+                d[1] = d[1] * u + d[0];
+                d[0] = d[0] * u + c[i];
+            }
+            for o in 0..4 {
+                out[o][k] = d[o];
+            }
+        }
+        out
     }
 
     fn speed(&self, u: f64) -> f64 {
-        let d = self.derivatives(u)[1];
+        let mut d = [0.0; 3];
+        for k in 0..3 {
+            let c = &self.coef[k];
+            d[k] = (((5.0 * c[5] * u + 4.0 * c[4]) * u + 3.0 * c[3]) * u + 2.0 * c[2]) * u + c[1];
+        }
         (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
     }
 
@@ -207,5 +225,35 @@ mod tests {
             assert!((at1[k].0[0] - p1[k]).abs() < 1e-12 && (at1[k].0[1] - d1[k]).abs() < 1e-12);
             assert!((at1[k].0[2] - a1[k]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn an_arc_quintic_is_parameterised_by_its_length() {
+        let c = hermite(
+            [0.0, 0.0, 0.0],
+            [10.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [5.0, 5.0, 0.0],
+            [0.0, 10.0, 0.0],
+            [0.0, 0.0, 0.0],
+        );
+        let q = ArcQuintic::new(c);
+        for u in [0.0, 0.3, 0.7, 1.0] {
+            let jets = quintic(&c, Jet([u, 1.0, 0.0, 0.0]));
+            let d = q.derivatives(u);
+            for k in 0..3 {
+                for o in 0..4 {
+                    assert!((jets[k].0[o] - d[o][k]).abs() < 1e-9, "u={u} axis {k} order {o}");
+                }
+            }
+        }
+        // Unit speed along the length, and the ends where they belong.
+        for s in [0.0, 0.25 * q.len, 0.5 * q.len, q.len] {
+            let p = q.at(Jet([s, 1.0, 0.0, 0.0]));
+            let speed = (0..3).map(|k| p[k].0[1].powi(2)).sum::<f64>().sqrt();
+            assert!((speed - 1.0).abs() < 1e-9, "s={s}: {speed}");
+        }
+        let end = q.at(Jet::constant(q.len));
+        assert!((end[0].value() - 5.0).abs() < 1e-9 && (end[1].value() - 5.0).abs() < 1e-9);
     }
 }
