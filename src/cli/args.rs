@@ -48,6 +48,38 @@ fn parse_time(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A moment of a plan, a time of zero or more with its unit: `0s`, `12.5s`, `1500ms`.
+fn parse_instant(text: &str) -> Result<f64, String> {
+    let lexed = armc_lang::lexer::lex(text.trim());
+    match lexed.tokens.as_slice() {
+        [(armc_lang::lexer::Tok::Number(v, u), _), (armc_lang::lexer::Tok::Newline, _)]
+            if u.dim() == Some(armc_lang::units::Dim::TIME) && v.is_finite() && *v >= 0.0 =>
+        {
+            Ok(*v)
+        }
+        _ => Err(format!("`{text}` is not a time of zero or more with its unit, such as 0s, 12.5s or 1500ms")),
+    }
+}
+
+/// The plot's window: `--from` and `--to`, shared by plan and run.
+#[derive(clap::Args, Clone, Copy)]
+pub struct PlotWindow {
+    /// Draw the plot from this time on (0s, 12.5s, 1500ms): the curves, the path views, the
+    /// markers and zones. At or past the end of the plan is refused. With --plot.
+    #[arg(long, value_name = "TIME", value_parser = parse_instant, requires = "plot")]
+    pub from: Option<f64>,
+    /// Draw the plot up to this time (after --from; past the end of the plan: up to the end).
+    /// With --plot.
+    #[arg(long, value_name = "TIME", value_parser = parse_time, requires = "plot")]
+    pub to: Option<f64>,
+}
+
+impl PlotWindow {
+    pub fn window(self) -> armc::output::plot::Window {
+        armc::output::plot::Window { from: self.from, to: self.to }
+    }
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Check programs: syntax, names, types and units, then evaluate and plan them to prove every
@@ -80,9 +112,13 @@ pub enum Command {
         /// Write the plan to this file instead of stdout.
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<PathBuf>,
-        /// Also draw joint angles, joint speeds and TCP speed over time into this SVG file.
-        #[arg(long, value_name = "FILE.svg")]
+        /// Also draw the plan: the TCP path from above (x–y) and from the side (r–z) with the
+        /// scene's cell, zones and magnet, then joint angles, joint speeds and TCP speed over
+        /// time. FILE.svg writes SVG, FILE.png PNG; any other name is refused.
+        #[arg(long, value_name = "FILE.svg|FILE.png")]
         plot: Option<PathBuf>,
+        #[command(flatten)]
+        window: PlotWindow,
         #[command(flatten)]
         program: ProgramOpts,
     },
@@ -119,9 +155,14 @@ pub enum Command {
         /// Write the run's summary as JSON.
         #[arg(long, value_name = "FILE.json")]
         summary: Option<PathBuf>,
-        /// Draw commanded against measured joint angles and the motor voltages (SVG; with --sim).
-        #[arg(long, value_name = "FILE.svg")]
+        /// Draw the run (with --sim): the twin's TCP over the planned path from above and from the
+        /// side, with the cell, then commanded against measured joint angles and the motor
+        /// voltages, the program's lines marked. FILE.svg writes SVG, FILE.png PNG; any other
+        /// name is refused.
+        #[arg(long, value_name = "FILE.svg|FILE.png")]
         plot: Option<PathBuf>,
+        #[command(flatten)]
+        window: PlotWindow,
         /// Pace the simulation to the wall clock (default: as fast as it computes; with --sim).
         #[arg(long)]
         realtime: bool,
@@ -265,7 +306,8 @@ pub struct ExperimentOpts {
     /// Print the figures for people, or as one JSON object (with the curve at 100 Hz).
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
-    /// Draw the speed against the reference, and the voltage and current (SVG).
-    #[arg(long, value_name = "FILE.svg")]
+    /// Draw the speed against the reference, and the voltage and current: FILE.svg writes SVG,
+    /// FILE.png PNG; any other name is refused.
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
     pub plot: Option<PathBuf>,
 }

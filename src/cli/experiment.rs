@@ -1,6 +1,6 @@
 //! `armc experiment step | velocity-step`: the dissertation's motor experiments (Chapter 3–4) on
 //! the twin or on the robot (the firmware's motor test, protocol 4), with their figures as text or
-//! JSON and their curves as SVG.
+//! JSON and their curves as SVG or PNG.
 
 use super::args::{ExperimentOpts, Format};
 use super::exit::ExitCode;
@@ -10,6 +10,11 @@ use serde_json::json;
 
 /// Runs one experiment as the command line asked.
 pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpts) -> ExitCode {
+    // The plot's name first: a name in no format armc writes is refused before anything runs.
+    if let Some(Err(e)) = opts.plot.as_deref().map(armc::output::plot::format_of) {
+        eprintln!("armc experiment: {e}");
+        return ExitCode::UsageOrIo;
+    }
     if !(1..=3).contains(&joint) {
         eprintln!("armc experiment: --joint is 1, 2 or 3 (the motors of j1, j2 and φ), not {joint}");
         return ExitCode::UsageOrIo;
@@ -74,7 +79,7 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     };
     let m = analyse(&response);
     if let Some(path) = &opts.plot {
-        if let Err(e) = armc::output::plot_experiment::write_experiment_svg(&response, path) {
+        if let Err(e) = armc::output::plot::write_experiment(&response, path) {
             eprintln!("armc experiment: cannot write {}: {e}", path.display());
             return ExitCode::UsageOrIo;
         }

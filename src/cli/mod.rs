@@ -30,13 +30,26 @@ pub fn main() -> ExitCode {
     };
     match cli.command {
         Command::Check { files, format, program } => check::check(files, format, &program),
-        Command::Plan { file, format, dt, output, plot, program } => {
-            plan::plan(&file, format, dt, output.as_deref(), plot.as_deref(), &program)
+        Command::Plan { file, format, dt, output, plot, window, program } => {
+            plan::plan(&file, format, dt, output.as_deref(), (plot.as_deref(), window.window()), &program)
         }
-        Command::Run { file, sim, port, baud, clear_fault, mirror, trace, summary, plot, realtime, program } => {
+        Command::Run {
+            file,
+            sim,
+            port,
+            baud,
+            clear_fault,
+            mirror,
+            trace,
+            summary,
+            plot,
+            window,
+            realtime,
+            program,
+        } => {
             let outputs = run::RunOutputs { trace, summary, plot };
             match (sim, port) {
-                (true, _) => sim::run_sim(&file, &outputs, realtime, &program),
+                (true, _) => sim::run_sim(&file, &outputs, window.window(), realtime, &program),
                 (false, Some(port)) => {
                     port::run_port(&file, &port, baud, port::PortOpts { clear_fault, mirror }, &outputs, &program)
                 }

@@ -1,8 +1,8 @@
-//! `armc plan`: the motion plan as CSV samples or JSON segments, and its SVG plot.
+//! `armc plan`: the motion plan as CSV samples or JSON segments, and its plot (SVG or PNG).
 
 use super::args::{PlanFormat, ProgramOpts};
 use super::exit::ExitCode;
-use super::program::{check_outputs, load_plan, robot_file};
+use super::program::{check_outputs, load_plan_in_cell, robot_file};
 use super::render::print_io;
 use armc::output::{plan as out, plot};
 use std::io::Write;
@@ -13,9 +13,16 @@ pub fn plan(
     format: PlanFormat,
     dt: f64,
     output: Option<&Path>,
-    plot_path: Option<&Path>,
+    (plot_path, window): (Option<&Path>, plot::Window),
     program: &ProgramOpts,
 ) -> ExitCode {
+    // A plot's name and window are checked before anything is planned, so nothing is lost.
+    if let Some(p) = plot_path {
+        if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
+            eprintln!("armc plan: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    }
     let mut inputs = vec![("the program", path)];
     inputs.extend(robot_file(program.robot.as_deref()).map(|p| ("the robot description", p)));
     let outputs: Vec<_> =
@@ -23,10 +30,17 @@ pub fn plan(
     if let Err(status) = check_outputs("plan", &inputs, &outputs) {
         return status;
     }
-    let plan = match load_plan(path, program) {
+    let (plan, scene) = match load_plan_in_cell(path, program, false) {
         Ok(p) => p,
         Err(status) => return status,
     };
+    // A window past the plan's end is refused before anything is written.
+    if plot_path.is_some() {
+        if let Err(e) = window.over(plan.duration) {
+            eprintln!("armc plan: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    }
     for (_, text) in plan.prints() {
         eprintln!("{text}");
     }
@@ -52,9 +66,9 @@ pub fn plan(
             return ExitCode::UsageOrIo;
         }
     }
-    if let Some(svg) = plot_path {
-        if let Err(e) = plot::write_plan_svg(&plan, svg) {
-            print_io(format!("cannot write {}: {e}", svg.display()));
+    if let Some(file) = plot_path {
+        if let Err(e) = plot::write_plan(&plan, scene.as_ref(), window, file) {
+            print_io(format!("cannot write {}: {e}", file.display()));
             return ExitCode::UsageOrIo;
         }
     }

@@ -14,7 +14,20 @@ use std::path::Path;
 /// Runs a program on the twin in its scene (`SCENE` or `--scene`; none: an empty cell). A
 /// program whose only errors are collisions with its scene (E305) runs, after they are printed:
 /// the twin shows the crash.
-pub fn run_sim(path: &Path, outputs: &RunOutputs, realtime: bool, program: &ProgramOpts) -> ExitCode {
+pub fn run_sim(
+    path: &Path,
+    outputs: &RunOutputs,
+    window: plot::Window,
+    realtime: bool,
+    program: &ProgramOpts,
+) -> ExitCode {
+    // The plot's name and window are checked before anything is planned or run.
+    if let Some(p) = &outputs.plot {
+        if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
+            eprintln!("armc run: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    }
     if let Err(status) = outputs.check(path, program.scene.as_deref(), program) {
         return status;
     }
@@ -22,6 +35,12 @@ pub fn run_sim(path: &Path, outputs: &RunOutputs, realtime: bool, program: &Prog
         Ok((p, s)) => (p, s.unwrap_or_default()),
         Err(status) => return status,
     };
+    if outputs.plot.is_some() {
+        if let Err(e) = window.over(plan.duration) {
+            eprintln!("armc run: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    }
     let in_a_cell = scene.table.is_some() || !scene.fixtures.is_empty() || !scene.parts.is_empty();
     let (mut trace, summary) = match outputs.open(false, in_a_cell) {
         Ok(o) => o,
@@ -74,7 +93,8 @@ pub fn run_sim(path: &Path, outputs: &RunOutputs, realtime: bool, program: &Prog
         return status;
     }
     if let Some(p) = &outputs.plot {
-        if let Err(e) = plot::write_run_svg(&rows, p) {
+        let cell = in_a_cell.then_some(&scene);
+        if let Err(e) = plot::write_run(&plan, &rows, cell, window, p) {
             print_io(format!("cannot write {}: {e}", p.display()));
             return ExitCode::UsageOrIo;
         }

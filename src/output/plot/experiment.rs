@@ -4,7 +4,14 @@
 use armc_runtime::experiment::{analyse, Drive, Response};
 use plotters::prelude::*;
 
-pub fn write_experiment_svg(r: &Response, path: &std::path::Path) -> Result<(), String> {
+/// The experiment's two panels as an SVG document.
+pub fn experiment_svg(r: &Response) -> Result<String, String> {
+    let mut svg = String::new();
+    draw(r, &mut svg)?;
+    Ok(svg)
+}
+
+fn draw(r: &Response, svg: &mut String) -> Result<(), String> {
     let e = |x: &dyn std::fmt::Display| x.to_string();
     let m = analyse(r);
     let t_end = r.samples.last().map(|s| s.t).unwrap_or(1.0).max(1e-3);
@@ -12,7 +19,7 @@ pub fn write_experiment_svg(r: &Response, path: &std::path::Path) -> Result<(), 
         Drive::Volts(_) => m.steady_speed_rad_s,
         Drive::Speed(w) => w,
     };
-    let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let panels = root.split_evenly((2, 1));
     let blue = RGBColor(31, 119, 180);
