@@ -90,7 +90,7 @@ fn path_data<'a>(plan: &Plan, scene: Option<&'a Scene>, (t0, t1): (f64, f64)) ->
         .filter(|s| is_move(s.kind) && inside(s.t_end))
         .filter_map(|s| Some((plan.robot.fk(s.q_end), s.zone_mm.filter(|z| z.is_finite() && *z > 0.0)?)))
         .collect();
-    PathData { planned: Strokes::default(), run: None, starts, zones, scene }
+    PathData { planned: Strokes::default(), run: None, starts, zones, scene, window: None }
 }
 
 /// The program's lines where their motions start (a PRINT moves nothing).
@@ -116,7 +116,11 @@ fn sample_times((t0, t1): (f64, f64)) -> impl Iterator<Item = f64> {
 
 /// The page around its parts: path views, legend, then the curves (an SVG of plotters', placed
 /// as a nested `<svg>` with the id `time-series`).
-fn page(d: &PathData, window: (Window, (f64, f64), f64), curves_svg: &str, curves_h: f64) -> String {
+fn page(d: &mut PathData, window: (Window, (f64, f64), f64), curves_svg: &str, curves_h: f64) -> String {
+    let (win, (t0, t1), end) = window;
+    if win.is_set() {
+        d.window = Some(format!("{t0:.2} s to {t1:.2} s of {end:.2} s"));
+    }
     let height = VIEW_H + LEGEND_H + curves_h;
     let mut o = format!(
         r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}"><rect width="{w}" height="{h}" fill="#ffffff"/>"##,
@@ -125,18 +129,7 @@ fn page(d: &PathData, window: (Window, (f64, f64), f64), curves_svg: &str, curve
     );
     o += &path::view(View::Top, d, (0.0, 0.0, WIDTH / 2.0, VIEW_H));
     o += &path::view(View::Side, d, (WIDTH / 2.0, 0.0, WIDTH / 2.0, VIEW_H));
-    let (win, (t0, t1), end) = window;
-    if win.is_set() {
-        o += &format!(
-            r##"<text class="window" x="{}" y="{}" text-anchor="end" font-family="sans-serif" font-size="12" fill="#555555">{:.2} s to {:.2} s of {:.2} s</text>"##,
-            WIDTH - 16.0,
-            VIEW_H + 8.0,
-            t0,
-            t1,
-            end
-        );
-    }
-    o += &path::legend(d, (0.0, VIEW_H + 24.0, WIDTH));
+    o += &path::legend(d, (0.0, VIEW_H + 16.0, WIDTH));
     let start = curves_svg.find("<svg ").map(|i| i + 5).unwrap_or(0);
     o += &format!(r#"<svg id="time-series" x="0" y="{}" "#, VIEW_H + LEGEND_H);
     o += &curves_svg[start..];
@@ -179,7 +172,7 @@ pub fn plan_svg(plan: &Plan, scene: Option<&Scene>, window: Window) -> Result<St
         let tcp = vec![Curve::new("TCP", RGBColor(148, 103, 189), 2, tcp.finish())];
         time::panel(&areas[2], "TCP speed", "mm / s", w, tcp, &marks, None)
     })?;
-    Ok(page(&d, (window, w, plan.duration), &curves, 900.0))
+    Ok(page(&mut d, (window, w, plan.duration), &curves, 900.0))
 }
 
 /// A run's page as an SVG document: the planned path faint under the twin's TCP, then each
@@ -220,7 +213,7 @@ pub fn run_svg(plan: &Plan, rows: &[TraceRow], scene: Option<&Scene>, window: Wi
         let range = Some(-(supply * 1.1)..(supply * 1.1));
         time::panel(&areas[3], "Motor voltages", "volts", w, volts.collect(), &marks, range)
     })?;
-    Ok(page(&d, (window, w, end), &curves, 1100.0))
+    Ok(page(&mut d, (window, w, end), &curves, 1100.0))
 }
 
 /// Draws a plan's page into `path` (SVG or PNG by its name).

@@ -51,6 +51,8 @@ pub struct PathData<'a> {
     /// Fly-by points: the corner's sphere, centre and radius (mm).
     pub zones: Vec<([f64; 3], f64)>,
     pub scene: Option<&'a Scene>,
+    /// The time window shown, in words, when not the whole plan.
+    pub window: Option<String>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -79,14 +81,14 @@ impl View {
     fn title(self) -> &'static str {
         match self {
             View::Top => "TCP path from above (x–y)",
-            View::Side => "TCP path from the side (r–z, r = √(x² + y²))",
+            View::Side => "TCP path from the side (r–z)",
         }
     }
 
     fn axes(self) -> (&'static str, &'static str) {
         match self {
             View::Top => ("x (mm)", "y (mm)"),
-            View::Side => ("r (mm)", "z (mm)"),
+            View::Side => ("r = √(x² + y²) (mm)", "z (mm)"),
         }
     }
 }
@@ -458,12 +460,22 @@ pub fn view(view: View, d: &PathData, (x, y, w, h): (f64, f64, f64, f64)) -> Str
         px((t + b) / 2.0),
         esc(yd)
     );
-    o += &text(w / 2.0, 22.0, "middle", 17.0, view.title());
+    let note = d
+        .window
+        .as_ref()
+        .map(|n| format!(r##"<tspan class="window" dx="10" font-size="12" fill="#555555">{}</tspan>"##, esc(n)));
+    o += &format!(
+        r##"<text x="{}" y="22" text-anchor="middle" font-family="sans-serif" font-size="17" fill="#000000">{}{}</text>"##,
+        px(w / 2.0),
+        esc(view.title()),
+        note.unwrap_or_default()
+    );
     o += "</svg>";
     o
 }
 
-/// The legend of the path views: one row of what they show, `w` pixels wide at (`x`, `y`).
+/// The legend of the path views: what they show, in rows `w` pixels wide from (`x`, `y`)
+/// (two rows fit in the strip under the views).
 pub fn legend(d: &PathData, (x, y, w): (f64, f64, f64)) -> String {
     let mut items: Vec<(&str, String)> = Vec::new();
     let line = |c: &str, width: f64, opacity: f64| {
@@ -519,18 +531,25 @@ pub fn legend(d: &PathData, (x, y, w): (f64, f64, f64)) -> String {
             ));
         }
     }
-    let total: f64 = items.iter().map(|(t, _)| 30.0 + text_width(t, 12.0) + 18.0).sum();
-    let mut at = x + ((w - total) / 2.0).max(8.0);
+    // One row, centred, where it fits; else rows from the left, each item whole.
+    let width = |t: &str| 30.0 + text_width(t, 12.0) + 18.0;
+    let total: f64 = items.iter().map(|(t, _)| width(t)).sum();
+    let mut at = if total <= w - 16.0 { x + (w - total) / 2.0 } else { x + 8.0 };
+    let mut row = y;
     let mut o = String::from(r#"<g class="legend">"#);
     for (t, mark) in items {
-        o += &format!(r#"<g transform="translate({} {})">{mark}</g>"#, num(at, 1), num(y, 1));
+        if at + width(t) > x + w && at > x + 8.0 {
+            at = x + 8.0;
+            row += 18.0;
+        }
+        o += &format!(r#"<g transform="translate({} {})">{mark}</g>"#, num(at, 1), num(row, 1));
         o += &format!(
             r##"<text x="{}" y="{}" font-family="sans-serif" font-size="12" fill="#000000">{}</text>"##,
             num(at + 28.0, 1),
-            num(y + 4.0, 1),
+            num(row + 4.0, 1),
             esc(t)
         );
-        at += 30.0 + text_width(t, 12.0) + 18.0;
+        at += width(t);
     }
     o + "</g>"
 }
