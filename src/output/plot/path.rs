@@ -185,6 +185,17 @@ impl Frame {
     }
 }
 
+/// How far `r` lies from the line through `p` and `q` (from `p` if they coincide).
+fn off_line(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> f64 {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let len = dx.hypot(dy);
+    if len > 1e-12 {
+        ((r.0 - p.0) * dy - (r.1 - p.1) * dx).abs() / len
+    } else {
+        (r.0 - p.0).hypot(r.1 - p.1)
+    }
+}
+
 /// Points in the view's mm, thinned to what `tol` mm can show: Ramer–Douglas–Peucker on
 /// chunks, so that the work stays linear in the number of points.
 fn simplify(pts: &[(f64, f64)], tol: f64) -> Vec<(f64, f64)> {
@@ -198,16 +209,9 @@ fn simplify(pts: &[(f64, f64)], tol: f64) -> Vec<(f64, f64)> {
         keep[end - start] = true;
         let mut stack = vec![(start, end)];
         while let Some((a, b)) = stack.pop() {
-            let (p, q) = (pts[a], pts[b]);
-            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-            let len = dx.hypot(dy);
             let mut worst = (0.0, a);
             for (i, r) in pts.iter().enumerate().take(b).skip(a + 1) {
-                let d = if len > 1e-12 {
-                    ((r.0 - p.0) * dy - (r.1 - p.1) * dx).abs() / len
-                } else {
-                    (r.0 - p.0).hypot(r.1 - p.1)
-                };
+                let d = off_line(pts[a], pts[b], *r);
                 if d > worst.0 {
                     worst = (d, i);
                 }
@@ -216,6 +220,13 @@ fn simplify(pts: &[(f64, f64)], tol: f64) -> Vec<(f64, f64)> {
                 keep[worst.1 - start] = true;
                 stack.push((a, worst.1));
                 stack.push((worst.1, b));
+            }
+        }
+        // The chunk's first point is the last one's end: it stays only if it is a corner.
+        if let [.., a, b] = out[..] {
+            let next = keep.iter().enumerate().skip(1).find(|(_, k)| **k).map(|(i, _)| pts[start + i]);
+            if next.is_some_and(|c| off_line(a, c, b) <= tol) {
+                out.pop();
             }
         }
         let first = if out.is_empty() { 0 } else { 1 };
