@@ -16,19 +16,19 @@ pub fn plan(
     (plot_path, window): (Option<&Path>, plot::Window),
     program: &ProgramOpts,
 ) -> ExitCode {
-    // A plot's name and window are checked before anything is planned, so nothing is lost.
-    if let Some(p) = plot_path {
-        if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
-            eprintln!("armc plan: {e}");
-            return ExitCode::UsageOrIo;
-        }
-    }
     let mut inputs = vec![("the program", path)];
     inputs.extend(robot_file(program.robot.as_deref()).map(|p| ("the robot description", p)));
     let outputs: Vec<_> =
         [("-o", output), ("--plot", plot_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
     if let Err(status) = check_outputs("plan", &inputs, &outputs) {
         return status;
+    }
+    // A plot's name and window are checked, after the outputs (none may be an input), before anything is planned, so nothing is lost.
+    if let Some(p) = plot_path {
+        if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
+            eprintln!("armc plan: {e}");
+            return ExitCode::UsageOrIo;
+        }
     }
     let (plan, scene) = match load_plan_in_cell(path, program, false) {
         Ok(p) => p,

@@ -21,15 +21,15 @@ pub fn run_sim(
     realtime: bool,
     program: &ProgramOpts,
 ) -> ExitCode {
+    if let Err(status) = outputs.check(path, program.scene.as_deref(), program) {
+        return status;
+    }
     // The plot's name and window are checked before anything is planned or run.
     if let Some(p) = &outputs.plot {
         if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
             eprintln!("armc run: {e}");
             return ExitCode::UsageOrIo;
         }
-    }
-    if let Err(status) = outputs.check(path, program.scene.as_deref(), program) {
-        return status;
     }
     let (plan, scene) = match load_plan_in_cell(path, program, true) {
         Ok((p, s)) => (p, s.unwrap_or_default()),

@@ -185,15 +185,13 @@ impl Frame {
     }
 }
 
-/// How far `r` lies from the line through `p` and `q` (from `p` if they coincide).
+/// How far `r` lies from the segment from `p` to `q`: a point on the line beyond either end (a
+/// path that turns back along itself) is as far as it is from that end.
 fn off_line(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> f64 {
     let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-    let len = dx.hypot(dy);
-    if len > 1e-12 {
-        ((r.0 - p.0) * dy - (r.1 - p.1) * dx).abs() / len
-    } else {
-        (r.0 - p.0).hypot(r.1 - p.1)
-    }
+    let len2 = dx * dx + dy * dy;
+    let u = if len2 > 1e-24 { (((r.0 - p.0) * dx + (r.1 - p.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (r.0 - p.0 - u * dx).hypot(r.1 - p.1 - u * dy)
 }
 
 /// Points in the view's mm, thinned to what `tol` mm can show: Ramer–Douglas–Peucker on
@@ -577,6 +575,9 @@ mod tests {
         corner.extend((1..=1000).map(|i| (100.0, i as f64 * 0.1)));
         let s = simplify(&corner, 0.01);
         assert!(s.contains(&(100.0, 0.0)) && s.len() <= 6, "{s:?}");
+        // Out and back along one line: the turning point stays.
+        let back: Vec<(f64, f64)> = (0..=2000).map(|i| (100.0 - (i as f64 * 0.1 - 100.0).abs(), 5.0)).collect();
+        assert_eq!(simplify(&back, 0.01), vec![(0.0, 5.0), (100.0, 5.0), (0.0, 5.0)]);
     }
 
     #[test]
