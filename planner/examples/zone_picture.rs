@@ -63,13 +63,13 @@ fn main() {
     svg += &format!("<text x='{:.1}' y='{:.1}'>target (260, −40)</text>\n", cx + 8.0, cy + 20.0);
     svg += &format!(
         "<text x='{:.1}' y='{:.1}' fill='#4a78b0'>ZONE=20mm: the sphere around the target</text>\n",
-        cx - 150.0,
-        cy + 140.0
+        cx - 130.0,
+        cy + 108.0
     );
     svg += "<text x='20' y='30' font-size='15'>MOVL … V=150mm/s ZONE=20mm, then MOVL … V=150mm/s (top view)</text>\n";
     svg += &format!("<text x='20' y='52'>colour: TCP speed, blue slow to red 150 mm/s; through the corner {v_corner:.0} mm/s</text>\n");
     svg += &format!(
-        "<text x='20' y='540'>the corner path: {:.1} mm long, curvature continuous, inside the sphere</text>\n",
+        "<text x='20' y='552'>the corner path: {:.1} mm long, curvature continuous, inside the sphere</text>\n",
         piece.len
     );
     svg += "</svg>\n";

@@ -9,7 +9,7 @@
 
 use crate::curve::Curve;
 use crate::jet::Jet;
-use crate::scurve::Limits;
+use crate::profile::Limits;
 use armc_robot::Robot;
 
 /// Derivatives along a path are sampled at least this densely (σ units of TCP curves: mm).

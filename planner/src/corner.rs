@@ -10,7 +10,7 @@
 use crate::bounds::{self, Caps};
 use crate::curve::{hermite, ArcQuintic, Curve};
 use crate::jet::Jet;
-use crate::scurve::Limits;
+use crate::profile::Limits;
 use armc_robot::geometry;
 use armc_robot::kinematics::Point;
 use armc_robot::Robot;
@@ -57,40 +57,29 @@ pub struct Corner {
     pub rho: f64,
 }
 
-/// The last σ in [0, len] where `curve` is farther than `z` from `c` (it starts outside).
-fn entry_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
+/// Where `curve` crosses the sphere of radius `z` around `c`: entering it, the last σ in
+/// [0, len] outside (the curve starts outside and ends at `c`); leaving it, the first σ outside
+/// (it starts at `c`). A line's crossing is exact; a curve's is found by bisection.
+fn crossing(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64, entering: bool) -> f64 {
     if let Curve::Line { .. } = curve {
-        return (len - z).max(0.0);
+        return if entering { (len - z).max(0.0) } else { z.min(len) };
     }
     let outside = |s: f64| geometry::dist(curve.tcp_at(robot, s), c) > z;
+    // Invariant: `outside(lo) == entering`, `outside(hi) != entering`.
     let (mut lo, mut hi) = (0.0, len);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if outside(mid) {
+        if outside(mid) == entering {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    lo
-}
-
-/// The first σ in [0, len] where `curve` is farther than `z` from `c` (it starts at `c`).
-fn exit_param(robot: &Robot, curve: &Curve, len: f64, c: Point, z: f64) -> f64 {
-    if let Curve::Line { .. } = curve {
-        return z.min(len);
+    if entering {
+        lo
+    } else {
+        hi
     }
-    let inside = |s: f64| geometry::dist(curve.tcp_at(robot, s), c) <= z;
-    let (mut lo, mut hi) = (0.0, len);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if inside(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi
 }
 
 /// Value, first and second derivative of a curve at σ, in TCP space or in actuated space.
@@ -125,8 +114,8 @@ pub fn build(
     let target = ca.tcp_at(robot, la);
     let tcp = ca.is_tcp() && cb.is_tcp();
     let (entry_at, exit_at) = if tcp { (ends.entry, ends.exit) } else { (None, None) };
-    let entry = entry_at.map_or_else(|| entry_param(robot, ca, la, target, z), |e| e.0);
-    let exit = exit_at.map_or_else(|| exit_param(robot, cb, lb, target, z), |e| e.0);
+    let entry = entry_at.map_or_else(|| crossing(robot, ca, la, target, z, true), |e| e.0);
+    let exit = exit_at.map_or_else(|| crossing(robot, cb, lb, target, z, false), |e| e.0);
     let [pa, da, mut aa] = derivatives(robot, ca, entry, tcp);
     let [pb, db, mut ab] = derivatives(robot, cb, exit, tcp);
     aa = entry_at.map_or(aa, |e| e.1);

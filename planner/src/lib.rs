@@ -10,4 +10,3 @@ pub mod curve;
 pub mod jet;
 pub mod plan;
 pub mod profile;
-pub mod scurve;

@@ -13,8 +13,7 @@
 
 use crate::curve::Curve;
 use crate::jet::Jet;
-use crate::profile::Profile;
-use crate::scurve::Limits;
+use crate::profile::{Limits, Profile};
 use armc_lang::diag::Diagnostic;
 use armc_lang::motion::MotionProgram;
 use armc_lang::span::Span;

@@ -6,7 +6,22 @@
 //! A rest-to-rest profile (entry and exit speed zero) is the classic seven-phase S-curve, the
 //! time-optimal motion over a distance under the limits.
 
-use crate::scurve::{Limits, State};
+/// Limits of a one-dimensional motion: speed, acceleration and jerk, all positive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub v: f64,
+    pub a: f64,
+    pub j: f64,
+}
+
+/// Position, speed, acceleration and jerk at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct State {
+    pub s: f64,
+    pub v: f64,
+    pub a: f64,
+    pub j: f64,
+}
 
 /// How long a jerk-limited change of speed by `dv` (≥ 0) takes, and the time at full jerk:
 /// (total time, jerk time, constant-acceleration time).
@@ -151,18 +166,26 @@ fn advance([s, v, a]: [f64; 3], j: f64, t: f64) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scurve::SCurve;
 
     const LIM: Limits = Limits { v: 150.0, a: 600.0, j: 6000.0 };
 
     #[test]
-    fn rest_to_rest_is_the_seven_phase_s_curve() {
-        for d in [0.01, 0.5, 10.0, 30.0, 200.0] {
+    fn rest_to_rest_ends_at_rest_on_the_distance() {
+        for d in [0.0, 0.01, 0.5, 10.0, 30.0, 200.0] {
             let p = Profile::new(d, 0.0, 0.0, LIM);
-            let s = SCurve::new(d, LIM);
-            assert!((p.duration - s.duration).abs() < 1e-6 * s.duration, "{d}: {} vs {}", p.duration, s.duration);
             assert_eq!(p.at(p.duration).s, d);
+            let almost = p.at(p.duration - 1e-9);
+            assert!((almost.s - d).abs() < 1e-6 && almost.v.abs() < 1e-4, "{d}: {almost:?}");
+            assert!(p.peak <= LIM.v + 1e-9);
         }
+    }
+
+    #[test]
+    fn long_moves_cruise_at_the_speed_limit() {
+        // v·j ≥ a²: tj = 0.1 s, t2 = 0.15 s; accelerating covers 150·0.35/2 = 26.25 over 0.35 s.
+        let p = Profile::new(200.0, 0.0, 0.0, LIM);
+        assert!((p.peak - 150.0).abs() < 1e-9);
+        assert!((p.duration - (2.0 * 0.35 + (200.0 - 52.5) / 150.0)).abs() < 1e-9);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_planner::plan::{plan, Plan, SegmentKind};
-use armc_planner::scurve::{Limits, SCurve};
+use armc_planner::profile::{Limits, Profile};
 use armc_robot::{Joints, Robot};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -183,7 +183,7 @@ proptest! {
 }
 
 /// The shortest rest-to-rest time over `d` under (v, a, j), found by a search over the
-/// symmetric profile's free durations — independent of the closed form in `SCurve`.
+/// symmetric profile's free durations — independent of the bisection in `Profile`.
 fn reference_time(d: f64, lim: Limits) -> f64 {
     if d == 0.0 {
         return 0.0;
@@ -253,10 +253,10 @@ fn rest_to_rest_movj_is_time_optimal() {
         }
     }
     assert_eq!(cases, 12);
-    // The closed form and the search agree on one-dimensional moves too.
+    // The profile and the search agree on one-dimensional moves too.
     let lim = Limits { v: 150.0, a: 600.0, j: 6000.0 };
     for d in [0.1, 2.0, 20.0, 60.0, 300.0] {
-        let t = SCurve::new(d, lim).duration;
+        let t = Profile::new(d, 0.0, 0.0, lim).duration;
         let r = reference_time(d, lim);
         assert!(t <= r * 1.01 && t >= r * 0.995, "{d}: {t} vs {r}");
     }

@@ -101,10 +101,9 @@ fn the_corner_path_begins_and_ends_on_the_zone_sphere_at_low_and_high_speed() {
     }
 }
 
-#[test]
-fn a_movj_corner_follows_the_same_rule_on_the_tcp_path() {
-    let src = "PROC main()\n  MOVJ POSE(200mm, -80mm, 120mm) ZONE=30mm\n  MOVJ POSE(240mm, 60mm, 90mm) ZONE=10mm\n  MOVL POSE(180mm, 60mm, 90mm) V=100mm/s\nEND\n";
-    let p = plan_src(src);
+/// Every corner path of a plan begins and ends within 0.1 mm of its zone's sphere and stays within
+/// `slack` of it; returns how many there are.
+fn check_corners(p: &Plan, slack: f64) -> usize {
     let mut corners = 0;
     for (i, seg) in p.segments.iter().enumerate() {
         let Some(c) = seg.pieces.first().filter(|c| c.corner) else { continue };
@@ -115,10 +114,17 @@ fn a_movj_corner_follows_the_same_rule_on_the_tcp_path() {
         assert!((dist(c.curve.tcp_at(&p.robot, c.len), target) - z).abs() < 0.1);
         for k in 0..=200 {
             let q = c.curve.tcp_at(&p.robot, c.len * k as f64 / 200.0);
-            assert!(dist(q, target) <= z + 1e-6, "the corner leaves its sphere: {}", dist(q, target));
+            assert!(dist(q, target) <= z + slack, "the corner leaves its sphere: {}", dist(q, target));
         }
     }
-    assert_eq!(corners, 2);
+    corners
+}
+
+#[test]
+fn a_movj_corner_follows_the_same_rule_on_the_tcp_path() {
+    let src = "PROC main()\n  MOVJ POSE(200mm, -80mm, 120mm) ZONE=30mm\n  MOVJ POSE(240mm, 60mm, 90mm) ZONE=10mm\n  MOVL POSE(180mm, 60mm, 90mm) V=100mm/s\nEND\n";
+    let p = plan_src(src);
+    assert_eq!(check_corners(&p, 1e-6), 2);
 }
 
 /// Every limit at every millisecond, and acceleration continuous (jerk within its limit).
@@ -252,16 +258,8 @@ fn short_lines_with_zones_of_half_their_length_are_drawn_smoothly_and_fast() {
     let p = plan_src(&s);
     assert!(p.diagnostics.iter().all(|d| d.code != Code::W304), "{:?}", p.diagnostics);
     assert_limits(&p);
-    let mut corners = 0;
-    for (i, seg) in p.segments.iter().enumerate() {
-        let Some(c) = seg.pieces.first().filter(|c| c.corner) else { continue };
-        corners += 1;
-        let z = p.segments[i - 1].zone_mm.unwrap();
-        let target = p.robot.fk(seg.q_start);
-        assert!((dist(c.curve.tcp_at(&p.robot, 0.0), target) - z).abs() < 0.1);
-        assert!((dist(c.curve.tcp_at(&p.robot, c.len), target) - z).abs() < 0.1);
-    }
-    assert_eq!(corners, n - 1);
+    // Corners that meet on a stub end up to half of it (0.1 mm) beyond their sphere.
+    assert_eq!(check_corners(&p, 0.1), n - 1);
     // 320 mm of circle at 60 mm/s: within a fifth of the time cruising would take.
     let cruise = 0.032 * 25.0 * n as f64 / 60.0;
     let drawing = p.segments.last().unwrap().t_end - p.segments[1].t_start;

@@ -11,7 +11,7 @@
 //! (`path planned magnet-on`, `zone`, `fixture`, …) and the data sits in millimetres under one
 //! `matrix(s 0 0 -s tx ty)`: what is drawn can be read back from the file.
 
-use super::svg::{esc, num, text_width, ticks, Placer};
+use super::svg::{esc, num, simplify, text_width, ticks, Placer};
 use armc_cell::scene::Scene;
 
 /// A stretch of path with the magnet in one state.
@@ -183,58 +183,6 @@ impl Frame {
         let ty = self.px[3] + self.y0 * self.s;
         format!("matrix({} 0 0 {} {} {})", num(self.s, 6), num(-self.s, 6), num(tx, 3), num(ty, 3))
     }
-}
-
-/// How far `r` lies from the segment from `p` to `q`: a point on the line beyond either end (a
-/// path that turns back along itself) is as far as it is from that end.
-fn off_line(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> f64 {
-    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-    let len2 = dx * dx + dy * dy;
-    let u = if len2 > 1e-24 { (((r.0 - p.0) * dx + (r.1 - p.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (r.0 - p.0 - u * dx).hypot(r.1 - p.1 - u * dy)
-}
-
-/// Points in the view's mm, thinned to what `tol` mm can show: Ramer–Douglas–Peucker on
-/// chunks, so that the work stays linear in the number of points.
-fn simplify(pts: &[(f64, f64)], tol: f64) -> Vec<(f64, f64)> {
-    const CHUNK: usize = 512;
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut start = 0;
-    while start + 1 < pts.len() {
-        let end = (start + CHUNK).min(pts.len() - 1);
-        let mut keep = vec![false; end - start + 1];
-        keep[0] = true;
-        keep[end - start] = true;
-        let mut stack = vec![(start, end)];
-        while let Some((a, b)) = stack.pop() {
-            let mut worst = (0.0, a);
-            for (i, r) in pts.iter().enumerate().take(b).skip(a + 1) {
-                let d = off_line(pts[a], pts[b], *r);
-                if d > worst.0 {
-                    worst = (d, i);
-                }
-            }
-            if worst.0 > tol {
-                keep[worst.1 - start] = true;
-                stack.push((a, worst.1));
-                stack.push((worst.1, b));
-            }
-        }
-        // The chunk's first point is the last one's end: it stays only if it is a corner.
-        if let [.., a, b] = out[..] {
-            let next = keep.iter().enumerate().skip(1).find(|(_, k)| **k).map(|(i, _)| pts[start + i]);
-            if next.is_some_and(|c| off_line(a, c, b) <= tol) {
-                out.pop();
-            }
-        }
-        let first = if out.is_empty() { 0 } else { 1 };
-        out.extend(keep.iter().enumerate().skip(first).filter(|(_, k)| **k).map(|(i, _)| pts[start + i]));
-        start = end;
-    }
-    if out.is_empty() {
-        out.extend(pts.first());
-    }
-    out
 }
 
 /// The extent of everything the view draws, in its mm.
@@ -434,9 +382,17 @@ pub fn view(view: View, d: &PathData, (x, y, w, h): (f64, f64, f64, f64)) -> Str
             label(&mut placer, &s.name, (a - text_width(&s.name, 10.0) / 2.0, b + 4.0), 10.0, "name", "#404040");
         }
     }
+    // A statement run many times (a loop) is labelled again only this far (px) from its last label.
+    const SAME_LINE_PX: f64 = 90.0;
+    let mut labelled: std::collections::HashMap<usize, Vec<(f64, f64)>> = Default::default();
     for (line, q) in &dots {
         let (a, b) = f.to_px(*q);
+        let near = labelled.get(line).is_some_and(|ps| ps.iter().any(|p| (p.0 - a).hypot(p.1 - b) < SAME_LINE_PX));
+        if near {
+            continue;
+        }
         label(&mut placer, &format!("L{line}"), (a + 3.0, b - 3.0), 10.0, "line-label", "#555555");
+        labelled.entry(*line).or_default().push((a, b));
     }
     o += &labels;
     // The frame, the ticks' labels, the axes' names and the title.

@@ -60,6 +60,58 @@ impl Placer {
     }
 }
 
+/// How far `r` lies from the segment from `p` to `q`: a point on the line beyond either end (a
+/// path that turns back along itself) is as far as it is from that end.
+fn off_line(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> f64 {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let len2 = dx * dx + dy * dy;
+    let u = if len2 > 1e-24 { (((r.0 - p.0) * dx + (r.1 - p.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (r.0 - p.0 - u * dx).hypot(r.1 - p.1 - u * dy)
+}
+
+/// Points in the view's mm, thinned to what `tol` mm can show: Ramer–Douglas–Peucker on
+/// chunks, so that the work stays linear in the number of points.
+pub fn simplify(pts: &[(f64, f64)], tol: f64) -> Vec<(f64, f64)> {
+    const CHUNK: usize = 512;
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut start = 0;
+    while start + 1 < pts.len() {
+        let end = (start + CHUNK).min(pts.len() - 1);
+        let mut keep = vec![false; end - start + 1];
+        keep[0] = true;
+        keep[end - start] = true;
+        let mut stack = vec![(start, end)];
+        while let Some((a, b)) = stack.pop() {
+            let mut worst = (0.0, a);
+            for (i, r) in pts.iter().enumerate().take(b).skip(a + 1) {
+                let d = off_line(pts[a], pts[b], *r);
+                if d > worst.0 {
+                    worst = (d, i);
+                }
+            }
+            if worst.0 > tol {
+                keep[worst.1 - start] = true;
+                stack.push((a, worst.1));
+                stack.push((worst.1, b));
+            }
+        }
+        // The chunk's first point is the last one's end: it stays only if it is a corner.
+        if let [.., a, b] = out[..] {
+            let next = keep.iter().enumerate().skip(1).find(|(_, k)| **k).map(|(i, _)| pts[start + i]);
+            if next.is_some_and(|c| off_line(a, c, b) <= tol) {
+                out.pop();
+            }
+        }
+        let first = if out.is_empty() { 0 } else { 1 };
+        out.extend(keep.iter().enumerate().skip(first).filter(|(_, k)| **k).map(|(i, _)| pts[start + i]));
+        start = end;
+    }
+    if out.is_empty() {
+        out.extend(pts.first());
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
