@@ -116,7 +116,7 @@ pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_
         return Some((lim, tcp_v));
     }
     let (mut lo, mut hi) = (0.0, v_free);
-    for _ in 0..60 {
+    for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
         if at(mid).is_some() {
             lo = mid;

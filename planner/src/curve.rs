@@ -164,6 +164,9 @@ impl ArcQuintic {
         let mut u = ui;
         for _ in 0..4 {
             let f = si + self.length_between(ui, u) - s;
+            if f.abs() < 1e-12 {
+                break;
+            }
             u = (u - f / self.speed(u).max(1e-12)).clamp(0.0, 1.0);
         }
         u
