@@ -33,6 +33,8 @@ struct ZoneReport {
     limited: Option<(Span, usize, ())>,
     /// Not used: stopping at the target is faster than the corner path the limits allow.
     stopped: Option<(Span, usize, ())>,
+    /// Not used: the path turns back on itself there.
+    turns_back: Option<(Span, usize, ())>,
 }
 
 fn count<T: Copy>(slot: &mut Option<(Span, usize, T)>, span: Span, v: T, merge: fn(T, T) -> T) {
@@ -49,6 +51,23 @@ enum Outcome {
     Limited,
     /// Stopping at the target is faster.
     Stopped,
+    /// The next move leaves the way this one came.
+    TurnsBack,
+}
+
+/// Whether the move after `a` sets off the way `a` arrived (their directions at the target are
+/// opposite within a tenth of a degree).
+fn turns_back(robot: &Robot, a: &Body, b: &Body) -> bool {
+    let dir = |c: &Curve, s: f64, sign: f64| {
+        let (p, q) = (c.tcp_at(robot, s), c.tcp_at(robot, (s + sign * 1e-3).max(0.0)));
+        let d = geometry::dist(p, q).max(1e-12);
+        [0, 1, 2].map(|k| (q[k] - p[k]) / d)
+    };
+    if a.len <= 1e-9 || b.len <= 1e-9 {
+        return false;
+    }
+    let (da, db) = (dir(&a.curve, a.len, -1.0), dir(&b.curve, 0.0, 1.0));
+    (0..3).map(|k| da[k] * db[k]).sum::<f64>() > (0.1f64.to_radians()).cos()
 }
 
 /// Pieces in a row whose limits differ by less than this ratio share one profile.
@@ -377,6 +396,7 @@ impl Builder<'_> {
                 }
                 Outcome::Limited => count(&mut self.zones.limited, span, (), |_, _| ()),
                 Outcome::Stopped => count(&mut self.zones.stopped, span, (), |_, _| ()),
+                Outcome::TurnsBack => count(&mut self.zones.turns_back, span, (), |_, _| ()),
             }
         }
     }
@@ -402,6 +422,12 @@ impl Builder<'_> {
             let entry = bends[i].filter(|_| met[i]);
             let exit = bends[j];
             let ends = corner::Ends { entry: entry.map(|s| (0.0, s.bend)), exit: exit.map(|s| (s.middle, s.bend)) };
+            // A path that turns straight back (its next move retraces this one) cannot round the
+            // corner inside the sphere: it stops at the target, as it must to turn back.
+            if turns_back(robot, a, b) {
+                outcomes.push(Outcome::TurnsBack);
+                continue;
+            }
             let found = (0..TRIES).find_map(|k| {
                 let zk = z * SHRINK.powi(k as i32);
                 let a = (&a.curve, a.len, a.lim.v);
@@ -605,6 +631,13 @@ impl Builder<'_> {
             earliest(span);
             parts.push(format!(
                 "not used on {}: stopping at the target is faster than a corner path so tight at that speed",
+                plural(n)
+            ));
+        }
+        if let Some((span, n, ())) = z.turns_back {
+            earliest(span);
+            parts.push(format!(
+                "not used on {}: the path turns back on itself there (the robot stops to turn)",
                 plural(n)
             ));
         }

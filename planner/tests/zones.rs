@@ -265,3 +265,15 @@ fn short_lines_with_zones_of_half_their_length_are_drawn_smoothly_and_fast() {
     let drawing = p.segments.last().unwrap().t_end - p.segments[1].t_start;
     assert!(drawing < 1.2 * cruise, "{drawing} s against {cruise} s at full speed");
 }
+
+/// A path that turns straight back at a fly-by point stops there, and says why.
+#[test]
+fn a_path_that_turns_back_stops_at_the_target() {
+    let zoned = plan_src("PROC main()\n  MOVL POSE(200mm, 0mm, 100mm)\n  MOVL POSE(260mm, 0mm, 100mm) V=200mm/s ZONE=20mm\n  MOVL POSE(210mm, 0mm, 100mm) V=200mm/s\nEND\n");
+    let fine = plan_src("PROC main()\n  MOVL POSE(200mm, 0mm, 100mm)\n  MOVL POSE(260mm, 0mm, 100mm) V=200mm/s\n  MOVL POSE(210mm, 0mm, 100mm) V=200mm/s\nEND\n");
+    assert!((zoned.duration - fine.duration).abs() < 1e-9);
+    assert!(zoned.segments[2].zone_mm.is_none());
+    let w304: Vec<_> = zoned.diagnostics.iter().filter(|d| d.code == Code::W304).collect();
+    assert_eq!(w304.len(), 1);
+    assert!(w304[0].message.contains("turns back"), "{}", w304[0].message);
+}
