@@ -145,8 +145,10 @@ fn assert_limits(p: &Plan) {
                 assert!((vb[k] - va[k]).abs() <= m.max_accel_deg_s2[k] * h * 1.01 + 1e-9, "t={} speed jump {k}", b.t);
             }
         }
-        if h > 1e-6 {
-            // The TCP: speed at most the programmed 250 mm/s, acceleration within its limit.
+        // The TCP limit binds lines, arcs and their corners (not joint moves).
+        let seg = &p.segments[p.segments.partition_point(|s| s.t_start <= a.t).saturating_sub(1)];
+        let on_tcp_path = seg.t_end >= b.t && seg.pieces.iter().all(|c| c.curve.is_tcp());
+        if h > 1e-6 && on_tcp_path {
             let v = dist(a.tcp, b.tcp) / h;
             assert!(v <= m.max_tcp_speed_mm_s * 1.01, "t={} TCP speed {v}", b.t);
         }
@@ -276,4 +278,48 @@ fn a_path_that_turns_back_stops_at_the_target() {
     let w304: Vec<_> = zoned.diagnostics.iter().filter(|d| d.code == Code::W304).collect();
     assert_eq!(w304.len(), 1);
     assert!(w304[0].message.contains("turns back"), "{}", w304[0].message);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Random paths of lines, arcs and joint moves with random zones: every corner keeps every
+    /// limit and stays within 0.1 mm of its sphere (the stub rule's tolerance), and no sample is NaN.
+    #[test]
+    fn random_zoned_paths_with_arcs_keep_every_limit(
+        moves in proptest::collection::vec(
+            (0..3u8, [180.0..270.0f64, -70.0..70.0f64, 60.0..140.0f64], 20.0..250.0f64, prop_oneof![Just(None), (0.2..30.0f64).prop_map(Some)]),
+            2..7,
+        )
+    ) {
+        let mut s = String::from("PROC main()\n  MOVL POSE(220mm, 0mm, 100mm)\n");
+        let mut prev = [220.0, 0.0, 100.0];
+        for (kind, p, v, zone) in &moves {
+            let zone = zone.map_or("FINE".to_string(), |z| format!("ZONE={z:.2}mm"));
+            let target = format!("POSE({:.2}mm, {:.2}mm, {:.2}mm)", p[0], p[1], p[2]);
+            // An arc's via point: off the chord's middle, sideways in the horizontal plane.
+            let (dx, dy) = (p[0] - prev[0], p[1] - prev[1]);
+            let via = [0.5 * (prev[0] + p[0]) - 0.3 * dy, 0.5 * (prev[1] + p[1]) + 0.3 * dx, 0.5 * (prev[2] + p[2])];
+            s += &match kind {
+                0 => format!("  MOVL {target} V={v:.1}mm/s {zone}\n"),
+                1 => format!("  MOVC POSE({:.2}mm, {:.2}mm, {:.2}mm), {target} V={v:.1}mm/s {zone}\n", via[0], via[1], via[2]),
+                _ => format!("  MOVJ {target} VJ={:.0}% {zone}\n", v / 2.5),
+            };
+            prev = *p;
+        }
+        s += "END\n";
+        let file = SourceFile::new("z.arm", &s);
+        let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
+        // Paths that leave the workspace are regenerated (too many would fail the test).
+        prop_assume!(c.motion_program().is_some());
+        if let Some(mp) = c.motion_program() {
+            let p = plan(mp);
+            prop_assert!(p.duration.is_finite());
+            for smp in p.samples(0.005) {
+                prop_assert!(smp.joints.to_array().iter().chain(smp.tcp.iter()).all(|x| x.is_finite()), "{s}");
+            }
+            assert_limits(&p);
+            check_corners(&p, 0.1);
+        }
+    }
 }
