@@ -75,36 +75,58 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
     Some((joint, tcp))
 }
 
-/// The limits along σ for a curve under `caps`, and the speed it would have had without the
-/// joints (to tell a slowed move); `None` where the curve leaves the workspace. `keep`: the share
-/// of acceleration and jerk kept for changes of speed; `v_max`: a cap on the speed along σ.
-pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_max: f64) -> Option<(Limits, f64)> {
+/// What a piece may do along σ, and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    pub lim: Limits,
+    /// The speed the TCP's speed cap alone allows (the programmed V, on a TCP curve).
+    pub v_programmed: f64,
+    /// The speed the TCP's limits alone allow, its curvature included (infinite on joint curves):
+    /// a move slowed to this is slowed by its own curve (an arc's centripetal acceleration), not
+    /// by the joints.
+    pub v_tcp: f64,
+}
+
+/// The limits along σ for a curve under `caps`; `None` where the curve leaves the workspace.
+/// `keep`: the share of acceleration and jerk kept for changes of speed; `v_max`: a cap on the
+/// speed along σ.
+pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_max: f64) -> Option<Bound> {
+    let unit = Limits { v: 1.0, a: 1.0, j: 1.0 };
     if len <= 1e-12 {
         let v = caps.tcp.map_or(1.0, |t| t.v);
-        return Some((Limits { v, a: 1.0, j: 1.0 }, v));
+        return Some(Bound { lim: Limits { v, ..unit }, v_programmed: v, v_tcp: f64::INFINITY });
     }
     let (joint, tcp) = derivative_maxima(robot, curve, len)?;
     let mut coords: Vec<(Reach, Limits)> = (0..3).map(|k| (joint[k], caps.joint[k])).collect();
-    if let Some(t) = caps.tcp.filter(|_| curve.is_tcp()) {
+    let tcp_caps = caps.tcp.filter(|_| curve.is_tcp());
+    if let Some(t) = tcp_caps {
         coords.push((tcp, t));
     }
     let coords: Vec<_> = coords.into_iter().filter(|(d, _)| d[0] > 1e-12).collect();
     if coords.is_empty() {
-        return Some((Limits { v: 1.0, a: 1.0, j: 1.0 }, 1.0));
+        return Some(Bound { lim: unit, v_programmed: 1.0, v_tcp: f64::INFINITY });
     }
+    let lim = solve(&coords, keep, v_max);
+    let v_programmed = tcp_caps.map_or(lim.v, |t| t.v / tcp[0].max(1e-12));
+    let v_tcp = tcp_caps.map_or(f64::INFINITY, |t| solve(&[(tcp, t)], keep, v_max).v);
+    Some(Bound { lim, v_programmed, v_tcp })
+}
+
+/// The highest speed along σ, and the acceleration and jerk left at it, for coordinates with
+/// these derivative maxima and limits.
+fn solve(coords: &[(Reach, Limits)], keep: f64, v_max: f64) -> Limits {
     // Without the curvature terms: the speed, acceleration and jerk each coordinate allows alone.
     let min = |f: &dyn Fn(&(Reach, Limits)) -> f64| coords.iter().map(f).fold(f64::INFINITY, f64::min);
     let v_free = min(&|(d, l)| l.v / d[0]).min(v_max);
     let a_free = min(&|(d, l)| l.a / d[0]);
     let j_free = min(&|(d, l)| l.j / d[0]);
-    let tcp_v = caps.tcp.filter(|_| curve.is_tcp()).map_or(v_free, |t| t.v / tcp[0].max(1e-12));
     // At a speed v: the most acceleration the coordinates allow, lowered where the jerk the
     // curvature leaves would fall under the kept share; then the jerk that is left. Lower
     // speeds only make this easier, so the highest speed that fits is found by bisection.
     let (a_keep, j_keep) = (keep * a_free, keep * j_free);
     let at = |v: f64| -> Option<Limits> {
         let mut a = min(&|(d, l)| (l.a - d[1] * v * v) / d[0]);
-        for (d, l) in &coords {
+        for (d, l) in coords {
             if d[1] > 1e-12 && v > 0.0 {
                 a = a.min((l.j - d[2] * v * v * v - d[0] * j_keep) / (3.0 * d[1] * v));
             }
@@ -113,7 +135,7 @@ pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_
         (a >= a_keep && j >= j_keep * (1.0 - 1e-9)).then_some(Limits { v, a: a.min(a_free), j: j.min(j_free) })
     };
     if let Some(lim) = at(v_free) {
-        return Some((lim, tcp_v));
+        return lim;
     }
     let (mut lo, mut hi) = (0.0, v_free);
     for _ in 0..40 {
@@ -124,5 +146,5 @@ pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_
             hi = mid;
         }
     }
-    Some((at(lo).unwrap_or(Limits { v: lo, a: a_keep, j: j_keep }), tcp_v))
+    at(lo).unwrap_or(Limits { v: lo, a: a_keep, j: j_keep })
 }

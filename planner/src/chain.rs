@@ -110,6 +110,28 @@ fn caps_for(robot: &Robot, cmd: &MoveCmd) -> Caps {
     Caps { joint, tcp }
 }
 
+/// W303 for a MOVL or MOVC played at `v` instead of its V: its own arc's centripetal demand when
+/// the TCP's limits alone set that speed, else the joints.
+fn slowed(cmd: &MoveCmd, span: Span, v: f64, curve: &Curve, v_tcp: f64) -> Diagnostic {
+    let what = format!(
+        "{} slowed from V={}mm/s to {}mm/s ({:.0}%)",
+        cmd.kind.keyword(),
+        number(cmd.tcp_speed),
+        number((v * 10.0).floor() / 10.0),
+        100.0 * v / cmd.tcp_speed
+    );
+    match curve {
+        Curve::Arc { arc, .. } if v >= v_tcp * (1.0 - 1e-6) => Diagnostic::new(
+            Code::W303,
+            span,
+            format!("{what}: on an arc of radius {}mm the centripetal acceleration (v²/r) must stay within the TCP's limit", number((arc.radius * 10.0).round() / 10.0)),
+        )
+        .with_help("a larger arc or a lower V; part of the acceleration is kept for speeding up and slowing down along the arc"),
+        _ => Diagnostic::new(Code::W303, span, format!("{what} to respect the joint limits"))
+            .with_help("near the edge of the workspace the joints turn fast for a small TCP motion; lower V or move the path inward"),
+    }
+}
+
 /// The caps of a corner between two moves: the lower of each.
 fn corner_caps(a: &Caps, b: &Caps) -> Caps {
     let min = |x: Limits, y: Limits| Limits { v: x.v.min(y.v), a: x.a.min(y.a), j: x.j.min(y.j) };
@@ -290,23 +312,16 @@ impl Builder<'_> {
                     let (curve, len, kind) = move_curve(cmd);
                     let caps = caps_for(self.robot, cmd);
                     // The evaluator checked every point of the path, so the bounds exist.
-                    let (lim, tcp_v) = bounds::limits(self.robot, &curve, len, &caps, bounds::KEEP_MOVE, f64::INFINITY)
-                        .unwrap_or((Limits { v: 1.0, a: 1.0, j: 1.0 }, 1.0));
-                    if kind != SegmentKind::Movj && lim.v < tcp_v * (1.0 - 1e-9) && warned_w303.insert(m.span.start) {
-                        self.diagnostics.push(
-                            Diagnostic::new(
-                                Code::W303,
-                                m.span,
-                                format!(
-                                    "{} slowed from V={}mm/s to {}mm/s ({:.0}%) to respect the joint limits",
-                                    cmd.kind.keyword(),
-                                    number(cmd.tcp_speed),
-                                    number((lim.v * 10.0).floor() / 10.0),
-                                    100.0 * lim.v / cmd.tcp_speed
-                                ),
-                            )
-                            .with_help("near the edge of the workspace the joints turn fast for a small TCP motion; lower V or move the path inward"),
+                    let bound =
+                        bounds::limits(self.robot, &curve, len, &caps, bounds::KEEP_MOVE, f64::INFINITY).unwrap_or(
+                            bounds::Bound { lim: Limits { v: 1.0, a: 1.0, j: 1.0 }, v_programmed: 1.0, v_tcp: 1.0 },
                         );
+                    let lim = bound.lim;
+                    if kind != SegmentKind::Movj
+                        && lim.v < bound.v_programmed * (1.0 - 1e-9)
+                        && warned_w303.insert(m.span.start)
+                    {
+                        self.diagnostics.push(slowed(cmd, m.span, lim.v, &curve, bound.v_tcp));
                     }
                     let v_mm_s = (kind != SegmentKind::Movj).then_some(lim.v);
                     let seg = Segment {

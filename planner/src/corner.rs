@@ -157,7 +157,9 @@ pub fn build(
         if !fits {
             continue;
         }
-        let Some((lim, _)) = bounds::limits(robot, &curve, len, &caps, ends.keep(), v_max) else { continue };
+        let Some(bounds::Bound { lim, .. }) = bounds::limits(robot, &curve, len, &caps, ends.keep(), v_max) else {
+            continue;
+        };
         let better = best.as_ref().is_none_or(|c| len / lim.v < c.len / c.lim.v);
         if better {
             // A TCP corner is parameterised by arc length, like the lines and arcs around it.

@@ -323,3 +323,15 @@ proptest! {
         }
     }
 }
+
+/// An arc played slower than its V for its own centripetal acceleration says so (not "the joints").
+#[test]
+fn an_arc_too_tight_for_its_speed_says_why_it_is_slowed() {
+    let p = plan_src("PROC main()\n  MOVL POSE(260mm, 0mm, 100mm)\n  MOVC POSE(230mm, 30mm, 100mm), POSE(200mm, 0mm, 100mm) V=250mm/s\nEND\n");
+    let w303: Vec<_> = p.diagnostics.iter().filter(|d| d.code == Code::W303).collect();
+    assert_eq!(w303.len(), 1);
+    assert!(w303[0].message.contains("centripetal") && w303[0].message.contains("radius 30mm"), "{}", w303[0].message);
+    // v²/r within the TCP's 1000 mm/s² (a quarter kept for speeding up): about 150 mm/s.
+    let v = p.segments[1].v_mm_s.unwrap();
+    assert!(v < 1000f64.sqrt() * 30f64.sqrt() && v > 140.0, "{v}");
+}
