@@ -721,3 +721,23 @@ fn a_robot_name_longer_than_the_protocol_carries_is_refused_up_front() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains(long) && err.contains("at most 32"), "{err}");
 }
+
+/// `run --port --plot` draws what the robot reported over the plan (the name is checked before
+/// anything moves).
+#[test]
+fn a_run_on_the_robot_is_plotted_from_its_reports() {
+    let emu = Emulator::start(&["--twin"]);
+    let plot = tmp("serial_run.svg");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--plot", plot.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.contains(r#"class="path run"#) && svg.contains(r#"class="path planned"#),
+        "the robot's TCP over the plan"
+    );
+    assert!(svg.contains("commanded and measured"));
+    let bad = tmp("serial_run.pdf");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--plot", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!bad.exists());
+}

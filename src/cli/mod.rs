@@ -50,9 +50,15 @@ pub fn main() -> ExitCode {
             let outputs = run::RunOutputs { trace, summary, plot };
             match (sim, port) {
                 (true, _) => sim::run_sim(&file, &outputs, window.window(), realtime, &program),
-                (false, Some(port)) => {
-                    port::run_port(&file, &port, baud, port::PortOpts { clear_fault, mirror }, &outputs, &program)
-                }
+                (false, Some(port)) => port::run_port(
+                    &file,
+                    &port,
+                    baud,
+                    port::PortOpts { clear_fault, mirror },
+                    &outputs,
+                    window.window(),
+                    &program,
+                ),
                 (false, None) => {
                     eprintln!(
                         "armc run: choose where to run: --sim for the digital twin, or --port PATH for the robot"

@@ -5,6 +5,7 @@ use super::exit::ExitCode;
 use super::program::load_plan;
 use super::render::{progress_bar, say};
 use super::run::RunOutputs;
+use armc::output::plot;
 use armc::output::run::mirror_text;
 use armc_runtime::mirror::Mirror;
 use armc_runtime::serial::host::{self, Event};
@@ -24,19 +25,32 @@ pub fn run_port(
     baud: u32,
     opts: PortOpts,
     outputs: &RunOutputs,
+    window: plot::Window,
     program: &ProgramOpts,
 ) -> ExitCode {
-    if outputs.plot.is_some() {
-        eprintln!("armc run: --plot belongs to --sim for now; --trace and --summary work with --port");
-        return ExitCode::UsageOrIo;
-    }
     if let Err(status) = outputs.check(path, None, program) {
         return status;
+    }
+    // The plot's name and window are checked before anything is planned or moves.
+    if let Some(p) = &outputs.plot {
+        if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
+            eprintln!("armc run: {e}");
+            return ExitCode::UsageOrIo;
+        }
     }
     let plan = match load_plan(path, program) {
         Ok(p) => p,
         Err(status) => return status,
     };
+    if outputs.plot.is_some() {
+        if let Err(e) = window.over(plan.duration) {
+            eprintln!("armc run: {e}");
+            return ExitCode::UsageOrIo;
+        }
+    }
+    // The robot's reports, kept only for the plot.
+    let mut rows = Vec::new();
+    let keep_rows = outputs.plot.is_some();
     let mut mirror = match opts.mirror.then(|| Mirror::new(&plan.robot, &plan)).transpose() {
         Ok(m) => m,
         Err(e) => {
@@ -82,6 +96,9 @@ pub fn run_port(
                     None => t.row(&row),
                 }
             }
+            if keep_rows {
+                rows.push(row.clone());
+            }
         }
     });
     if let Some(Err(status)) = trace.map(|t| t.finish()) {
@@ -101,6 +118,13 @@ pub fn run_port(
         }
     };
     report.mirror = mirror.as_ref().map(Mirror::gap);
+    // The plot is drawn whatever the run's end: a fault is what it is most wanted for.
+    if let Some(p) = &outputs.plot {
+        if let Err(e) = plot::write_run(&plan, &rows, None, window, p) {
+            eprintln!("armc run: cannot write {}: {e}", p.display());
+            return ExitCode::UsageOrIo;
+        }
+    }
     if let Some(Err(status)) = summary.map(|s| s.write(&report)) {
         return status;
     }
