@@ -17,7 +17,7 @@ mod expr;
 mod globals;
 mod scope;
 mod stmt;
-mod suggest;
+pub(crate) mod suggest;
 mod walk;
 
 pub use checked::{Checked, Decl, DeclId, NameKind, Place};

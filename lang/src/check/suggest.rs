@@ -1,6 +1,6 @@
 //! "Did you mean" suggestions: the closest name within two edits.
 
-pub(super) fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
+pub(crate) fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
     let name = name.to_ascii_lowercase();
     if name.len() < 2 {
         return None;

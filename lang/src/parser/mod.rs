@@ -18,10 +18,12 @@ use chumsky::pratt::{infix, left, none, prefix};
 use chumsky::prelude::*;
 
 mod blocks;
+mod hints;
 mod line;
 mod motion;
 
 pub use blocks::MAX_BLOCK_DEPTH;
+pub use hints::{habit, HABITS};
 
 use blocks::{build, recover_line};
 use line::{ident_of, Line};
@@ -280,6 +282,12 @@ fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
     }
 }
 
+/// Where a syntax error is, and whether a name was one of the things expected there.
+fn expects_name(err: &Rich<'_, Tok, SimpleSpan>) -> (Span, bool) {
+    let name = err.expected().any(|p| matches!(p, RichPattern::Label(l) if *l == "a name"));
+    ((*err.span()).into(), name)
+}
+
 /// The parser's result: the tree, and the diagnostics of lexing and parsing in source order.
 pub struct Parsed {
     pub program: Program,
@@ -355,10 +363,12 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
         let had_lexical = lexical.peek().is_some_and(|s| s.start <= line_span.end);
         if !had_lexical {
             if let Some(e) = errs.first() {
-                diags.push(syntax_error(src, e));
+                let hint = hints::line_hint(src, slice, Some(expects_name(e)));
+                diags.push(hint.unwrap_or_else(|| syntax_error(src, e)));
             }
         }
-        lines.push((recover_line(src, slice), line_span));
+        let recovered = if hints::is_foreign_end(src, slice) { Line::End } else { recover_line(src, slice) };
+        lines.push((recovered, line_span));
     }
     let mut ids = Numbering::default();
     let lines: Vec<(Line, Span)> = lines
