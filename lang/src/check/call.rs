@@ -70,27 +70,42 @@ impl Checker<'_> {
                 self.sigs[i].ret
             }
             Some(Resolved::Builtin(b)) if b != Builtin::Home => {
-                let types: Vec<(Type, Span)> = args.iter().map(|a| (self.expr(a), a.span)).collect();
-                match builtins::signature(b, &types) {
-                    Ok(t) => t,
-                    Err(builtins::CallError::Arity(text)) => {
-                        self.err(Code::E202, span, format!("`{}` takes {text}, but {} given", name.name, args.len()));
-                        Type::Error
-                    }
-                    Err(builtins::CallError::Type { arg, expected, help }) => {
-                        let (found, aspan) = types[arg];
-                        let mut help = help;
-                        if help.is_none() {
-                            if let Some(t) = Type::from_name(&expected) {
-                                help = self.number_help(&args[arg], t);
-                            }
+                let mut types: Vec<(Type, Span)> = args.iter().map(|a| (self.expr(a), a.span)).collect();
+                // Every wrong argument is reported: each one found is taken as right, and the
+                // signature asked again (at most once per argument).
+                let mut reported = false;
+                for _ in 0..=args.len() {
+                    match builtins::signature(b, &types) {
+                        Ok(t) => return if reported { Type::Error } else { t },
+                        Err(builtins::CallError::Arity(text)) => {
+                            self.err(
+                                Code::E202,
+                                span,
+                                format!("`{}` takes {text}, but {} given", name.name, args.len()),
+                            );
+                            return Type::Error;
                         }
-                        let d = self.mismatch(aspan, &expected, found);
-                        d.primary_label = Some(format!("argument {} of {}", arg + 1, name.name.to_ascii_uppercase()));
-                        d.help = help;
-                        Type::Error
+                        Err(builtins::CallError::Type { arg, expected, help }) => {
+                            let (found, aspan) = types[arg];
+                            if found.is_error() {
+                                return Type::Error; // no progress: already reported
+                            }
+                            let mut help = help;
+                            if help.is_none() {
+                                if let Some(t) = Type::from_name(&expected) {
+                                    help = self.number_help(&args[arg], t);
+                                }
+                            }
+                            let d = self.mismatch(aspan, &expected, found);
+                            d.primary_label =
+                                Some(format!("argument {} of {}", arg + 1, name.name.to_ascii_uppercase()));
+                            d.help = help;
+                            types[arg].0 = Type::Error;
+                            reported = true;
+                        }
                     }
                 }
+                Type::Error
             }
             Some(r) => {
                 for a in args {

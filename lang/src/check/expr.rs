@@ -8,6 +8,17 @@ use crate::diag::Code;
 use crate::types::Type;
 use crate::units::{Dim, Unit};
 
+/// The unit a bare number needs in a slot of type `want`: the number as written with that unit, or
+/// both scales where either could be meant (a TIME: `1500ms` or `1500s`, never one silently).
+pub(crate) fn bare_number_help(sign: &str, text: String, want: Type) -> Option<String> {
+    let unit = want.unit_hint()?;
+    Some(match unit {
+        "s" => format!("write {sign}{text}ms or {sign}{text}s"),
+        "deg" => format!("write {sign}{text}deg (or {sign}{text}rad)"),
+        _ => format!("write {sign}{text}{unit}"),
+    })
+}
+
 impl Checker<'_> {
     pub(super) fn number_help(&self, e: &Expr, want: Type) -> Option<String> {
         let inner = strip_parens(e);
@@ -25,10 +36,7 @@ impl Checker<'_> {
             | ExprKind::Error => (false, inner),
         };
         if let ExprKind::Number(v, Unit::None) = lit.kind {
-            if let Some(unit) = want.unit_hint() {
-                let text = if unit == "%" { v * 100.0 } else { v };
-                return Some(format!("write {}{}{unit}", if neg { "-" } else { "" }, armc_robot::fmt::number(text)));
-            }
+            return bare_number_help(if neg { "-" } else { "" }, armc_robot::fmt::number(v), want);
         }
         None
     }

@@ -17,6 +17,33 @@ fn word_len(s: &[u8]) -> usize {
 
 const UNIT_HELP: &str = "units are mm cm m, deg rad, ms s, %, mm/s cm/s m/s, deg/s rad/s, mm/s2 m/s2, deg/s2 rad/s2";
 
+/// Units as people often write them, with armc's spelling (docs/language.md, 'Hints').
+const UNIT_TYPOS: &[(&str, &str)] = &[
+    ("sec", "s"),
+    ("secs", "s"),
+    ("second", "s"),
+    ("seconds", "s"),
+    ("msec", "ms"),
+    ("msecs", "ms"),
+    ("millis", "ms"),
+    ("degs", "deg"),
+    ("degree", "deg"),
+    ("degrees", "deg"),
+    ("rads", "rad"),
+    ("mm/sec", "mm/s"),
+    ("cm/sec", "cm/s"),
+    ("m/sec", "m/s"),
+    ("deg/sec", "deg/s"),
+    ("rad/sec", "rad/s"),
+    ("mmps", "mm/s"),
+    ("dps", "deg/s"),
+];
+
+/// armc's spelling of a unit written another way (`sec` → `s`, `mm/sec` → `mm/s`), in any case.
+pub(crate) fn unit_typo(word: &str) -> Option<&'static str> {
+    UNIT_TYPOS.iter().find(|(w, _)| w.eq_ignore_ascii_case(word)).map(|(_, r)| *r)
+}
+
 /// Reads the unit written right after a number. Returns the unit and its length in bytes, or an
 /// error message with the length of the bad suffix.
 pub(super) fn read_unit(rest: &str) -> Result<(Option<Unit>, usize), (usize, String, String)> {
@@ -38,8 +65,18 @@ pub(super) fn read_unit(rest: &str) -> Result<(Option<Unit>, usize), (usize, Str
             }
         }
     }
+    if b.get(w) == Some(&b'/') {
+        let w2 = word_len(&b[w + 1..]);
+        let full = &rest[..w + 1 + w2];
+        if let Some(right) = unit_typo(full) {
+            return Err((full.len(), format!("unknown unit `{full}`"), format!("write `{right}`")));
+        }
+    }
     if let Some(u) = Unit::from_suffix(word) {
         return Ok((Some(u), w));
+    }
+    if let Some(right) = unit_typo(word) {
+        return Err((w, format!("unknown unit `{word}`"), format!("write `{right}`")));
     }
     let help = match Unit::from_suffix(&word.to_ascii_lowercase()) {
         Some(u) => format!("unit suffixes are case-sensitive: write `{}`", u.suffix()),

@@ -170,11 +170,14 @@ pub fn lex(src: &str) -> Lexed {
                     continue;
                 }
                 let shown = if c.is_control() { format!("{:?}", c) } else { format!("`{c}`") };
-                out.diagnostics.push(Diagnostic::new(
-                    Code::E100,
-                    Span::new(span.start, end),
-                    format!("unexpected character {shown}"),
-                ));
+                let mut d =
+                    Diagnostic::new(Code::E100, Span::new(span.start, end), format!("unexpected character {shown}"));
+                d.help = match c {
+                    ';' => Some("armc ends a statement at the end of its line: remove the `;`".into()),
+                    '!' => Some("armc's comments start with `//`".into()),
+                    _ => None,
+                };
+                out.diagnostics.push(d);
                 (Tok::Error, Span::new(span.start, end))
             }
             Ok(Raw::Comment) => continue,
