@@ -202,3 +202,109 @@ fn thousands_of_shrunk_zones_are_one_w304() {
     let text = armc(&["check", path]);
     assert_eq!(stderr(&text).matches("W304").count(), 1, "{}", stderr(&text));
 }
+
+/// The diagnostics of one program, as (code, message, help) from the JSON form.
+fn diagnostics_of(tag: &str, program: &str) -> Vec<(String, String, String)> {
+    let dir = std::env::temp_dir().join(format!("armc-hint-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("h.arm");
+    std::fs::write(&f, program).unwrap();
+    let o = armc(&["check", "--format", "json", f.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = |d: &serde_json::Value, k: &str| d[k].as_str().unwrap_or_default().to_string();
+    v["files"][0]["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (s(d, "code"), s(d, "message"), s(d, "help")))
+        .collect()
+}
+
+/// Per hint: the line a student types inside `PROC main()`, and the exact help line it gets.
+#[test]
+fn every_hint_answers_with_its_help_line() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("MOVEJ HOME", "E100", "armc's joint move is `MOVJ target VJ=50%`"),
+        ("MoveJ HOME", "E100", "armc's joint move is `MOVJ target VJ=50%`"),
+        ("MoveL HOME", "E100", "armc's straight-line move is `MOVL target V=100mm/s`"),
+        ("MoveC HOME", "E100", "armc's arc is `MOVC via, target V=100mm/s`"),
+        ("PTP HOME", "E100", "armc's point-to-point move is `MOVJ target VJ=50%`"),
+        ("LIN HOME", "E100", "armc's straight-line move is `MOVL target V=100mm/s`"),
+        ("CIRC HOME", "E100", "armc's arc is `MOVC via, target V=100mm/s`"),
+        ("MAGENT ON", "E100", "did you mean `MAGNET`?"),
+        ("WIAT 1s", "E100", "did you mean `WAIT`?"),
+        ("MOVL HOME V=10mm/s ZONE=5mm\n  MOVJJ HOME", "E100", "did you mean `MOVJ`?"),
+        ("VAR x = 1\n  x := 3\n  PRINT x", "E100", "armc assigns with `=`: write `x = 3` (and declares with `VAR x = 3`)"),
+        ("WAIT 1s;", "E100", "armc ends a statement at the end of its line: remove the `;`"),
+        ("! comment", "E100", "armc's comments start with `//`"),
+        ("WaitTime 1", "E100", "armc waits with `WAIT 1s`"),
+        ("SetDO do1, 1", "E100", "armc's one output is the magnet: `MAGNET ON` or `MAGNET OFF`"),
+        ("MOVJ HOME VJ=50", "E201", "write 50%"),
+        ("ACCEL 80", "E201", "write 80%"),
+        ("WAIT 1500", "E201", "write 1500ms or 1500s"),
+        ("MOVL HOME V=40mm/sec", "E102", "write `mm/s`"),
+        ("MOVJ HOME VJ=40deg/sec", "E102", "write `deg/s`"),
+        ("WAIT 2sec", "E102", "write `s`"),
+        ("WAIT 2secs", "E102", "write `s`"),
+        ("WAIT 20msec", "E102", "write `ms`"),
+    ];
+    for (i, (line, code, help)) in cases.iter().enumerate() {
+        let diags = diagnostics_of(&i.to_string(), &format!("PROC main()\n  {line}\nEND\n"));
+        assert_eq!(diags.len(), 1, "{line}: {diags:?}");
+        assert_eq!((diags[0].0.as_str(), diags[0].2.as_str()), (*code, *help), "{line}: {diags:?}");
+    }
+}
+
+#[test]
+fn foreign_block_ends_close_the_block_without_a_cascade() {
+    for end in ["ENDIF", "EndIf", "ENDFOR", "ENDWHILE"] {
+        let head = if end.to_ascii_uppercase() == "ENDFOR" { "FOR i = 1 TO 2 DO" } else { "WHILE FALSE DO" };
+        let head = if end.eq_ignore_ascii_case("ENDIF") { "IF TRUE THEN" } else { head };
+        let diags = diagnostics_of(end, &format!("PROC main()\n  {head}\n    MOVJ HOME\n  {end}\nEND\n"));
+        assert_eq!(diags.len(), 1, "{end}: {diags:?}");
+        assert_eq!(diags[0].2, "armc closes every block with `END`");
+    }
+    let diags = diagnostics_of("endproc", "PROC main()\n  MOVJ HOME\nENDPROC\n");
+    assert_eq!(diags.len(), 1, "{diags:?}");
+}
+
+#[test]
+fn a_reserved_word_as_a_name_says_so() {
+    for (tag, program) in [
+        ("param", "PROC main()\n  p(1mm)\nEND\nPROC p(to: LENGTH)\nEND\n"),
+        ("var", "PROC main()\n  VAR to = 1\nEND\n"),
+    ] {
+        let diags = diagnostics_of(tag, program);
+        let d = diags.iter().find(|d| d.0 == "E100").unwrap_or_else(|| panic!("{diags:?}"));
+        assert_eq!(d.1, "`to` is a reserved word, not a name");
+        assert_eq!(d.2, "choose another name, such as `to_1`");
+    }
+}
+
+#[test]
+fn every_wrong_argument_is_reported() {
+    let diags = diagnostics_of("pose", "PROC main()\n  MOVJ POSE(240, -60, 90)\nEND\n");
+    let helps: Vec<&str> = diags.iter().map(|d| d.2.as_str()).collect();
+    assert_eq!(helps, ["write 240mm", "write -60mm", "write 90mm"]);
+}
+
+#[test]
+fn an_unclosed_if_is_reported_at_the_if_when_the_end_lines_up_with_the_proc() {
+    let diags = diagnostics_of(
+        "indent",
+        "PROC main()\n  IF TRUE THEN\n    MOVJ HOME\nEND\n\nPROC b()\n  MOVJ HOME\nEND\nPROC c()\n  b()\nEND\n",
+    );
+    let e101: Vec<_> = diags.iter().filter(|d| d.0 == "E101").collect();
+    assert_eq!(e101.len(), 1, "{diags:?}");
+    assert_eq!(e101[0].1, "IF is not closed: END is missing");
+    assert_eq!(e101[0].2, "add END for this IF before line 4");
+    // Without indentation to go by, the enclosing PROC is reported, before the next PROC's line.
+    let diags = diagnostics_of("flat", "PROC main()\nIF TRUE THEN\nMOVJ HOME\nEND\nPROC b()\nEND\n");
+    let e101: Vec<_> = diags.iter().filter(|d| d.0 == "E101").collect();
+    assert_eq!(e101.len(), 1, "{diags:?}");
+    assert_eq!(
+        (e101[0].1.as_str(), e101[0].2.as_str()),
+        ("PROC is not closed: END is missing", "add END before this PROC (line 5)")
+    );
+}

@@ -91,9 +91,12 @@ fn e100_not_utf8_and_binary() {
 #[test]
 fn e101_unclosed_blocks_at_their_keyword() {
     assert_eq!(diags("PROC main()\n  MOVJ HOME\n"), vec![(Code::E101, 1)]);
-    // A missing END inside shows up on the enclosing block when the next PROC starts.
+    // A missing END inside: the END lined up with the PROC closes the PROC, so the IF is reported.
     let src = "PROC main()\n  IF TRUE THEN\n    p()\nEND\nPROC p()\n  WHILE TRUE DO\n    MOVJ HOME\n";
-    assert_eq!(diags(src), vec![(Code::E101, 1), (Code::E101, 5), (Code::E101, 6)]);
+    assert_eq!(diags(src), vec![(Code::E101, 2), (Code::E101, 5), (Code::E101, 6)]);
+    // Without indentation to go by, it shows up on the enclosing block when the next PROC starts.
+    let flat = "PROC main()\nIF TRUE THEN\np()\nEND\nPROC p()\nEND\n";
+    assert_eq!(diags(flat), vec![(Code::E101, 1)]);
 }
 
 #[test]

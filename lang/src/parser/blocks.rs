@@ -131,6 +131,7 @@ impl Open {
 }
 
 struct Builder<'d> {
+    src: &'d str,
     program: Program,
     /// Open blocks with the statements collected in each (index 0 is the innermost routine).
     stack: Vec<(Open, Vec<Stmt>)>,
@@ -204,6 +205,35 @@ impl Builder<'_> {
         self.push_stmt(stmt);
     }
 
+    /// An END lined up with an outer block (by indentation) while the blocks inside it are indented
+    /// deeper: those inner blocks are the ones not closed. Reports them (E101) and closes them, so
+    /// that this END closes the block it lines up with.
+    fn close_by_indentation(&mut self, end: Span) {
+        let Some(at) = indentation(self.src, end) else { return };
+        let indent_of = |o: &Open| indentation(self.src, o.span());
+        let top = self.stack.len() - 1;
+        if indent_of(&self.stack[top].0) == Some(at) {
+            return;
+        }
+        let Some(k) = (0..top).rev().find(|&k| indent_of(&self.stack[k].0) == Some(at)) else { return };
+        if !(k + 1..=top).all(|j| indent_of(&self.stack[j].0).is_some_and(|i| i > at)) {
+            return;
+        }
+        let outer = self.stack[k].0.keyword();
+        let line = line_of(self.src, end.start);
+        for _ in k + 1..=top {
+            let Some((open, _)) = self.stack.last() else { return };
+            let kw = open.keyword();
+            self.diags.push(
+                Diagnostic::new(Code::E101, open.span(), format!("{kw} is not closed: END is missing"))
+                    .with_primary(format!("this {kw} has no END"))
+                    .with_label(end, format!("this END lines up with the {outer}, so it closes the {outer}"))
+                    .with_help(format!("add END for this {kw} before line {line}")),
+            );
+            self.close();
+        }
+    }
+
     fn close_all_unclosed(&mut self, reason: &str) {
         while let Some((open, _)) = self.stack.last() {
             self.diags.push(
@@ -228,8 +258,22 @@ impl Builder<'_> {
     }
 }
 
-pub(super) fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
+/// The indentation of the line a span starts, in bytes of blanks, when only blanks come before it.
+fn indentation(src: &str, span: Span) -> Option<usize> {
+    let before = src.get(..span.start)?;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let lead = &before[line_start..];
+    lead.bytes().all(|c| c == b' ' || c == b'\t').then_some(lead.len())
+}
+
+/// The 1-based line of a byte offset.
+fn line_of(src: &str, offset: usize) -> usize {
+    src.get(..offset).map_or(1, |s| s.bytes().filter(|c| *c == b'\n').count() + 1)
+}
+
+pub(super) fn build(src: &str, lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
     let mut b = Builder {
+        src,
         program: Program::default(),
         stack: Vec::new(),
         diags,
@@ -271,7 +315,7 @@ pub(super) fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Pr
             Line::Routine { kind, name, params, ret, ok } => {
                 b.seen_declaration = true;
                 let what = if kind == RoutineKind::Proc { "PROC" } else { "FUNC" };
-                b.close_all_unclosed(&format!("this {what}"));
+                b.close_all_unclosed(&format!("this {what} (line {})", line_of(src, span.start)));
                 b.open(Open::Routine { kind, name, params, ret, span, ok });
             }
             Line::If(cond) => b.open(Open::If { span, branches: Vec::new(), otherwise: None, cond }),
@@ -304,6 +348,7 @@ pub(super) fn build(lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Pr
                 if b.stack.is_empty() {
                     b.diags.push(Diagnostic::new(Code::E100, span, "END without a block to close"));
                 } else {
+                    b.close_by_indentation(span);
                     b.close();
                 }
             }

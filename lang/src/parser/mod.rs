@@ -396,7 +396,7 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             (line, span)
         })
         .collect();
-    let mut program = build(lines, &mut diags);
+    let mut program = build(src, lines, &mut diags);
     program.expr_count = ids.exprs;
     program.name_count = ids.names;
     crate::diag::sort(&mut diags);
