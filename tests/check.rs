@@ -235,7 +235,11 @@ fn every_hint_answers_with_its_help_line() {
         ("MAGENT ON", "E100", "did you mean `MAGNET`?"),
         ("WIAT 1s", "E100", "did you mean `WAIT`?"),
         ("MOVL HOME V=10mm/s ZONE=5mm\n  MOVJJ HOME", "E100", "did you mean `MOVJ`?"),
-        ("VAR x = 1\n  x := 3\n  PRINT x", "E100", "armc assigns with `=`: write `x = 3` (and declares with `VAR x = 3`)"),
+        (
+            "VAR x = 1\n  x := 3\n  PRINT x",
+            "E100",
+            "armc assigns with `=`: write `x = 3` (and declares with `VAR x = 3`)",
+        ),
         ("WAIT 1s;", "E100", "armc ends a statement at the end of its line: remove the `;`"),
         ("! comment", "E100", "armc's comments start with `//`"),
         ("WaitTime 1", "E100", "armc waits with `WAIT 1s`"),
@@ -258,9 +262,12 @@ fn every_hint_answers_with_its_help_line() {
 
 #[test]
 fn foreign_block_ends_close_the_block_without_a_cascade() {
-    for end in ["ENDIF", "EndIf", "ENDFOR", "ENDWHILE"] {
-        let head = if end.to_ascii_uppercase() == "ENDFOR" { "FOR i = 1 TO 2 DO" } else { "WHILE FALSE DO" };
-        let head = if end.eq_ignore_ascii_case("ENDIF") { "IF TRUE THEN" } else { head };
+    for (head, end) in [
+        ("IF TRUE THEN", "ENDIF"),
+        ("IF TRUE THEN", "EndIf"),
+        ("FOR i = 1 TO 2 DO", "ENDFOR"),
+        ("WHILE FALSE DO", "ENDWHILE"),
+    ] {
         let diags = diagnostics_of(end, &format!("PROC main()\n  {head}\n    MOVJ HOME\n  {end}\nEND\n"));
         assert_eq!(diags.len(), 1, "{end}: {diags:?}");
         assert_eq!(diags[0].2, "armc closes every block with `END`");
