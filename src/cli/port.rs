@@ -97,7 +97,7 @@ pub fn run_port(
                 }
             }
             if keep_rows {
-                rows.push(row.clone());
+                rows.push(row);
             }
         }
     });
