@@ -159,3 +159,53 @@ fn malformed_inputs_a_user_would_type() {
     assert_eq!(fe.diagnostics.len(), 1);
     assert_eq!(fe.diagnostics[0].code.as_str(), "E100");
 }
+
+mod common;
+
+fn codes_of(src: &str) -> Vec<&'static str> {
+    front_end(&SourceFile::new("t.arm", src)).diagnostics.iter().map(|d| d.code.as_str()).collect()
+}
+
+fn nested_ifs(n: usize) -> String {
+    format!("PROC main()\n{}  PRINT 1\n{}END\n", "IF TRUE THEN\n".repeat(n), "END\n".repeat(n))
+}
+
+#[test]
+fn nesting_is_bounded_before_any_tree_is_built() {
+    let limit = armc_lang::nesting::MAX_BLOCK_DEPTH;
+    // PROC main() is the first block.
+    assert_eq!(codes_of(&nested_ifs(limit - 1)), Vec::<&str>::new());
+    assert_eq!(codes_of(&nested_ifs(limit)), vec!["E104"]);
+    assert_eq!(codes_of(&nested_ifs(70_000)), vec!["E104"]);
+
+    let parens = |n: usize| format!("PROC main()\n  WAIT {}1s{}\nEND\n", "(".repeat(n), ")".repeat(n));
+    let negs = |n: usize| format!("PROC main()\n  PRINT {}1\nEND\n", "- ".repeat(n));
+    let max = armc_lang::lexer::MAX_NESTING;
+    for make in [&parens as &dyn Fn(usize) -> String, &negs] {
+        assert_eq!(codes_of(&make(max)), Vec::<&str>::new());
+        assert_eq!(codes_of(&make(max + 1)), vec!["E104"]);
+        assert_eq!(codes_of(&make(70_000)), vec!["E104"]);
+    }
+}
+
+#[test]
+fn seventy_thousand_nested_ifs_end_the_binary_with_e104() {
+    let path = common::tmp("robust", "deep.arm");
+    std::fs::write(&path, nested_ifs(70_000)).unwrap();
+    let start = std::time::Instant::now();
+    let out = common::armc(&["check", "--format", "json", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", common::stderr(&out));
+    assert!(common::stdout(&out).contains("\"E104\""), "{}", common::stdout(&out));
+    assert!(start.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let src = "\u{FEFF}PROC main()\n  PRINT 1\nEND\n";
+    assert_eq!(codes_of(src), Vec::<&str>::new());
+    // Spans still count the mark's bytes: an error on line 2 is at its place in the file.
+    let fe = front_end(&SourceFile::new("t.arm", "\u{FEFF}PROC main()\n  PRINT nowhere\nEND\n"));
+    let span = fe.diagnostics[0].span.unwrap();
+    assert_eq!(&fe.diagnostics[0].code.as_str(), &"E200");
+    assert_eq!(&"\u{FEFF}PROC main()\n  PRINT nowhere\nEND\n"[span.start..span.end], "nowhere");
+}

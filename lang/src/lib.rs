@@ -15,6 +15,7 @@ pub mod diag;
 pub mod eval;
 pub mod lexer;
 pub mod motion;
+pub mod nesting;
 pub mod parser;
 pub mod source;
 pub mod span;
@@ -62,6 +63,13 @@ fn front_end_here(source: &SourceFile) -> FrontEnd {
         return FrontEnd { program: ast::Program::default(), checked: check::Checked::default(), diagnostics: vec![d] };
     }
     let lexed = lexer::lex(text);
+    if let Some(deep) = nesting::too_deep(&lexed) {
+        // No syntax tree as deep as the input: the later passes may recurse over blocks.
+        let mut diagnostics = lexed.diagnostics;
+        diagnostics.push(deep);
+        diag::sort(&mut diagnostics);
+        return FrontEnd { program: ast::Program::default(), checked: check::Checked::default(), diagnostics };
+    }
     let parsed = parser::parse(text, &lexed);
     let (checked, check_diags) = check::check(&parsed.program);
     let mut diagnostics = parsed.diagnostics;

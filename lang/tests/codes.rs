@@ -62,13 +62,13 @@ fn e100_unexpected_line_end_is_on_the_line_it_ends() {
 }
 
 #[test]
-fn e100_nesting_limits() {
+fn e104_nesting_limits() {
     let deep = in_main(&format!("  WAIT {}1s{}", "(".repeat(400), ")".repeat(400)));
-    assert_eq!(codes(&deep), vec![Code::E100]);
+    assert_eq!(codes(&deep), vec![Code::E104]);
     let ok = in_main(&format!("  WAIT {}1s{}", "(".repeat(200), ")".repeat(200)));
     assert_eq!(codes(&ok), vec![]);
     let negs = in_main(&format!("  WAIT {}1s", "-".repeat(5000)));
-    assert_eq!(codes(&negs), vec![Code::E100]);
+    assert_eq!(codes(&negs), vec![Code::E104]);
     let mut blocks = String::from("PROC main()\n");
     for _ in 0..300 {
         blocks.push_str("IF TRUE THEN\n");
@@ -77,7 +77,7 @@ fn e100_nesting_limits() {
         blocks.push_str("END\n");
     }
     blocks.push_str("END\n");
-    assert_eq!(codes(&blocks), vec![Code::E100]);
+    assert_eq!(codes(&blocks), vec![Code::E104]);
 }
 
 #[test]

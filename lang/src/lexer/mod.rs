@@ -144,6 +144,10 @@ pub struct Lexed {
 pub fn lex(src: &str) -> Lexed {
     let mut out = Lexed { tokens: Vec::with_capacity(src.len() / 4 + 1), ..Lexed::default() };
     let mut lx = Raw::lexer(src);
+    // A UTF-8 byte order mark (as some editors on Windows write) is not part of the program.
+    if src.starts_with('\u{FEFF}') {
+        lx.bump('\u{FEFF}'.len_utf8());
+    }
     let mut depth = 0usize; // parentheses open
     let mut prefix_run = 0usize; // consecutive `-` / NOT
     let mut skipping_deep = false; // dropping tokens nested too deep
@@ -345,7 +349,7 @@ pub fn lex(src: &str) -> Lexed {
             }
         } else if nesting > MAX_NESTING {
             out.diagnostics.push(
-                Diagnostic::new(Code::E100, tok.1, format!("expression nested deeper than {MAX_NESTING} levels"))
+                Diagnostic::new(Code::E104, tok.1, format!("expression nested deeper than {MAX_NESTING} levels"))
                     .with_help("split the expression with CONST or VAR declarations"),
             );
             out.tokens.push((Tok::Error, tok.1));
@@ -462,13 +466,22 @@ mod tests {
     }
 
     #[test]
-    fn deep_nesting_is_one_e100() {
+    fn deep_nesting_is_one_e104() {
         let src = format!("CONST a = {}1{}", "(".repeat(400), ")".repeat(400));
         let l = lex(&src);
         assert_eq!(l.diagnostics.len(), 1);
-        assert_eq!(l.diagnostics[0].code, Code::E100);
+        assert_eq!(l.diagnostics[0].code, Code::E104);
         let neg = format!("CONST a = {}1", "-".repeat(1000));
         assert_eq!(lex(&neg).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped_and_spans_keep_its_bytes() {
+        let l = lex("\u{FEFF}PROC main()");
+        assert!(l.diagnostics.is_empty());
+        assert_eq!(l.tokens[0], (Tok::Kw(Kw::Proc), Span::new(3, 7)));
+        // Only at the start: elsewhere it is an unexpected character.
+        assert_eq!(lex("PROC \u{FEFF}main()").diagnostics.len(), 1);
     }
 
     #[test]
