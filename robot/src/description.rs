@@ -300,6 +300,8 @@ impl Robot {
     /// Parses and validates a description's text; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Robot, LoadError> {
         let invalid = |message: String| LoadError::Invalid { source: source.to_string(), message };
+        // A UTF-8 byte order mark (as some editors write) is not part of the description.
+        let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
         let robot: Robot = toml::from_str(text).map_err(|e| invalid(toml_message(&e.to_string())))?;
         robot.validate().map_err(invalid)?;
         Ok(robot)
@@ -394,6 +396,9 @@ impl Robot {
             if lo < -360.0 || hi > 360.0 {
                 return Err(format!("{name}: limits must lie within -360..360 degrees"));
             }
+        }
+        for (k, v) in self.home.joints_deg.to_array().into_iter().enumerate() {
+            finite(&format!("home.joints_deg[{k}]"), v)?;
         }
         if let Err(b) = self.limits.check(self.home.joints_deg, LIMIT_TOLERANCE_DEG) {
             let name = ["j1", "j2", "j3", "phi = j2 + j3"][b.coordinate];

@@ -98,3 +98,23 @@ fn unknown_and_missing_fields_are_refused() {
     let e = Robot::from_toml(&text, "x.toml").unwrap_err().to_string();
     assert!(e.contains("d1_cm") || e.contains("d1_mm"), "{e}");
 }
+
+#[test]
+fn nan_and_infinite_numbers_are_refused_naming_the_field() {
+    let home = "joints_deg = [0.0, 90.0, -90.0]";
+    assert!(BUILT_IN[0].1.contains(home));
+    for (bad, field) in [("[nan, 90.0, -90.0]", "home.joints_deg[0]"), ("[0.0, inf, -90.0]", "home.joints_deg[1]")] {
+        let text = BUILT_IN[0].1.replace(home, &format!("joints_deg = {bad}"));
+        let e = Robot::from_toml(&text, "x.toml").unwrap_err().to_string();
+        assert!(e.contains(field) && e.contains("not a finite number"), "{e}");
+    }
+    let tcp = BUILT_IN[0].1.lines().find(|l| l.starts_with("max_tcp_speed_mm_s")).unwrap();
+    let e = Robot::from_toml(&BUILT_IN[0].1.replace(tcp, "max_tcp_speed_mm_s = -inf"), "x.toml").unwrap_err();
+    assert!(e.to_string().contains("motion.max_tcp_speed_mm_s"), "{e}");
+}
+
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let text = format!("\u{FEFF}{}", BUILT_IN[0].1);
+    assert_eq!(Robot::from_toml(&text, "x.toml").unwrap(), Robot::default_robot());
+}
