@@ -88,6 +88,48 @@ fn e303_values_out_of_range() {
 }
 
 #[test]
+fn e303_physical_bounds_at_the_value_that_supplies_them() {
+    for bad in ["  MOVL FK(HOME) V=1e-300mm/s", "  MOVL FK(HOME) V=0.09mm/s", "  SPEED 0.05mm/s"] {
+        assert_only(&in_main(bad), &[(Code::E303, 2)]);
+    }
+    for bad in ["  MOVJ HOME VJ=1e-300%", "  MOVJ HOME VJ=0.09%", "  MOVJ HOME ACC=0.05%", "  ACCEL 0.01%"] {
+        assert_only(&in_main(bad), &[(Code::E303, 2)]);
+    }
+    assert_only(&in_main("  MOVJ HOME VJ=0.01deg/s"), &[(Code::E303, 2)]);
+    assert_only(&in_main("  WAIT 1e300s"), &[(Code::E303, 2)]);
+    assert_only(&in_main("  WAIT 3601s"), &[(Code::E303, 2)]);
+    let (c, _) = run_with(&in_main("  WAIT 1e300s"), eval::DEFAULT_MAX_STEPS);
+    assert_eq!(
+        c.diagnostics[0].help.as_deref(),
+        Some("a wait must be at most 3600s; wait in a loop if you must wait longer")
+    );
+    // The bounds themselves are allowed.
+    for ok in ["  MOVL FK(HOME) V=0.1mm/s", "  MOVJ HOME VJ=0.1% ACC=0.1%", "  WAIT 3600s"] {
+        assert_only(&in_main(ok), &[]);
+    }
+}
+
+#[test]
+fn the_default_tcp_speed_is_clamped_to_the_robots_limit() {
+    let src = in_main("  MOVL POSE(234mm, 0mm, 200mm)");
+    let file = SourceFile::new("t.arm", src.as_str());
+    let fe = armc_lang::front_end(&file);
+    assert!(fe.diagnostics.is_empty(), "{:?}", fe.diagnostics);
+    let mut robot = armc_robot::Robot::default_robot();
+    let speed = |robot: &armc_robot::Robot| {
+        let ev = eval::evaluate(&fe.program, &fe.checked, robot, &file, &eval::Options::default());
+        assert!(ev.diagnostics.is_empty(), "{:?}", ev.diagnostics);
+        match &ev.program.motions[0].kind {
+            MotionKind::Move(m) => m.tcp_speed,
+            other => panic!("{other:?}"),
+        }
+    };
+    assert_eq!(speed(&robot), eval::DEFAULT_TCP_SPEED_MM_S);
+    robot.motion.max_tcp_speed_mm_s = 50.0;
+    assert_eq!(speed(&robot), 50.0);
+}
+
+#[test]
 fn e304_degenerate_arcs() {
     assert_only(&in_main("  MOVC FK(HOME), POSE(240mm, 0mm, 150mm)"), &[(Code::E304, 2)]);
     assert_only(&in_main("  MOVC POSE(234mm, 0mm, 200mm), POSE(234mm, 0mm, 150mm)"), &[(Code::E304, 2)]);

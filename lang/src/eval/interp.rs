@@ -143,10 +143,15 @@ impl<'p> Evaluator<'p> {
             StmtKind::Magnet(on) => self.emit(MotionKind::Magnet(*on), s.span),
             StmtKind::Wait(e) => {
                 let t = self.quantity(e)?;
-                if t < 0.0 {
+                if t < 0.0 || t.is_nan() {
                     self.fail(
                         Diagnostic::new(Code::E303, e.span, format!("WAIT {}s is negative", number(t)))
                             .with_help("a wait must be 0s or longer"),
+                    );
+                } else if t > super::motion_check::MAX_WAIT_S {
+                    self.fail(
+                        Diagnostic::new(Code::E303, e.span, format!("WAIT {}s is longer than one hour", number(t)))
+                            .with_help("a wait must be at most 3600s; wait in a loop if you must wait longer"),
                     );
                 } else {
                     self.emit(MotionKind::Wait(t), s.span);

@@ -98,7 +98,8 @@ pub fn evaluate(
             pos: robot.fk(home),
             joints: home,
             pos_ok: true,
-            v: 100.0,
+            // The default TCP speed, never over the robot's own limit.
+            v: DEFAULT_TCP_SPEED_MM_S.min(robot.motion.max_tcp_speed_mm_s),
             vj: JointSpeed::Fraction(0.5),
             acc: 1.0,
         },
@@ -123,6 +124,9 @@ enum Flow {
     Continue,
     Return(Option<Value>),
 }
+
+/// The TCP speed of a MOVL or MOVC without V= before any SPEED (clamped to the robot's limit).
+pub const DEFAULT_TCP_SPEED_MM_S: f64 = 100.0;
 
 struct MotionState {
     /// The programmed target of the last move (CURPOS), and its joints.

@@ -13,31 +13,42 @@ use armc_robot::geometry::{self, Arc, Degenerate};
 use armc_robot::kinematics::Point;
 use armc_robot::Joints;
 
+/// The least TCP speed (mm/s), VJ= / ACC= fraction and joint speed cap (deg/s) a program may ask
+/// for, and the longest WAIT (s): physical bounds, so that no value makes a plan without end.
+pub const MIN_TCP_SPEED_MM_S: f64 = 0.1;
+pub const MIN_FRACTION: f64 = 0.001;
+pub const MIN_JOINT_SPEED_DEG_S: f64 = 0.1;
+pub const MAX_WAIT_S: f64 = 3600.0;
+
 impl<'p> Evaluator<'p> {
     pub(super) fn check_fraction(&mut self, p: f64, span: Span, what: &str) -> bool {
-        if p > 0.0 && p <= 1.0 + 1e-12 {
+        if p >= MIN_FRACTION && p <= 1.0 + 1e-12 {
             return true;
         }
-        self.fail(
-            Diagnostic::new(Code::E303, span, format!("{what} {}% is out of range", number(p * 100.0)))
-                .with_help("it must be above 0% and at most 100%"),
-        );
+        let msg = if p > 0.0 && p < MIN_FRACTION {
+            format!("{what} {}% is below the least of 0.1%", number(p * 100.0))
+        } else {
+            format!("{what} {}% is out of range", number(p * 100.0))
+        };
+        self.fail(Diagnostic::new(Code::E303, span, msg).with_help("it must be at least 0.1% and at most 100%"));
         false
     }
 
     pub(super) fn check_tcp_speed(&mut self, v: f64, span: Span) -> bool {
         let max = self.robot.motion.max_tcp_speed_mm_s;
-        if v > 0.0 && v <= max + 1e-9 {
+        if v >= MIN_TCP_SPEED_MM_S && v <= max + 1e-9 {
             return true;
         }
-        let msg = if v <= 0.0 {
+        let msg = if v <= 0.0 || v.is_nan() {
             format!("a speed of {}mm/s does not move the robot", number(v))
+        } else if v < MIN_TCP_SPEED_MM_S {
+            format!("speed {}mm/s is below the least of {MIN_TCP_SPEED_MM_S}mm/s", number(v))
         } else {
             format!("speed {}mm/s is over the robot's TCP limit of {}mm/s", number(v), number(max))
         };
         self.fail(
             Diagnostic::new(Code::E303, span, msg)
-                .with_help(format!("TCP speeds must lie in (0, {}] mm/s", number(max))),
+                .with_help(format!("TCP speeds must lie in [{MIN_TCP_SPEED_MM_S}, {}] mm/s", number(max))),
         );
         false
     }
@@ -49,12 +60,15 @@ impl<'p> Evaluator<'p> {
             Value::Pct(p) => self.check_fraction(*p, span, "VJ").then_some(JointSpeed::Fraction(*p)),
             Value::Q(x, d) if *d == Dim::ANGSPEED => {
                 let max = self.robot.motion.max_speed_deg_s.iter().copied().fold(0.0, f64::max);
-                if *x > 0.0 && *x <= max + 1e-9 {
+                if *x >= MIN_JOINT_SPEED_DEG_S && *x <= max + 1e-9 {
                     Some(JointSpeed::Cap(*x))
                 } else {
                     self.fail(
                         Diagnostic::new(Code::E303, span, format!("joint speed {}deg/s is out of range", number(*x)))
-                            .with_help(format!("it must lie in (0, {}] deg/s, the fastest joint's limit", number(max))),
+                            .with_help(format!(
+                                "it must lie in [{MIN_JOINT_SPEED_DEG_S}, {}] deg/s, the fastest joint's limit",
+                                number(max)
+                            )),
                     );
                     None
                 }
