@@ -209,3 +209,43 @@ fn a_byte_order_mark_is_skipped() {
     assert_eq!(&fe.diagnostics[0].code.as_str(), &"E200");
     assert_eq!(&"\u{FEFF}PROC main()\n  PRINT nowhere\nEND\n"[span.start..span.end], "nowhere");
 }
+
+#[test]
+fn fk_and_ik_take_numbers_with_units_and_refuse_nan_and_infinities() {
+    for args in
+        [&["fk", "0deg", "90deg", "-90deg"][..], &["fk", "0", "90", "-90"], &["fk", "0", "1.5707963268rad", "-90"]]
+    {
+        let out = common::armc(args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {}", common::stderr(&out));
+        assert_eq!(common::stdout(&out).trim(), "234.000 0.000 227.000", "{args:?}");
+    }
+    let a = common::armc(&["ik", "200mm", "0mm", "100mm"]);
+    let b = common::armc(&["ik", "20cm", "0", "100", "--robot", "eezybot-mk2"]);
+    assert_eq!(a.status.code(), Some(0), "{}", common::stderr(&a));
+    assert_eq!(common::stdout(&a), common::stdout(&b));
+    for args in [
+        &["fk", "nan", "90", "-90"][..],
+        &["fk", "0", "inf", "-90"],
+        &["fk", "0", "90", "-90mm"],
+        &["ik", "200", "0", "1e400mm"],
+    ] {
+        let out = common::armc(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(common::stderr(&out).contains("is not a finite number"), "{args:?}: {}", common::stderr(&out));
+        assert!(common::stdout(&out).is_empty());
+    }
+}
+
+#[test]
+fn plan_dt_is_at_least_a_tenth_of_a_millisecond() {
+    let program = common::tmp("robust", "dt.arm");
+    std::fs::write(&program, "PROC main()\n  WAIT 0.01s\nEND\n").unwrap();
+    let p = program.to_str().unwrap();
+    for dt in ["1e-300s", "0.09ms"] {
+        let out = common::armc(&["plan", p, "--dt", dt]);
+        assert_eq!(out.status.code(), Some(2), "{dt}");
+        assert!(common::stderr(&out).contains("at least 0.1ms"), "{}", common::stderr(&out));
+    }
+    let out = common::armc(&["plan", p, "--dt", "0.1ms"]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+}

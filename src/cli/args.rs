@@ -48,6 +48,49 @@ fn parse_time(text: &str) -> Result<f64, String> {
     }
 }
 
+/// The least `plan --dt`: finer sampling only writes without end.
+pub const MIN_DT_S: f64 = 1e-4;
+
+/// `plan --dt`: a time with its unit, at least 0.1 ms.
+fn parse_dt(text: &str) -> Result<f64, String> {
+    let dt = parse_time(text)?;
+    if dt.is_finite() && dt >= MIN_DT_S {
+        Ok(dt)
+    } else {
+        Err(format!("`{text}` is too fine a sampling interval: --dt must be at least 0.1ms"))
+    }
+}
+
+/// A finite number for `fk` / `ik`: plain, or with a unit of `dim` (`-90deg`, `200mm`, `0.2m`),
+/// in the language's base unit (degrees, millimetres). NaN and infinities are refused.
+fn parse_value(text: &str, dim: armc_lang::units::Dim, example: &str) -> Result<f64, String> {
+    use armc_lang::lexer::Tok;
+    let lexed = armc_lang::lexer::lex(text.trim());
+    let (sign, rest) = match lexed.tokens.as_slice() {
+        [(Tok::Minus, _), rest @ ..] => (-1.0, rest),
+        [(Tok::Plus, _), rest @ ..] => (1.0, rest),
+        rest => (1.0, rest),
+    };
+    match rest {
+        [(Tok::Number(v, u), _), (Tok::Newline, _)]
+            if lexed.diagnostics.is_empty()
+                && v.is_finite()
+                && matches!(u.dim(), Some(d) if d == dim || d == armc_lang::units::Dim::NUMBER) =>
+        {
+            Ok(sign * v)
+        }
+        _ => Err(format!("`{text}` is not a finite number, such as {example}")),
+    }
+}
+
+fn parse_angle(text: &str) -> Result<f64, String> {
+    parse_value(text, armc_lang::units::Dim::ANGLE, "-90 or -90deg")
+}
+
+fn parse_length(text: &str) -> Result<f64, String> {
+    parse_value(text, armc_lang::units::Dim::LENGTH, "200 or 200mm")
+}
+
 /// A moment of a plan, a time of zero or more with its unit: `0s`, `12.5s`, `1500ms`.
 fn parse_instant(text: &str) -> Result<f64, String> {
     let lexed = armc_lang::lexer::lex(text.trim());
@@ -107,7 +150,7 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = PlanFormat::Csv)]
         format: PlanFormat,
         /// Sampling interval of the CSV, a time with its unit (10ms, 0.05s).
-        #[arg(long, default_value = "10ms", value_parser = parse_time)]
+        #[arg(long, default_value = "10ms", value_parser = parse_dt)]
         dt: f64,
         /// Write the plan to this file instead of stdout.
         #[arg(short = 'o', long = "output", value_name = "FILE")]
@@ -201,9 +244,13 @@ pub enum Command {
     #[command(after_help = "Angles outside the limits still get their position, with a warning on stderr.\n\
                             Exit status: 0 printed, 2 usage or I/O error.")]
     Fk {
-        /// Base yaw j1, upper-arm elevation j2 and elbow angle j3, in degrees.
-        #[arg(value_names = ["J1", "J2", "J3"], num_args = 3, required = true)]
-        joints: Vec<f64>,
+        /// Base yaw j1, upper-arm elevation j2 and elbow angle j3: degrees, or with a unit (90deg, 1.5rad).
+        #[arg(value_name = "J1", allow_hyphen_values = true, value_parser = parse_angle)]
+        j1: f64,
+        #[arg(value_name = "J2", allow_hyphen_values = true, value_parser = parse_angle)]
+        j2: f64,
+        #[arg(value_name = "J3", allow_hyphen_values = true, value_parser = parse_angle)]
+        j3: f64,
         #[command(flatten)]
         opts: RobotArg,
     },
@@ -213,9 +260,13 @@ pub enum Command {
         after_help = "Exit status: 0 reachable, 1 unreachable (E300) or outside a limit (E301), 2 usage or I/O error."
     )]
     Ik {
-        /// The TCP position x, y, z in millimetres.
-        #[arg(value_names = ["X", "Y", "Z"], num_args = 3, required = true)]
-        point: Vec<f64>,
+        /// The TCP position x, y, z: millimetres, or with a unit (200mm, 20cm).
+        #[arg(value_name = "X", allow_hyphen_values = true, value_parser = parse_length)]
+        x: f64,
+        #[arg(value_name = "Y", allow_hyphen_values = true, value_parser = parse_length)]
+        y: f64,
+        #[arg(value_name = "Z", allow_hyphen_values = true, value_parser = parse_length)]
+        z: f64,
         #[command(flatten)]
         opts: RobotArg,
     },

@@ -70,7 +70,7 @@ pub fn main() -> ExitCode {
         Command::Experiment(ExperimentCommand::VelocityStep { joint, speed, duration, opts }) => {
             experiment::experiment(joint, armc_runtime::experiment::Drive::Speed(speed), duration, &opts)
         }
-        Command::Fk { joints, opts } => kin::fk(&joints, &opts),
-        Command::Ik { point, opts } => kin::ik(&point, &opts),
+        Command::Fk { j1, j2, j3, opts } => kin::fk(&[j1, j2, j3], &opts),
+        Command::Ik { x, y, z, opts } => kin::ik(&[x, y, z], &opts),
     }
 }
