@@ -150,6 +150,22 @@ fn e400_assert() {
 }
 
 #[test]
+fn an_empty_endless_loop_keeps_no_context_per_pass_and_moves_are_capped() {
+    for body in ["  WHILE TRUE DO\n  END", "  LOOP\n  END", "  FOR i = 1 TO 1e9 DO\n  END"] {
+        let (c, _) = run_with(&in_main(body), 1_000_000);
+        assert_eq!(c.diagnostics[0].code, Code::E401, "{body}");
+        let contexts = c.evaluation.as_ref().unwrap().program.contexts.len();
+        assert!(contexts <= 2, "{body}: {contexts} context nodes kept");
+    }
+    // A loop that moves keeps one context per pass that moved, and ends at the motion cap.
+    let (c, _) = run_with(&in_main("  LOOP\n    WAIT 0s\n  END"), u64::MAX);
+    assert_eq!(c.diagnostics.len(), 1);
+    assert_eq!(c.diagnostics[0].code, Code::E401);
+    assert!(c.diagnostics[0].message.contains("more than 1000000 motions"), "{}", c.diagnostics[0].message);
+    assert_eq!(c.evaluation.as_ref().unwrap().program.motions.len(), eval::MAX_MOTIONS);
+}
+
+#[test]
 fn e401_step_budget() {
     assert_only(&in_main("  LOOP\n  END"), &[(Code::E401, 2)]);
     assert_only(&in_main("  WHILE TRUE DO\n    WAIT 0s\n  END"), &[(Code::E401, 3)]);

@@ -140,7 +140,7 @@ impl<'p> Evaluator<'p> {
                     self.state.acc = p;
                 }
             }
-            StmtKind::Magnet(on) => self.emit(MotionKind::Magnet(*on), s.span),
+            StmtKind::Magnet(on) => self.emit(MotionKind::Magnet(*on), s.span)?,
             StmtKind::Wait(e) => {
                 let t = self.quantity(e)?;
                 if t < 0.0 || t.is_nan() {
@@ -154,7 +154,7 @@ impl<'p> Evaluator<'p> {
                             .with_help("a wait must be at most 3600s; wait in a loop if you must wait longer"),
                     );
                 } else {
-                    self.emit(MotionKind::Wait(t), s.span);
+                    self.emit(MotionKind::Wait(t), s.span)?;
                 }
             }
             StmtKind::Print(values) => {
@@ -162,7 +162,7 @@ impl<'p> Evaluator<'p> {
                 for v in values {
                     parts.push(self.expr(v)?.to_string());
                 }
-                self.emit(MotionKind::Print(parts.join(" ")), s.span);
+                self.emit(MotionKind::Print(parts.join(" ")), s.span)?;
             }
             StmtKind::Assert { cond, message } => {
                 if !self.truth(cond)? {
@@ -192,7 +192,7 @@ impl<'p> Evaluator<'p> {
             pass += 1;
             let saved = self.push_context(Frame::Iteration { keyword, var: None, pass, line });
             let flow = self.block(body);
-            self.context = saved;
+            self.pop_context(saved);
             match flow? {
                 Flow::Break => return Ok(Flow::Normal),
                 Flow::Return(v) => return Ok(Flow::Return(v)),
@@ -256,7 +256,7 @@ impl<'p> Evaluator<'p> {
             self.declare(var, value)?;
             let flow = self.block(body);
             self.locals.pop();
-            self.context = saved;
+            self.pop_context(saved);
             match flow? {
                 Flow::Break => return Ok(Flow::Normal),
                 Flow::Return(v) => return Ok(Flow::Return(v)),
@@ -306,7 +306,7 @@ impl<'p> Evaluator<'p> {
         self.depth -= 1;
         self.locals.truncate(mark);
         self.frame_base = saved_base;
-        self.context = saved_ctx;
+        self.pop_context(saved_ctx);
         self.routine_name = caller;
         match flow? {
             Flow::Return(v) => Ok(v),

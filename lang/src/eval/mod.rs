@@ -36,6 +36,9 @@ use std::sync::Arc as Rc;
 
 /// The default step budget (`--max-steps`).
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+/// A program makes at most this many motions (moves, waits, magnet switches, prints): beyond,
+/// E401, so that an endless loop with a move ends with bounded memory.
+pub const MAX_MOTIONS: usize = 1_000_000;
 /// `main` runs at depth 1; a call that would reach this depth is E403.
 pub const MAX_DEPTH: usize = 257;
 /// Straight lines and arcs are checked at points no farther apart than this (mm).
@@ -94,6 +97,7 @@ pub fn evaluate(
             contexts: vec![ContextNode { parent: 0, frame: Frame::Root }],
         },
         context: 0,
+        kept: 0,
         state: MotionState {
             pos: robot.fk(home),
             joints: home,
@@ -157,6 +161,9 @@ struct Evaluator<'p> {
     routine_name: Rc<str>,
     out: MotionProgram,
     context: u32,
+    /// The highest context a motion refers to: nodes above it that were left again are dropped,
+    /// so a loop that emits nothing runs in constant memory.
+    kept: u32,
     state: MotionState,
     failures: Failures,
 }
@@ -172,6 +179,7 @@ impl Evaluator<'_> {
 
     fn step(&mut self, span: Span) -> R<()> {
         self.steps += 1;
+
         if self.steps > self.max_steps {
             let d = Diagnostic::new(
                 Code::E401,
@@ -199,6 +207,13 @@ impl Evaluator<'_> {
         saved
     }
 
+    /// Leaves the current context for `saved`, its parent; drops the nodes no motion refers to.
+    fn pop_context(&mut self, saved: u32) {
+        let left = self.context as usize;
+        self.context = saved;
+        self.out.contexts.truncate(left.max(self.kept as usize + 1));
+    }
+
     /// Records a motion error of a statement: the first one in full, later ones as a count.
     fn fail(&mut self, d: Diagnostic) {
         if !self.failures.count_again(&d) {
@@ -207,8 +222,15 @@ impl Evaluator<'_> {
         }
     }
 
-    fn emit(&mut self, kind: MotionKind, span: Span) {
+    fn emit(&mut self, kind: MotionKind, span: Span) -> R<()> {
+        if self.out.motions.len() >= MAX_MOTIONS {
+            let d = Diagnostic::new(Code::E401, span, format!("the program made more than {MAX_MOTIONS} motions"))
+                .with_help("is a loop with a move missing its exit? Split a longer job into several programs");
+            return Err(Stop(Box::new(self.with_context(d))));
+        }
+        self.kept = self.kept.max(self.context);
         self.out.motions.push(Motion { kind, span, line: self.source.line_of(span.start), context: self.context });
+        Ok(())
     }
 
     /// Stops evaluation at something the checker rules out: a bug in armc, not in the program.

@@ -220,7 +220,7 @@ impl<'p> Evaluator<'p> {
             acc,
             zone,
         };
-        self.emit(MotionKind::Move(Box::new(cmd)), span);
+        self.emit(MotionKind::Move(Box::new(cmd)), span)?;
         Ok(())
     }
 
