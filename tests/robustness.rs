@@ -249,3 +249,49 @@ fn plan_dt_is_at_least_a_tenth_of_a_millisecond() {
     let out = common::armc(&["plan", p, "--dt", "0.1ms"]);
     assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
 }
+
+/// Runs armc and returns its exit code and the highest peak resident memory (VmHWM, kB) seen
+/// while it ran (Linux: read from /proc every few milliseconds).
+#[cfg(target_os = "linux")]
+fn peak_rss_kb(args: &[&str]) -> (Option<i32>, u64) {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("armc runs");
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(kb) = text.lines().find_map(|l| l.strip_prefix("VmHWM:")) {
+                peak = peak.max(kb.trim().trim_end_matches("kB").trim().parse().unwrap_or(0));
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status.code(), peak);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn endless_loops_end_in_e401_within_bounded_memory() {
+    let empty = common::tmp("robust", "empty_loop.arm");
+    std::fs::write(&empty, "PROC main()\n  WHILE TRUE DO\n  END\nEND\n").unwrap();
+    let start = std::time::Instant::now();
+    let (code, kb) = peak_rss_kb(&["check", empty.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(kb > 0 && kb < 100_000, "an empty endless loop peaked at {kb} kB");
+    assert!(start.elapsed().as_secs() < 30);
+
+    let moving = common::tmp("robust", "moving_loop.arm");
+    std::fs::write(&moving, "PROC main()\n  LOOP\n    MOVJ HOME\n  END\nEND\n").unwrap();
+    let (code, kb) = peak_rss_kb(&["check", moving.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    // One million motions at most (E401): a few hundred bytes each.
+    assert!(kb > 0 && kb < 600_000, "an endless loop with a move peaked at {kb} kB");
+    let out = common::armc(&["check", "--format", "json", moving.to_str().unwrap()]);
+    assert!(common::stdout(&out).contains("more than 1000000 motions"), "{}", common::stdout(&out));
+}
