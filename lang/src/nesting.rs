@@ -23,23 +23,17 @@ pub fn too_deep(lexed: &Lexed) -> Option<Diagnostic> {
         if !std::mem::take(&mut line_start) {
             continue;
         }
-        match tok {
-            Tok::Kw(Kw::Proc | Kw::Func | Kw::If | Kw::While | Kw::For | Kw::Loop) => {
-                depth += 1;
-                if depth > MAX_BLOCK_DEPTH {
-                    return Some(
-                        Diagnostic::new(
-                            Code::E104,
-                            *span,
-                            format!("blocks nested deeper than {MAX_BLOCK_DEPTH} levels"),
-                        )
+        if matches!(tok, Tok::Kw(Kw::Proc | Kw::Func | Kw::If | Kw::While | Kw::For | Kw::Loop)) {
+            depth += 1;
+            if depth > MAX_BLOCK_DEPTH {
+                return Some(
+                    Diagnostic::new(Code::E104, *span, format!("blocks nested deeper than {MAX_BLOCK_DEPTH} levels"))
                         .with_primary(format!("block {depth} opens here"))
                         .with_help("move the inner blocks into a PROC or FUNC of their own"),
-                    );
-                }
+                );
             }
-            Tok::Kw(Kw::End) => depth = depth.saturating_sub(1),
-            _ => {}
+        } else if *tok == Tok::Kw(Kw::End) {
+            depth = depth.saturating_sub(1);
         }
     }
     None

@@ -121,7 +121,7 @@ fn the_default_tcp_speed_is_clamped_to_the_robots_limit() {
         assert!(ev.diagnostics.is_empty(), "{:?}", ev.diagnostics);
         match &ev.program.motions[0].kind {
             MotionKind::Move(m) => m.tcp_speed,
-            other => panic!("{other:?}"),
+            other @ (MotionKind::Wait(_) | MotionKind::Magnet(_) | MotionKind::Print(_)) => panic!("{other:?}"),
         }
     };
     assert_eq!(speed(&robot), eval::DEFAULT_TCP_SPEED_MM_S);

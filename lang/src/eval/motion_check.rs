@@ -22,7 +22,7 @@ pub const MAX_WAIT_S: f64 = 3600.0;
 
 impl<'p> Evaluator<'p> {
     pub(super) fn check_fraction(&mut self, p: f64, span: Span, what: &str) -> bool {
-        if p >= MIN_FRACTION && p <= 1.0 + 1e-12 {
+        if (MIN_FRACTION..=1.0 + 1e-12).contains(&p) {
             return true;
         }
         let msg = if p > 0.0 && p < MIN_FRACTION {
