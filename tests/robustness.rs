@@ -295,3 +295,25 @@ fn endless_loops_end_in_e401_within_bounded_memory() {
     let out = common::armc(&["check", "--format", "json", moving.to_str().unwrap()]);
     assert!(common::stdout(&out).contains("more than 1000000 motions"), "{}", common::stdout(&out));
 }
+
+#[test]
+fn control_characters_reach_the_terminal_escaped() {
+    let program = common::tmp("robust", "esc.arm");
+    std::fs::write(
+        &program,
+        "PROC main()\n  PRINT \"a\u{1b}[31mred\u{7}\tb\"\n  ASSERT FALSE, \"x\u{1b}]0;t\u{7}\"\nEND\n",
+    )
+    .unwrap();
+    let out = common::armc(&["check", program.to_str().unwrap()]);
+    let err = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!err.contains('\u{1b}') && !err.contains('\u{7}'), "{err:?}");
+    assert!(err.contains("x\\u{1b}]0;t\\u{7}"), "{err}");
+
+    std::fs::write(&program, "PROC main()\n  PRINT \"a\u{1b}[31mred\u{7}\tb\"\nEND\n").unwrap();
+    let out = common::armc(&["plan", program.to_str().unwrap()]);
+    let err = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("a\\u{1b}[31mred\\u{7}\tb"), "{err:?}");
+    assert_eq!(armc::output::diag::escape_controls("a\nb\tc\u{7f}"), "a\nb\tc\\u{7f}");
+}

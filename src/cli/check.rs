@@ -55,7 +55,8 @@ pub fn check(files: Vec<PathBuf>, format: Format, program: &ProgramOpts) -> Exit
             let mut err = std::io::stderr().lock();
             for r in &results {
                 for d in &r.diagnostics {
-                    let _ = write!(err, "{}", diag::render(d, &r.source, color));
+                    let (d, safe) = diag::for_terminal(d, &r.source);
+                    let _ = write!(err, "{}", diag::render(&d, safe.as_ref().unwrap_or(&r.source), color));
                 }
             }
             let _ = writeln!(err, "{}", summary_line(results.len(), ok, bad));

@@ -42,7 +42,7 @@ pub fn plan(
         }
     }
     for (_, text) in plan.prints() {
-        eprintln!("{text}");
+        eprintln!("{}", armc::output::diag::escape_controls(text));
     }
     let mut sink: Box<dyn Write> = match output {
         Some(p) => match std::fs::File::create(p) {

@@ -55,7 +55,7 @@ pub fn run_port(
     let mut trouble_told = false;
     let result = host::run(port, baud, &plan, &host_opts, &STOP, &mut |e| match e {
         Event::Note(t) => say(&bar, &format!("armc run: {t}")),
-        Event::Print(t) => say(&bar, t),
+        Event::Print(t) => say(&bar, &armc::output::diag::escape_controls(t)),
         Event::Progress { done, total, tracking_deg } => {
             if let Some(b) = &bar {
                 b.set_length(total as u64);

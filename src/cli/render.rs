@@ -1,6 +1,6 @@
 //! What the commands show on the terminal: diagnostics, notes, a progress bar.
 
-use armc::output::diag::render;
+use armc::output::diag::{for_terminal, render};
 use armc_lang::{Diagnostic, SourceFile};
 use std::io::IsTerminal;
 
@@ -13,13 +13,17 @@ pub fn use_color() -> bool {
 pub fn print_diagnostics(diagnostics: &[Diagnostic], source: &SourceFile) {
     let color = use_color();
     for d in diagnostics {
-        eprint!("{}", render(d, source, color));
+        // Control characters in the program (ESC, BEL, …) are shown escaped, never sent raw.
+        let (d, safe) = for_terminal(d, source);
+        eprint!("{}", render(&d, safe.as_ref().unwrap_or(source), color));
     }
 }
 
 /// Prints a diagnostic that belongs to no source text.
 pub fn print_plain(d: &Diagnostic) {
-    eprint!("{}", render(d, &SourceFile::new("", ""), use_color()));
+    let empty = SourceFile::new("", "");
+    let (d, _) = for_terminal(d, &empty);
+    eprint!("{}", render(&d, &empty, use_color()));
 }
 
 /// Prints an E001 (a file that cannot be read or written).

@@ -47,7 +47,8 @@ pub fn run_sim(
         Err(status) => return status,
     };
     let bar = progress_bar("twin", 1000);
-    let prints: Vec<(f64, String)> = plan.prints().map(|(t, p)| (t, p.to_string())).collect();
+    let prints: Vec<(f64, String)> =
+        plan.prints().map(|(t, p)| (t, armc::output::diag::escape_controls(p).into_owned())).collect();
     let mut next_print = 0;
     let mut rows = Vec::new();
     let keep_rows = outputs.plot.is_some();

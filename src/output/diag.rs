@@ -67,3 +67,39 @@ pub fn render(d: &Diagnostic, src: &SourceFile, color: bool) -> String {
         Err(_) => format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message),
     }
 }
+
+/// Text for a terminal: control characters (C0 except line feed and tab, and DEL) are shown
+/// escaped, `\u{1b}`, so that a string in a program cannot drive the terminal.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t') || c == '\u{7f}';
+    if !text.contains(bad) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if bad(c) {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// A diagnostic and its source made safe for a terminal: messages escaped (see
+/// [`escape_controls`]), and each control character of the shown source replaced by `?` (one
+/// byte for one byte, so that every span still points where it did).
+pub fn for_terminal(d: &Diagnostic, src: &SourceFile) -> (Diagnostic, Option<SourceFile>) {
+    let mut d = d.clone();
+    d.message = escape_controls(&d.message).into_owned();
+    d.help = d.help.map(|h| escape_controls(&h).into_owned());
+    d.primary_label = d.primary_label.map(|h| escape_controls(&h).into_owned());
+    for l in &mut d.labels {
+        l.message = escape_controls(&l.message).into_owned();
+    }
+    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r') || c == '\u{7f}';
+    let safe = src.text.contains(bad).then(|| {
+        SourceFile::new(src.name.clone(), src.text.chars().map(|c| if bad(c) { '?' } else { c }).collect::<String>())
+    });
+    (d, safe)
+}
