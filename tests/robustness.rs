@@ -159,3 +159,161 @@ fn malformed_inputs_a_user_would_type() {
     assert_eq!(fe.diagnostics.len(), 1);
     assert_eq!(fe.diagnostics[0].code.as_str(), "E100");
 }
+
+mod common;
+
+fn codes_of(src: &str) -> Vec<&'static str> {
+    front_end(&SourceFile::new("t.arm", src)).diagnostics.iter().map(|d| d.code.as_str()).collect()
+}
+
+fn nested_ifs(n: usize) -> String {
+    format!("PROC main()\n{}  PRINT 1\n{}END\n", "IF TRUE THEN\n".repeat(n), "END\n".repeat(n))
+}
+
+#[test]
+fn nesting_is_bounded_before_any_tree_is_built() {
+    let limit = armc_lang::nesting::MAX_BLOCK_DEPTH;
+    // PROC main() is the first block.
+    assert_eq!(codes_of(&nested_ifs(limit - 1)), Vec::<&str>::new());
+    assert_eq!(codes_of(&nested_ifs(limit)), vec!["E104"]);
+    assert_eq!(codes_of(&nested_ifs(70_000)), vec!["E104"]);
+
+    let parens = |n: usize| format!("PROC main()\n  WAIT {}1s{}\nEND\n", "(".repeat(n), ")".repeat(n));
+    let negs = |n: usize| format!("PROC main()\n  PRINT {}1\nEND\n", "- ".repeat(n));
+    let max = armc_lang::lexer::MAX_NESTING;
+    for make in [&parens as &dyn Fn(usize) -> String, &negs] {
+        assert_eq!(codes_of(&make(max)), Vec::<&str>::new());
+        assert_eq!(codes_of(&make(max + 1)), vec!["E104"]);
+        assert_eq!(codes_of(&make(70_000)), vec!["E104"]);
+    }
+}
+
+#[test]
+fn seventy_thousand_nested_ifs_end_the_binary_with_e104() {
+    let path = common::tmp("robust", "deep.arm");
+    std::fs::write(&path, nested_ifs(70_000)).unwrap();
+    let start = std::time::Instant::now();
+    let out = common::armc(&["check", "--format", "json", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", common::stderr(&out));
+    assert!(common::stdout(&out).contains("\"E104\""), "{}", common::stdout(&out));
+    assert!(start.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let src = "\u{FEFF}PROC main()\n  PRINT 1\nEND\n";
+    assert_eq!(codes_of(src), Vec::<&str>::new());
+    // Spans still count the mark's bytes: an error on line 2 is at its place in the file.
+    let fe = front_end(&SourceFile::new("t.arm", "\u{FEFF}PROC main()\n  PRINT nowhere\nEND\n"));
+    let span = fe.diagnostics[0].span.unwrap();
+    assert_eq!(&fe.diagnostics[0].code.as_str(), &"E200");
+    assert_eq!(&"\u{FEFF}PROC main()\n  PRINT nowhere\nEND\n"[span.start..span.end], "nowhere");
+}
+
+#[test]
+fn fk_and_ik_take_numbers_with_units_and_refuse_nan_and_infinities() {
+    for args in
+        [&["fk", "0deg", "90deg", "-90deg"][..], &["fk", "0", "90", "-90"], &["fk", "0", "1.5707963268rad", "-90"]]
+    {
+        let out = common::armc(args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {}", common::stderr(&out));
+        assert_eq!(common::stdout(&out).trim(), "234.000 0.000 227.000", "{args:?}");
+    }
+    let a = common::armc(&["ik", "200mm", "0mm", "100mm"]);
+    let b = common::armc(&["ik", "20cm", "0", "100", "--robot", "eezybot-mk2"]);
+    assert_eq!(a.status.code(), Some(0), "{}", common::stderr(&a));
+    assert_eq!(common::stdout(&a), common::stdout(&b));
+    for args in [
+        &["fk", "nan", "90", "-90"][..],
+        &["fk", "0", "inf", "-90"],
+        &["fk", "0", "90", "-90mm"],
+        &["ik", "200", "0", "1e400mm"],
+    ] {
+        let out = common::armc(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(common::stderr(&out).contains("is not a finite number"), "{args:?}: {}", common::stderr(&out));
+        assert!(common::stdout(&out).is_empty());
+    }
+}
+
+#[test]
+fn plan_dt_is_at_least_a_tenth_of_a_millisecond() {
+    let program = common::tmp("robust", "dt.arm");
+    std::fs::write(&program, "PROC main()\n  WAIT 0.01s\nEND\n").unwrap();
+    let p = program.to_str().unwrap();
+    for dt in ["1e-300s", "0.09ms"] {
+        let out = common::armc(&["plan", p, "--dt", dt]);
+        assert_eq!(out.status.code(), Some(2), "{dt}");
+        assert!(common::stderr(&out).contains("at least 0.1ms"), "{}", common::stderr(&out));
+    }
+    let out = common::armc(&["plan", p, "--dt", "0.1ms"]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+}
+
+/// Runs armc and returns its exit code and the highest peak resident memory (VmHWM, kB) seen
+/// while it ran (Linux: read from /proc every few milliseconds).
+#[cfg(target_os = "linux")]
+fn peak_rss_kb(args: &[&str]) -> (Option<i32>, u64) {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_armc"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("armc runs");
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(kb) = text.lines().find_map(|l| l.strip_prefix("VmHWM:")) {
+                peak = peak.max(kb.trim().trim_end_matches("kB").trim().parse().unwrap_or(0));
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status.code(), peak);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn endless_loops_end_in_e401_within_bounded_memory() {
+    let empty = common::tmp("robust", "empty_loop.arm");
+    std::fs::write(&empty, "PROC main()\n  WHILE TRUE DO\n  END\nEND\n").unwrap();
+    let start = std::time::Instant::now();
+    let (code, kb) = peak_rss_kb(&["check", empty.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(kb > 0 && kb < 100_000, "an empty endless loop peaked at {kb} kB");
+    assert!(start.elapsed().as_secs() < 30);
+
+    let moving = common::tmp("robust", "moving_loop.arm");
+    std::fs::write(&moving, "PROC main()\n  LOOP\n    MOVJ HOME\n  END\nEND\n").unwrap();
+    let (code, kb) = peak_rss_kb(&["check", moving.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    // One million motions at most (E401): a few hundred bytes each.
+    assert!(kb > 0 && kb < 600_000, "an endless loop with a move peaked at {kb} kB");
+    let out = common::armc(&["check", "--format", "json", moving.to_str().unwrap()]);
+    assert!(common::stdout(&out).contains("more than 1000000 motions"), "{}", common::stdout(&out));
+}
+
+#[test]
+fn control_characters_reach_the_terminal_escaped() {
+    let program = common::tmp("robust", "esc.arm");
+    std::fs::write(
+        &program,
+        "PROC main()\n  PRINT \"a\u{1b}[31mred\u{7}\tb\"\n  ASSERT FALSE, \"x\u{1b}]0;t\u{7}\"\nEND\n",
+    )
+    .unwrap();
+    let out = common::armc(&["check", program.to_str().unwrap()]);
+    let err = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!err.contains('\u{1b}') && !err.contains('\u{7}'), "{err:?}");
+    assert!(err.contains("x\\u{1b}]0;t\\u{7}"), "{err}");
+
+    std::fs::write(&program, "PROC main()\n  PRINT \"a\u{1b}[31mred\u{7}\tb\"\nEND\n").unwrap();
+    let out = common::armc(&["plan", program.to_str().unwrap()]);
+    let err = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("a\\u{1b}[31mred\\u{7}\tb"), "{err:?}");
+    assert_eq!(armc::output::diag::escape_controls("a\nb\tc\u{7f}"), "a\nb\tc\\u{7f}");
+}
