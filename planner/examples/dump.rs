@@ -1,3 +1,6 @@
+//! Prints a plan piece by piece (each corner and body: length, limits, entry/exit speed, time),
+//! and with two more arguments the joints' speeds and accelerations every ms between two times:
+//! `cargo run -p armc-planner --example dump FILE.arm [FROM TO]`. A tool for planner work.
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 fn main() {
     let path = std::env::args().nth(1).unwrap();
