@@ -8,7 +8,7 @@
 //! Acceleration and jerk are lowered first; the speed only when that is not enough.
 
 use crate::curve::Curve;
-use crate::jet::Jet;
+use crate::jet::{self, Jet};
 use crate::profile::Limits;
 use armc_robot::Robot;
 
@@ -50,10 +50,16 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
     let joint_margin = if matches!(curve, Curve::Joint { .. }) { 1.0 } else { MARGIN };
     let tcp_margin = if matches!(curve, Curve::TcpQuintic(_)) { MARGIN } else { 1.0 };
     let mut joint = [[0.0f64; 3]; 3];
-    let mut tcp = [0.0f64; 3];
+    // Arc length is the parameter of every TCP curve: its first derivative is a unit vector.
+    let mut tcp = [1.0f64, 0.0, 0.0];
     for i in 0..=n {
-        let s = len * i as f64 / n as f64;
-        let jets = curve.actuated(robot, Jet([s, 1.0, 0.0, 0.0]));
+        let s = Jet([len * i as f64 / n as f64, 1.0, 0.0, 0.0]);
+        // The TCP's jets once, for its own bounds and for the joints'.
+        let p = curve.tcp(s);
+        let jets = match p {
+            Some(p) => jet::actuated(robot, p),
+            None => curve.actuated(robot, s),
+        };
         for k in 0..3 {
             for o in 0..3 {
                 let d = jets[k].0[o + 1];
@@ -63,12 +69,10 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
                 joint[k][o] = joint[k][o].max(d.abs() * joint_margin);
             }
         }
-        if let Some(p) = curve.tcp(Jet([s, 1.0, 0.0, 0.0])) {
-            for o in 0..3 {
+        if let Some(p) = p {
+            for o in 1..3 {
                 let norm = (0..3).map(|k| p[k].0[o + 1].powi(2)).sum::<f64>().sqrt();
-                // Arc length is the parameter of every TCP curve: its first derivative is a unit vector.
-                let margin = if o == 0 { 1.0 } else { tcp_margin };
-                tcp[o] = tcp[o].max(norm.min(if o == 0 { 1.0 } else { f64::INFINITY }) * margin);
+                tcp[o] = tcp[o].max(norm * tcp_margin);
             }
         }
     }
@@ -81,9 +85,9 @@ pub struct Bound {
     pub lim: Limits,
     /// The speed the TCP's speed cap alone allows (the programmed V, on a TCP curve).
     pub v_programmed: f64,
-    /// The speed the TCP's limits alone allow, its curvature included (infinite on joint curves):
-    /// a move slowed to this is slowed by its own curve (an arc's centripetal acceleration), not
-    /// by the joints.
+    /// The speed the TCP's limits alone allow, its curvature included, on a TCP curve slowed below
+    /// `v_programmed` (infinite otherwise): a move slowed to this is slowed by its own curve (an
+    /// arc's centripetal acceleration), not by the joints.
     pub v_tcp: f64,
 }
 
@@ -108,7 +112,12 @@ pub fn limits(robot: &Robot, curve: &Curve, len: f64, caps: &Caps, keep: f64, v_
     }
     let lim = solve(&coords, keep, v_max);
     let v_programmed = tcp_caps.map_or(lim.v, |t| t.v / tcp[0].max(1e-12));
-    let v_tcp = tcp_caps.map_or(f64::INFINITY, |t| solve(&[(tcp, t)], keep, v_max).v);
+    // What the TCP alone allows tells why a move is slowed; only a slowed move needs it.
+    let slowed = lim.v < v_programmed * (1.0 - 1e-9);
+    let v_tcp = match tcp_caps {
+        Some(t) if slowed => solve(&[(tcp, t)], keep, v_max).v,
+        _ => f64::INFINITY,
+    };
     Some(Bound { lim, v_programmed, v_tcp })
 }
 

@@ -138,19 +138,8 @@ mod tests {
             (0..MAX_STEPS_BETWEEN).flat_map(|_| contacts.after_step(&arm, None, 0.25, &plan)).collect();
         let hit = incidents.iter().find(|i| i.kind == IncidentKind::Collision).expect("a collision");
         assert!(hit.message.starts_with("the forearm") && hit.message.contains("hit part 'a'"), "{}", hit.message);
-        let mut report = RunReport {
-            backend: crate::report::Backend::Sim(crate::report::SimRun { physics_steps: 0 }),
-            duration_s: 0.0,
-            motions: 0,
-            max_tracking_error_deg: [0.0; 3],
-            max_tcp_error_mm: None,
-            final_joints_deg: plan.robot.home.joints_deg,
-            fault: None,
-            parts: Vec::new(),
-            mirror: None,
-            incidents: Vec::new(),
-            goals: None,
-        };
+        let backend = crate::report::Backend::Sim(crate::report::SimRun { physics_steps: 0 });
+        let mut report = RunReport::start(backend, &plan);
         assert!(record(&mut report, incidents));
         assert_eq!(report.fault.as_ref().map(|f| f.kind), Some(FaultKind::Collision));
         assert!(!report.ok());
