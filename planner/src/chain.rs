@@ -27,21 +27,29 @@ const SHRINK: f64 = 0.7;
 /// What happened to the program's zones, reported once for the whole program (W304).
 #[derive(Default)]
 struct ZoneReport {
-    /// Shrunk to half a neighbouring move: the first move's span, how many, the largest cut (mm).
-    halved: Option<(Span, usize, f64)>,
+    /// Shrunk to half a neighbouring move; `cut_mm`: the largest cut.
+    halved: Tally,
+    cut_mm: f64,
     /// Shrunk or dropped because the corner path would leave the workspace or break a limit.
-    limited: Option<(Span, usize, ())>,
+    limited: Tally,
     /// Not used: stopping at the target is faster than the corner path the limits allow.
-    stopped: Option<(Span, usize, ())>,
+    stopped: Tally,
     /// Not used: the path turns back on itself there.
-    turns_back: Option<(Span, usize, ())>,
+    turns_back: Tally,
 }
 
-fn count<T: Copy>(slot: &mut Option<(Span, usize, T)>, span: Span, v: T, merge: fn(T, T) -> T) {
-    *slot = Some(match *slot {
-        None => (span, 1, v),
-        Some((s, n, w)) => (s, n + 1, merge(w, v)),
-    });
+/// How many moves a zone rule touched, and the first of them.
+#[derive(Default, Clone, Copy)]
+struct Tally {
+    first: Option<Span>,
+    n: usize,
+}
+
+impl Tally {
+    fn add(&mut self, span: Span) {
+        self.first.get_or_insert(span);
+        self.n += 1;
+    }
 }
 
 /// What became of a zone.
@@ -366,7 +374,8 @@ impl Builder<'_> {
             let half = 0.5 * chord(&self.segments[i]).min(chord(&self.segments[j]));
             let mut z = zone;
             if z > half {
-                count(&mut self.zones.halved, self.segments[i].span, zone - half, f64::max);
+                self.zones.halved.add(self.segments[i].span);
+                self.zones.cut_mm = self.zones.cut_mm.max(zone - half);
                 z = half;
             }
             if z >= 0.05 {
@@ -404,14 +413,14 @@ impl Builder<'_> {
             match outcome {
                 Outcome::Built(c, zk) => {
                     if zk < z {
-                        count(&mut self.zones.limited, span, (), |_, _| ());
+                        self.zones.limited.add(span);
                     }
                     self.segments[i].zone_mm = Some(zk);
                     self.segments[j].pieces.push(Piece::new(c.curve, c.len, c.lim, true, c.rho));
                 }
-                Outcome::Limited => count(&mut self.zones.limited, span, (), |_, _| ()),
-                Outcome::Stopped => count(&mut self.zones.stopped, span, (), |_, _| ()),
-                Outcome::TurnsBack => count(&mut self.zones.turns_back, span, (), |_, _| ()),
+                Outcome::Limited => self.zones.limited.add(span),
+                Outcome::Stopped => self.zones.stopped.add(span),
+                Outcome::TurnsBack => self.zones.turns_back.add(span),
             }
         }
     }
@@ -577,13 +586,13 @@ impl Builder<'_> {
             let Some(Body { curve, len, lim, .. }) = self.originals[i].clone() else { continue };
             self.segments[i].pieces = vec![Piece::new(curve, len, lim, false, 1.0)];
             if self.segments[i].zone_mm.take().is_some() {
-                count(&mut self.zones.stopped, self.segments[i].span, (), |_, _| ());
+                self.zones.stopped.add(self.segments[i].span);
             }
         }
         // The move before the chain's first corner flew by too.
         if let Some(&first) = moves.first() {
             if self.segments[first].zone_mm.take().is_some() {
-                count(&mut self.zones.stopped, self.segments[first].span, (), |_, _| ());
+                self.zones.stopped.add(self.segments[first].span);
             }
         }
     }
@@ -635,34 +644,21 @@ impl Builder<'_> {
     fn report_zones(&mut self) {
         let z = &self.zones;
         let plural = |n: usize| if n == 1 { "1 move".to_string() } else { format!("{n} moves") };
-        let mut parts = Vec::new();
-        let mut first: Option<Span> = None;
-        let mut earliest = |s: Span| first = Some(first.map_or(s, |f: Span| if s.start < f.start { s } else { f }));
-        if let Some((span, n, cut)) = z.halved {
-            earliest(span);
-            parts.push(format!("shrunk to half of a neighbouring move on {} (by up to {cut:.1}mm)", plural(n)));
-        }
-        if let Some((span, n, ())) = z.stopped {
-            earliest(span);
-            parts.push(format!(
-                "not used on {}: stopping at the target is faster than a corner path so tight at that speed",
-                plural(n)
-            ));
-        }
-        if let Some((span, n, ())) = z.turns_back {
-            earliest(span);
-            parts.push(format!(
-                "not used on {}: the path turns back on itself there (the robot stops to turn)",
-                plural(n)
-            ));
-        }
-        if let Some((span, n, ())) = z.limited {
-            earliest(span);
-            parts.push(format!(
-                "shrunk or dropped on {}: the corner path would leave the workspace or break a joint limit",
-                plural(n)
-            ));
-        }
+        let reasons = [
+            (z.halved, format!("shrunk to half of a neighbouring move on {{}} (by up to {:.1}mm)", z.cut_mm)),
+            (
+                z.stopped,
+                "not used on {}: stopping at the target is faster than a corner path so tight at that speed".into(),
+            ),
+            (z.turns_back, "not used on {}: the path turns back on itself there (the robot stops to turn)".into()),
+            (
+                z.limited,
+                "shrunk or dropped on {}: the corner path would leave the workspace or break a joint limit".into(),
+            ),
+        ];
+        let parts: Vec<String> =
+            reasons.iter().filter(|(t, _)| t.n > 0).map(|(t, text)| text.replacen("{}", &plural(t.n), 1)).collect();
+        let first = reasons.iter().filter_map(|(t, _)| t.first).min_by_key(|s| s.start);
         let Some(span) = first else { return };
         self.diagnostics.push(
             Diagnostic::new(Code::W304, span, format!("ZONE {} (the first here)", parts.join("; ")))
