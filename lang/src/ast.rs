@@ -169,6 +169,8 @@ pub struct Move {
     pub speed: Option<Expr>,
     pub acc: Option<Expr>,
     pub zone: Option<Zone>,
+    /// `WOBJ=f`: the target and via point are in frame f.
+    pub wobj: Option<Expr>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -379,6 +381,9 @@ impl Numbering {
                 }
                 if let Some(Zone::Radius(z)) = &mut m.zone {
                     self.expr(z);
+                }
+                if let Some(w) = &mut m.wobj {
+                    self.expr(w);
                 }
             }
             StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Magnet(_) | StmtKind::Broken => {}

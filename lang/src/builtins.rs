@@ -50,6 +50,10 @@ builtins! {
     Atan2 = "atan2",
     Round = "round",
     Floor = "floor",
+    // Work-object frames (docs/language.md, 'Frames').
+    Frame = "frame",
+    ToBase = "tobase",
+    InFrame = "inframe",
 }
 
 /// The built-in of this (lower-cased) name.
@@ -101,6 +105,8 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
         Builtin::CurPos => exact(args, &[], T::Pose),
         Builtin::Sin | Builtin::Cos | Builtin::Tan => exact(args, &[a], T::NUMBER),
         Builtin::Round | Builtin::Floor => exact(args, &[T::NUMBER], T::NUMBER),
+        Builtin::Frame => exact(args, &[l, l, l, a], T::Frame),
+        Builtin::ToBase | Builtin::InFrame => exact(args, &[T::Frame, T::Pose], T::Pose),
         Builtin::Abs => {
             if args.len() != 1 {
                 return Err(CallError::Arity("1 argument".into()));
@@ -143,7 +149,7 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
                         help: Some(format!("the square root of {} has no unit", Dim::unit_text(d))),
                     }),
                 },
-                T::Percent | T::Bool | T::Str | T::Pose | T::Joints => {
+                T::Percent | T::Bool | T::Str | T::Pose | T::Joints | T::Frame => {
                     Err(CallError::Type { arg: 0, expected: "a number or a quantity".into(), help: None })
                 }
             }

@@ -13,6 +13,8 @@ pub enum Type {
     Str,
     Pose,
     Joints,
+    /// A work-object frame: a translation and a rotation about z (`FRAME(x, y, z, yaw)`).
+    Frame,
     /// The type of an expression that already has an error; it matches everything, so one
     /// mistake is reported once.
     Error,
@@ -37,12 +39,13 @@ impl Type {
             "STRING" => Type::Str,
             "POSE" => Type::Pose,
             "JOINTS" => Type::Joints,
+            "FRAME" => Type::Frame,
             _ => return None,
         })
     }
 
     pub const NAMES: &'static str =
-        "NUMBER, LENGTH, ANGLE, TIME, SPEED, ANGSPEED, ACCEL, ANGACCEL, PERCENT, BOOL, STRING, POSE, JOINTS";
+        "NUMBER, LENGTH, ANGLE, TIME, SPEED, ANGSPEED, ACCEL, ANGACCEL, PERCENT, BOOL, STRING, POSE, JOINTS, FRAME";
 
     pub fn is_error(self) -> bool {
         self == Type::Error
@@ -64,7 +67,9 @@ impl Type {
             Type::Quantity(d) if d == Dim::ACCEL => "mm/s2",
             Type::Quantity(d) if d == Dim::ANGACCEL => "deg/s2",
             Type::Percent => "%",
-            Type::Quantity(_) | Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::Error => return None,
+            Type::Quantity(_) | Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::Frame | Type::Error => {
+                return None
+            }
         })
     }
 }
@@ -78,6 +83,7 @@ impl fmt::Display for Type {
             Type::Str => f.write_str("STRING"),
             Type::Pose => f.write_str("POSE"),
             Type::Joints => f.write_str("JOINTS"),
+            Type::Frame => f.write_str("FRAME"),
             Type::Error => f.write_str("an invalid value"),
         }
     }

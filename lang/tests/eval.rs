@@ -352,6 +352,9 @@ fn example(b: armc_lang::builtins::Builtin, home: &str, fk_home: &str) -> (&'sta
         B::Atan2 => ("ATAN2(1mm, 1mm)", "45deg"),
         B::Round => ("ROUND(2.5)", "3"),
         B::Floor => ("FLOOR(2.7)", "2"),
+        B::Frame => ("FRAME(1mm, 2mm, 3mm, 90deg)", "FRAME(1mm, 2mm, 3mm, 90deg)"),
+        B::ToBase => ("TOBASE(FRAME(100mm, 0mm, 5mm, 90deg), POSE(10mm, 0mm, 1mm))", "POSE(100mm, 10mm, 6mm)"),
+        B::InFrame => ("INFRAME(FRAME(100mm, 0mm, 5mm, 90deg), POSE(100mm, 10mm, 6mm))", "POSE(10mm, 0mm, 1mm)"),
     };
     (call, shown.to_string())
 }

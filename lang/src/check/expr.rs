@@ -91,10 +91,13 @@ impl Checker<'_> {
                 let (fields, ty): (&[&str], Type) = match t {
                     Type::Pose => (&["x", "y", "z"], Type::LENGTH),
                     Type::Joints => (&["j1", "j2", "j3"], Type::ANGLE),
+                    Type::Frame if field.name == "yaw" => (&["yaw"], Type::ANGLE),
+                    Type::Frame => (&["x", "y", "z", "yaw"], Type::LENGTH),
                     Type::Error => return Type::Error,
                     other @ (Type::Quantity(_) | Type::Percent | Type::Bool | Type::Str) => {
-                        self.err(Code::E201, field.span, format!("{other} has no fields")).help =
-                            Some("fields belong to POSE (x, y, z) and JOINTS (j1, j2, j3)".into());
+                        self.err(Code::E201, field.span, format!("{other} has no fields")).help = Some(
+                            "fields belong to POSE (x, y, z), JOINTS (j1, j2, j3) and FRAME (x, y, z, yaw)".into(),
+                        );
                         return Type::Error;
                     }
                 };
@@ -110,7 +113,7 @@ impl Checker<'_> {
                 let t = self.expr(x);
                 match t {
                     Type::Quantity(_) | Type::Percent | Type::Error => t,
-                    other @ (Type::Bool | Type::Str | Type::Pose | Type::Joints) => {
+                    other @ (Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::Frame) => {
                         self.mismatch(x.span, "a number or a quantity", other).primary_label =
                             Some("cannot be negated".into());
                         Type::Error
@@ -154,7 +157,7 @@ impl Checker<'_> {
                     && match a {
                         Quantity(_) | Percent => true,
                         Type::Bool | Type::Str => matches!(op, BinOp::Eq | BinOp::Ne),
-                        Type::Pose | Type::Joints | Type::Error => false,
+                        Type::Pose | Type::Joints | Type::Frame | Type::Error => false,
                     };
                 if ok {
                     return Type::Bool;

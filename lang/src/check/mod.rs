@@ -14,6 +14,7 @@ mod call;
 mod checked;
 mod const_order;
 mod expr;
+mod frames;
 mod globals;
 mod scope;
 mod stmt;

@@ -272,11 +272,7 @@ impl Checker<'_> {
             }
             StmtKind::Move(m) => {
                 self.no_effects_in_func(s.span, m.kind.keyword());
-                let targets = [Type::Pose, Type::Joints];
-                if let Some(via) = &m.via {
-                    self.expect_one_of(via, &targets, "a via point");
-                }
-                self.expect_one_of(&m.target, &targets, "a target");
+                self.move_points(m);
                 if let Some(v) = &m.speed {
                     if m.kind == MoveKind::Joint {
                         self.expect_one_of(v, &[Type::Percent, Type::ANGSPEED], "VJ");

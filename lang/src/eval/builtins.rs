@@ -2,7 +2,7 @@
 //! added to the table cannot be left without one.
 
 use super::failures::reach_error;
-use super::{stop, Evaluator, Stop, Value, R};
+use super::{stop, Evaluator, Stop, Value, WorkFrame, R};
 use crate::ast::Expr;
 use crate::builtins::Builtin;
 use crate::diag::Code;
@@ -103,6 +103,19 @@ impl<'p> Evaluator<'p> {
             }
             Builtin::Round => Value::Q(num(self, 0)?.round(), Dim::NUMBER),
             Builtin::Floor => Value::Q(num(self, 0)?.floor(), Dim::NUMBER),
+            Builtin::Frame => {
+                let yaw = num(self, 3)?;
+                let w = WorkFrame::new(num(self, 0)?, num(self, 1)?, num(self, 2)?, yaw);
+                if !w.origin.iter().all(|v| v.is_finite()) || !yaw.is_finite() {
+                    return domain(self, "the result is too large to be a frame".into());
+                }
+                Value::Frame(w)
+            }
+            Builtin::ToBase | Builtin::InFrame => {
+                let Some(Value::Frame(w)) = vals.first() else { return Err(bad(self, "a FRAME")) };
+                let p = pose(self, 1)?;
+                finite_pose(self, if b == Builtin::ToBase { w.to_base(p) } else { w.in_frame(p) })?
+            }
         })
     }
 }

@@ -128,7 +128,8 @@ impl<'p> Evaluator<'p> {
                 | Value::Bool(_)
                 | Value::Str(_)
                 | Value::Pose(_)
-                | Value::Joints(_)) => {
+                | Value::Joints(_)
+                | Value::Frame(_)) => {
                     if let Some(j) = self.joint_speed(&other, e.span)? {
                         self.state.vj = j;
                     }
@@ -372,13 +373,17 @@ impl<'p> Evaluator<'p> {
                     (Value::Joints(j), "j1") => Value::Q(j[0], Dim::ANGLE),
                     (Value::Joints(j), "j2") => Value::Q(j[1], Dim::ANGLE),
                     (Value::Joints(j), "j3") => Value::Q(j[2], Dim::ANGLE),
+                    (Value::Frame(w), "x") => Value::Q(w.origin[0], Dim::LENGTH),
+                    (Value::Frame(w), "y") => Value::Q(w.origin[1], Dim::LENGTH),
+                    (Value::Frame(w), "z") => Value::Q(w.origin[2], Dim::LENGTH),
+                    (Value::Frame(w), "yaw") => Value::Q(w.yaw_deg, Dim::ANGLE),
                     _ => return Err(self.internal(field.span, &format!("no field `{}` here", field.name))),
                 }
             }
             ExprKind::Neg(x) => match self.expr(x)? {
                 Value::Q(v, d) => Value::Q(-v, d),
                 Value::Pct(v) => Value::Pct(-v),
-                Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) => {
+                Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) | Value::Frame(_) => {
                     return Err(self.internal(x.span, "negating a value that is not a number"))
                 }
             },

@@ -9,16 +9,18 @@
 //! ([`Checked`]): locals by slot, constants and routines by item, built-ins by [`Builtin`].
 //! The files: `value` (values and their display), `interp` (statements and expressions),
 //! `builtins` (the built-in functions), `motion_check` (motion statements against the robot),
-//! `failures` (motion errors, counted per place).
+//! `failures` (motion errors, counted per place), `frame` (work-object frames).
 //!
 //! [`Builtin`]: crate::builtins::Builtin
 
 mod builtins;
 mod failures;
+mod frame;
 mod interp;
 mod motion_check;
 mod value;
 
+pub use frame::{FrameUse, WorkFrame};
 pub use value::Value;
 
 /// The crate's number formatter under its earlier name, for the planner and the command line.

@@ -2,6 +2,7 @@
 //! targets reachable (E300, E301), straight lines and arcs inside the workspace (E302, E304).
 
 use super::failures::reach_error;
+use super::frame::{framed_reach_error, FrameUse};
 use super::{Evaluator, Value, PATH_CHECK_STEP_MM, R};
 use crate::ast::{Move, MoveKind, Zone};
 use crate::diag::{Code, Diagnostic};
@@ -73,22 +74,36 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             }
-            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) => {
+            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) | Value::Frame(_) => {
                 return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s"))
             }
         })
     }
 
     /// The joints and position of a target, or the reason it cannot be reached (reported).
-    fn resolve_target(&mut self, v: &Value, span: Span, stmt: Span, what: &str) -> R<Option<(Point, Joints)>> {
+    /// With a frame, a POSE is in that frame and is resolved at its base coordinates.
+    fn resolve_target(
+        &mut self,
+        v: &Value,
+        span: Span,
+        stmt: Span,
+        what: &str,
+        frame: Option<&FrameUse>,
+    ) -> R<Option<(Point, Joints)>> {
         Ok(match v {
-            Value::Pose(p) => match self.robot.ik(*p) {
-                Ok(q) => Some((*p, q)),
-                Err(e) => {
-                    self.fail(reach_error(e, stmt, span, what, *p));
-                    None
+            Value::Pose(p) => {
+                let base = frame.map_or(*p, |f| f.frame.to_base(*p));
+                match self.robot.ik(base) {
+                    Ok(q) => Some((base, q)),
+                    Err(e) => {
+                        self.fail(match frame {
+                            Some(f) => framed_reach_error(e, stmt, span, what, *p, base, f),
+                            None => reach_error(e, stmt, span, what, *p),
+                        });
+                        None
+                    }
                 }
-            },
+            }
             Value::Joints(q) => match self.robot.check_limits(*q) {
                 Ok(()) => Some((self.robot.fk(*q), *q)),
                 Err(b) => {
@@ -99,7 +114,7 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             },
-            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {
+            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) => {
                 return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS")))
             }
         })
@@ -111,6 +126,7 @@ impl<'p> Evaluator<'p> {
             None => None,
         };
         let target = self.expr(&m.target)?;
+        let frame = self.wobj(m)?;
         let mut ok = true;
         let mut tcp_speed = self.state.v;
         let mut joint_speed = self.state.vj;
@@ -151,22 +167,22 @@ impl<'p> Evaluator<'p> {
         };
         let via_resolved = match &via {
             Some((v, vspan)) => {
-                let r = self.resolve_target(v, *vspan, span, "the via point")?;
+                let r = self.resolve_target(v, *vspan, span, "the via point", frame.as_ref())?;
                 ok &= r.is_some();
                 r
             }
             None => None,
         };
-        let resolved = self.resolve_target(&target, m.target.span, span, "the target")?;
+        let resolved = self.resolve_target(&target, m.target.span, span, "the target", frame.as_ref())?;
         let start = self.state.pos;
         let start_joints = self.state.joints;
         let start_ok = self.state.pos_ok;
         let Some((point, joints)) = resolved else {
             // CURPOS() is the programmed target even when it cannot be reached.
             match target {
-                Value::Pose(p) => self.state.pos = p,
+                Value::Pose(p) => self.state.pos = frame.as_ref().map_or(p, |f| f.frame.to_base(p)),
                 Value::Joints(q) => self.state.pos = self.robot.fk(q),
-                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {}
+                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) => {}
             }
             self.state.pos_ok = false;
             return Ok(());
@@ -179,7 +195,7 @@ impl<'p> Evaluator<'p> {
                 match Arc::through(start, vp, point) {
                     Ok(arc) => {
                         if start_ok && ok {
-                            ok &= self.check_path(span, |t| arc.at(t), arc.length());
+                            ok &= self.check_path(span, |t| arc.at(t), arc.length(), frame.as_ref());
                         }
                     }
                     Err(d) => {
@@ -203,7 +219,7 @@ impl<'p> Evaluator<'p> {
             }
         } else if m.kind == MoveKind::Linear && start_ok && ok {
             let len = geometry::dist(start, point);
-            ok &= self.check_path(span, |t| geometry::lerp(start, point, t), len);
+            ok &= self.check_path(span, |t| geometry::lerp(start, point, t), len, frame.as_ref());
         }
         if !ok {
             return Ok(());
@@ -225,7 +241,8 @@ impl<'p> Evaluator<'p> {
     }
 
     /// Checks points along a path no more than [`PATH_CHECK_STEP_MM`] apart (E302).
-    fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64) -> bool {
+    /// A framed move's message gives the point in its frame too.
+    fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64, frame: Option<&FrameUse>) -> bool {
         let n = (length / PATH_CHECK_STEP_MM).ceil().max(1.0) as usize;
         let reach = self.robot.reach_check();
         for k in 1..n {
@@ -240,10 +257,14 @@ impl<'p> Evaluator<'p> {
                         Code::E302,
                         span,
                         format!(
-                            "the path leaves the workspace at ({:.1}, {:.1}, {:.1}) mm, {:.3} of the way: {}",
+                            "the path leaves the workspace at ({:.1}, {:.1}, {:.1}) mm{}, {:.3} of the way: {}",
                             p[0],
                             p[1],
                             p[2],
+                            frame.map_or(String::new(), |f| {
+                                let q = f.frame.in_frame(p);
+                                format!(" in base, ({:.1}, {:.1}, {:.1}) mm in {}", q[0], q[1], q[2], f.describe())
+                            }),
                             t,
                             e.describe()
                         ),

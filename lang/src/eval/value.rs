@@ -16,6 +16,8 @@ pub enum Value {
     Str(Rc<str>),
     Pose(Point),
     Joints(Joints),
+    /// A work-object frame.
+    Frame(super::WorkFrame),
 }
 
 impl std::fmt::Display for Value {
@@ -28,6 +30,7 @@ impl std::fmt::Display for Value {
             Value::Str(s) => f.write_str(s),
             Value::Pose(p) => write!(f, "POSE({}mm, {}mm, {}mm)", number(p[0]), number(p[1]), number(p[2])),
             Value::Joints(j) => write!(f, "JOINTS({}deg, {}deg, {}deg)", number(j[0]), number(j[1]), number(j[2])),
+            Value::Frame(w) => write!(f, "{w}"),
         }
     }
 }
