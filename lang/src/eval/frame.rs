@@ -67,14 +67,11 @@ impl<'p> Evaluator<'p> {
     /// The frame of a move's `WOBJ=`, with the name messages call it by; `None` without WOBJ.
     pub(super) fn wobj(&mut self, m: &'p Move) -> R<Option<FrameUse>> {
         let Some(e) = &m.wobj else { return Ok(None) };
-        let name = match &e.kind {
-            ExprKind::Name(n) => Some(n.name.clone()),
-            _ => None,
+        let name = if let ExprKind::Name(n) = &e.kind { Some(n.name.clone()) } else { None };
+        let Value::Frame(frame) = self.expr(e)? else {
+            return Err(self.internal(e.span, "WOBJ= is not a FRAME"));
         };
-        match self.expr(e)? {
-            Value::Frame(frame) => Ok(Some(FrameUse { frame, name })),
-            _ => Err(self.internal(e.span, "WOBJ= is not a FRAME")),
-        }
+        Ok(Some(FrameUse { frame, name }))
     }
 }
 
