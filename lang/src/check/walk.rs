@@ -105,7 +105,7 @@ pub(super) fn for_each_expr<'a>(s: &'a Stmt, f: &mut dyn FnMut(&'a Expr)) {
                 f(v);
             }
             f(&m.target);
-            for e in [&m.speed, &m.acc].into_iter().flatten() {
+            for e in [&m.speed, &m.acc, &m.wobj].into_iter().flatten() {
                 f(e);
             }
             if let Some(Zone::Radius(z)) = &m.zone {
