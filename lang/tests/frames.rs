@@ -95,7 +95,9 @@ fn frame_fields_have_their_types() {
     assert_eq!(d.code, Code::E200);
     assert_eq!(d.help.as_deref(), Some("its fields are x, y, z, yaw"));
     assert_eq!(diags(&in_main("  VAR f: FRAME = POSE(1mm, 2mm, 3mm)")), [(Code::E201, 3)]);
-    assert_eq!(diags(&in_main("  PRINT pallet = pallet")), [(Code::E201, 3)]);
+    let d = only(&in_main("  PRINT pallet = pallet"));
+    assert_eq!((d.code, d.message.as_str()), (Code::E201, "FRAME values cannot be compared with ="));
+    assert_eq!(d.help.as_deref(), Some("compare their fields"));
 }
 
 #[test]

@@ -163,8 +163,10 @@ impl Checker<'_> {
                     return Type::Bool;
                 }
                 if a == b {
+                    let help =
+                        if a == Type::Frame { "compare their fields" } else { "compare their fields, or use DIST" };
                     self.err(Code::E201, e.span, format!("{a} values cannot be compared with {}", op.symbol())).help =
-                        Some("compare their fields, or use DIST".into());
+                        Some(help.into());
                     return Type::Bool;
                 }
                 None
