@@ -183,6 +183,16 @@ impl ArmShapes {
         }
     }
 
+    /// The link lengths d1, d2, d3 the poses are built from (m).
+    pub fn link_lengths(&self) -> [f32; 3] {
+        self.d
+    }
+
+    /// The TCP (the magnet's face centre) in the tool's frame (m).
+    pub fn tcp_local(&self) -> Vector {
+        self.tcp_local
+    }
+
     /// The TCP (the magnet's face centre) for the tool's pose, metres.
     pub fn tcp(&self, links: &[Pose; 4]) -> Vector {
         links[3].transform_point(self.tcp_local)

@@ -212,6 +212,38 @@ pub enum Command {
         #[command(flatten)]
         program: ProgramOpts,
     },
+    /// See a program move: check, plan and run it on the digital twin as `run --sim` does, then
+    /// write one self-contained HTML page (no network needed to open it) that replays it in 3D —
+    /// the arm from the twin's own shapes, the cell, the planned path with its zones, the path the
+    /// twin followed, the parts, the incidents, the source with the running line; with --trace,
+    /// the real arm of a recorded run beside them.
+    #[command(
+        after_help = "Without -o the page is written beside the program (pick.arm → pick.view.html) and its path printed.\n\
+                      With --serve it is served on localhost (and written only with -o) until Ctrl-C.\n\
+                      Exit status: 0 the run completed, 1 the program has errors (no page), 2 usage or I/O error\n\
+                      (a trace that cannot be read included), 3 the run ended with a fault, an incident or a goal\n\
+                      not met (as run --sim; the page is written and shows it)."
+    )]
+    View {
+        /// The .arm file to view.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// Write the page here instead of beside the program.
+        #[arg(short = 'o', long = "output", value_name = "FILE.html")]
+        output: Option<PathBuf>,
+        /// A trace of the real arm (`armc run --port --trace`, with or without --mirror): shown as a
+        /// second arm on the same timeline, aligned to the program's start, with the gap per joint.
+        #[arg(long, value_name = "REAL.csv")]
+        trace: Option<PathBuf>,
+        /// Serve the page on localhost instead of only writing it: prints `serving http://…/`.
+        #[arg(long)]
+        serve: bool,
+        /// Where --serve listens (port 0: any free port).
+        #[arg(long, value_name = "ADDR", requires = "serve")]
+        addr: Option<String>,
+        #[command(flatten)]
+        program: ProgramOpts,
+    },
     /// Run the firmware's own logic on this computer behind a pseudo-terminal, as a stand-in for
     /// the ESP32: prints `port: /dev/pts/N` first, then serves until killed.
     #[command(allow_negative_numbers = true)]

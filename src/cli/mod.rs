@@ -15,6 +15,7 @@ mod program;
 mod render;
 mod run;
 mod sim;
+mod view;
 
 use args::{Cli, Command, ExperimentCommand};
 use clap::Parser;
@@ -66,6 +67,9 @@ pub fn main() -> ExitCode {
                     ExitCode::UsageOrIo
                 }
             }
+        }
+        Command::View { file, output, trace, serve, addr, program } => {
+            view::view(&file, &view::ViewOpts { output, trace, serve, addr }, &program)
         }
         Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes } => {
             emulate::emulate(&robot, log, start_joints, twin, flip_bytes, drop_bytes)

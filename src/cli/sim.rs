@@ -6,8 +6,10 @@ use super::program::load_plan_in_cell;
 use super::render::{print_io, print_plain, progress_bar, say};
 use super::run::RunOutputs;
 use armc::output::{plot, run};
+use armc_cell::scene::Scene;
 use armc_lang::{Code, Diagnostic};
-use armc_runtime::report::RunReport;
+use armc_planner::plan::Plan;
+use armc_runtime::report::{RunReport, TraceRow};
 use armc_runtime::twin::sim;
 use std::path::Path;
 
@@ -46,22 +48,13 @@ pub fn run_sim(
         Ok(o) => o,
         Err(status) => return status,
     };
-    let bar = progress_bar("twin", 1000);
-    let prints: Vec<(f64, String)> =
-        plan.prints().map(|(t, p)| (t, armc::output::diag::escape_controls(p).into_owned())).collect();
-    let mut next_print = 0;
     let mut rows = Vec::new();
     let keep_rows = outputs.plot.is_some();
-    let started = std::time::Instant::now();
-    let result = sim::run(
+    let (report, wall) = match twin_run(
         &plan,
         &scene,
-        sim::Options { realtime },
+        realtime,
         &mut |row| {
-            while next_print < prints.len() && prints[next_print].0 <= row.t {
-                say(&bar, &prints[next_print].1);
-                next_print += 1;
-            }
             if let Some(t) = trace.as_mut() {
                 t.row(row);
             }
@@ -69,24 +62,11 @@ pub fn run_sim(
                 rows.push(*row);
             }
         },
-        &mut |t, end| {
-            if let Some(b) = &bar {
-                b.set_position((t / end * 1000.0) as u64);
-                b.set_message(format!("{t:.1} / {end:.1} s"));
-            }
-        },
-    );
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let report = match result {
+        None,
+    ) {
         Ok(r) => r,
-        Err(e) => {
-            print_plain(&Diagnostic::whole_file(Code::E500, format!("cannot build the twin: {e}")));
-            return ExitCode::UsageOrIo;
-        }
+        Err(status) => return status,
     };
-    let wall = started.elapsed().as_secs_f64();
     if let Some(Err(status)) = trace.map(|t| t.finish()) {
         return status;
     }
@@ -112,7 +92,53 @@ pub fn run_sim(
     }
 }
 
-fn print_summary(path: &Path, r: &RunReport, wall: f64, tolerance: f64) {
+/// The plan on the twin in its scene, with the progress bar and the program's PRINTs as they
+/// are reached: `on_row` sees every trace row, `on_parts` (if given) the parts' poses after it.
+/// The report and the wall time it took, or the exit status (the twin could not be built).
+pub(super) fn twin_run(
+    plan: &Plan,
+    scene: &Scene,
+    realtime: bool,
+    on_row: &mut dyn FnMut(&TraceRow),
+    on_parts: Option<sim::OnParts>,
+) -> Result<(RunReport, f64), ExitCode> {
+    let bar = progress_bar("twin", 1000);
+    let prints: Vec<(f64, String)> =
+        plan.prints().map(|(t, p)| (t, armc::output::diag::escape_controls(p).into_owned())).collect();
+    let mut next_print = 0;
+    let started = std::time::Instant::now();
+    let result = sim::run_observed(
+        plan,
+        scene,
+        sim::Options { realtime },
+        &mut |row| {
+            while next_print < prints.len() && prints[next_print].0 <= row.t {
+                say(&bar, &prints[next_print].1);
+                next_print += 1;
+            }
+            on_row(row);
+        },
+        on_parts,
+        &mut |t, end| {
+            if let Some(b) = &bar {
+                b.set_position((t / end * 1000.0) as u64);
+                b.set_message(format!("{t:.1} / {end:.1} s"));
+            }
+        },
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(r) => Ok((r, started.elapsed().as_secs_f64())),
+        Err(e) => {
+            print_plain(&Diagnostic::whole_file(Code::E500, format!("cannot build the twin: {e}")));
+            Err(ExitCode::UsageOrIo)
+        }
+    }
+}
+
+pub(super) fn print_summary(path: &Path, r: &RunReport, wall: f64, tolerance: f64) {
     let e = r.max_tracking_error_deg;
     let j = r.final_joints_deg;
     println!(

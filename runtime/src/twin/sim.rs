@@ -31,6 +31,16 @@ fn metres(p: [f64; 3]) -> Vector {
     Vector::new((p[0] / 1000.0) as f32, (p[1] / 1000.0) as f32, (p[2] / 1000.0) as f32)
 }
 
+/// Where a part of the scene is: its centre (mm) and orientation (a unit quaternion x, y, z, w).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartPose {
+    pub center_mm: [f64; 3],
+    pub rotation: [f64; 4],
+}
+
+/// What sees the parts' poses after each trace row.
+pub type OnParts<'a> = &'a mut dyn FnMut(&[PartPose]);
+
 /// Runs a plan on the twin in a scene. `on_row` sees every trace row as it is made, and
 /// `progress` the simulated time now and in all.
 pub fn run(
@@ -38,6 +48,19 @@ pub fn run(
     scene: &Scene,
     options: Options,
     on_row: &mut dyn FnMut(&TraceRow),
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<RunReport, String> {
+    run_observed(plan, scene, options, on_row, None, progress)
+}
+
+/// As [`run`]; `on_parts`, if given, sees the poses of the scene's parts (in the scene's order)
+/// after every trace row, at the row's instant (`armc view` draws them).
+pub fn run_observed(
+    plan: &Plan,
+    scene: &Scene,
+    options: Options,
+    on_row: &mut dyn FnMut(&TraceRow),
+    mut on_parts: Option<OnParts>,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<RunReport, String> {
     let robot = &plan.robot;
@@ -146,6 +169,9 @@ pub fn run(
                 incident: new_incident(&report, &watch, &mut incidents_seen),
             };
             on_row(&last_row);
+            if let Some(f) = on_parts.as_mut() {
+                f(&part_poses(&arm, &parts));
+            }
             progress(t, end);
             if report.fault.is_some() {
                 report.duration_s = t;
@@ -171,6 +197,9 @@ pub fn run(
     // A collision found after the last row's step stops the run: its row closes the trace.
     if let Some(kind) = new_incident(&report, &watch, &mut incidents_seen) {
         on_row(&TraceRow { t: report.duration_s, incident: Some(kind), ..last_row });
+        if let Some(f) = on_parts.as_mut() {
+            f(&part_poses(&arm, &parts));
+        }
     }
     report.backend = Backend::Sim(SimRun { physics_steps });
     report.max_tcp_error_mm = Some(max_tcp_error_mm);
@@ -193,6 +222,17 @@ pub fn run(
         })
         .collect();
     Ok(report)
+}
+
+fn part_poses(arm: &Arm, parts: &[PartBody]) -> Vec<PartPose> {
+    parts
+        .iter()
+        .map(|p| {
+            let b = &arm.world.bodies[p.body];
+            let q = b.rotation();
+            PartPose { center_mm: mm(b.translation()), rotation: [q.x, q.y, q.z, q.w].map(f64::from) }
+        })
+        .collect()
 }
 
 /// The kind of the latest incident if any happened since `seen` were counted (collisions go to
