@@ -304,3 +304,43 @@ fn serve_answers_get_of_the_page_and_404_otherwise() {
     assert!(missing.starts_with("HTTP/1.1 404"), "{missing}");
     assert!(!root().join("examples/units_demo.view.html").exists(), "served, not written without -o");
 }
+
+#[test]
+fn zones_are_the_plans_fly_by_targets_with_their_radii() {
+    let out = tmp("view-zones", "shapes.html");
+    let o = armc(&["view", "examples/draw_shapes.arm", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (_, d) = data_of(&out);
+    let plan = plan_of("examples/draw_shapes.arm");
+    let expected: Vec<_> = plan.segments.iter().filter(|s| s.is_move() && s.zone_mm.is_some_and(|z| z > 0.0)).collect();
+    let zones = d["plan"]["zones"].as_array().unwrap();
+    assert!(!expected.is_empty());
+    assert_eq!(zones.len(), expected.len());
+    for (z, s) in zones.iter().zip(expected) {
+        let (p, fk) = (floats(&z["p"]), plan.robot.fk(s.q_end));
+        assert!((0..3).all(|k| (p[k] - fk[k]).abs() < 0.006), "{p:?} vs {fk:?}");
+        assert_eq!(z["r_mm"].as_f64().unwrap(), s.zone_mm.unwrap());
+    }
+    let moves = d["plan"]["moves"].as_array().unwrap();
+    assert_eq!(moves.len(), plan.segments.iter().filter(|s| s.is_move()).count());
+    assert!(moves.iter().any(|m| m["kind"] == "MOVC") && moves.iter().all(|m| m["line"].as_u64().is_some()));
+}
+
+/// The twin's own trace read as the "real" arm: on the same clock (offset 0) and no gap.
+#[test]
+fn the_twins_own_trace_as_the_real_arm_has_no_offset_and_no_gap() {
+    let trace = tmp("view-self", "sim.csv");
+    let o = armc(&["run", "--sim", "examples/units_demo.arm", "--trace", trace.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = tmp("view-self", "self.html");
+    let o = armc(&["view", "examples/units_demo.arm", "--trace", trace.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (_, d) = data_of(&out);
+    let offset = d["real"]["offset_s"].as_f64().unwrap();
+    assert!(offset.abs() < 0.002, "offset {offset} s");
+    let gap = floats(&d["real"]["gap_deg"]);
+    let worst = gap.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+    assert!(!gap.is_empty() && worst < 0.05, "the twin is {worst}° from itself");
+    let (rn, tn) = (d["real"]["n"].as_i64().unwrap(), d["twin"]["n"].as_i64().unwrap());
+    assert!((rn - tn).abs() <= 1, "{rn} real samples, {tn} of the twin");
+}

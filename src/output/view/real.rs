@@ -4,7 +4,7 @@
 //!
 //! The trace's clock starts when the host starts (a move to HOME may come first); the plan's at
 //! the program's start. The two are aligned where the commanded joints first leave the plan's
-//! starting joints after standing on them — the same instant as the plan's first movement.
+//! starting joints after standing on them: the plan's first movement ([`offset`]).
 
 use super::{round, rounded};
 use armc_planner::plan::Plan;
@@ -101,30 +101,39 @@ pub fn parse(text: &str) -> Result<Vec<Row>, TraceError> {
 /// How far (°) commanded joints may be from the plan's and still count as on them.
 const ON_DEG: f64 = 0.05;
 
-fn near(a: [f64; 3], b: [f64; 3]) -> bool {
-    (0..3).all(|k| (a[k] - b[k]).abs() <= ON_DEG)
+/// How far joints are from `start`: the largest of the three (°).
+fn away(a: [f64; 3], start: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - start[k]).abs()).fold(0.0, f64::max)
 }
 
-/// The trace's time of the plan's t = 0: where the commanded joints first leave the plan's
-/// start after standing on it, less the plan's own first movement's time. A plan that never
-/// moves, or a trace that never leaves: where the commands first reach the start.
+fn near(a: [f64; 3], start: [f64; 3]) -> bool {
+    away(a, start) <= ON_DEG
+}
+
+/// The trace's time of the plan's t = 0. The commanded joints first stand on the plan's start
+/// (after a move to HOME, if one came first), then leave it: the row where they have left is
+/// matched to the plan time where the plan is as far from its start (to 1 ms), on its way out.
+/// A plan that never moves, or a trace that never leaves: where the commands first reach the
+/// start; a trace that never stands on it: its first row.
 pub fn offset(plan: &Plan, rows: &[Row]) -> f64 {
     let start = plan.sample(0.0).joints;
     let start = [start[0], start[1], start[2]];
     let Some(on) = rows.iter().position(|r| near(r.cmd, start)) else {
         return rows[0].t;
     };
-    let leaves = rows[on..].iter().find(|r| !near(r.cmd, start));
-    // The plan's first movement, found as the trace's was: its first sample off the start.
+    let Some(left) = rows[on..].iter().find(|r| !near(r.cmd, start)) else {
+        return rows[on].t;
+    };
+    let far = away(left.cmd, start);
     let step = 0.001;
     let n = (plan.duration / step).ceil() as usize;
-    let plan_leaves = (0..=n).map(|k| k as f64 * step).find(|t| {
+    let as_far = (0..=n).map(|k| k as f64 * step).find(|t| {
         let q = plan.sample(*t).joints;
-        !near([q[0], q[1], q[2]], start)
+        away([q[0], q[1], q[2]], start) >= far - 1e-9
     });
-    match (leaves, plan_leaves) {
-        (Some(r), Some(t)) => r.t - t,
-        _ => rows[on].t,
+    match as_far {
+        Some(t) => left.t - t,
+        None => rows[on].t,
     }
 }
 

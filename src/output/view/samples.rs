@@ -164,3 +164,21 @@ impl Twin {
                "magnet": self.magnet, "parts": parts})
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_is_25_to_30_hz_and_coarser_only_for_long_runs() {
+        let row = 1.0 / 30.0;
+        assert_eq!(sample_dt(30.0, 4, row), row);
+        assert_eq!(sample_dt(600.0, 4, row), row, "a 10-minute run keeps every row");
+        assert_eq!(sample_dt(10.0, 0, 0.01), 0.04);
+        let long = sample_dt(4.0 * 3600.0, 20, row);
+        assert!(long > 0.5, "{long}");
+        assert!(((long / row) - (long / row).round()).abs() < 1e-9, "a whole multiple of the row period");
+        // The series stay within their budget.
+        assert!(4.0 * 3600.0 / long * (24.0 + 7.0 * 20.0) <= MAX_NUMBERS * 1.05);
+    }
+}
