@@ -229,10 +229,9 @@ fn a_real_trace_is_the_real_arm_aligned_to_the_plan_and_a_bad_one_is_named() {
     let plan = plan_of("examples/units_demo.arm");
     assert!(n as f64 * dt > plan.duration * 0.9, "{n} samples");
     // Aligned, the real arm follows the plan (the emulator's ideal servos lag by a report or two).
-    let t0 = real["t0_s"].as_f64().unwrap();
     let worst = (0..n)
         .map(|k| {
-            let s = plan.sample(t0 + k as f64 * dt);
+            let s = plan.sample(k as f64 * dt);
             (0..3).map(|j| (q[3 * k + j] - s.joints[j]).abs()).fold(0.0, f64::max)
         })
         .fold(0.0, f64::max);
@@ -240,7 +239,7 @@ fn a_real_trace_is_the_real_arm_aligned_to_the_plan_and_a_bad_one_is_named() {
     // Misaligned by half a second it would not be.
     let shifted = (0..n)
         .map(|k| {
-            let s = plan.sample(t0 + k as f64 * dt + 0.5);
+            let s = plan.sample(k as f64 * dt + 0.5);
             (0..3).map(|j| (q[3 * k + j] - s.joints[j]).abs()).fold(0.0, f64::max)
         })
         .fold(0.0, f64::max);

@@ -2,9 +2,36 @@
 //! three.js embedded) around the run's data as JSON — the arm's own collision pieces, the cell,
 //! the plan sampled, what the twin did, the real arm of a recorded trace, the incidents.
 //!
-//! The data's names are the page's contract (`viewer/viewer.js`): world frame z up, millimetres,
-//! degrees, seconds, quaternions `[x, y, z, w]`; series are flat arrays sampled every `dt_s`
-//! from t = 0.
+//! The data (`<script type="application/json" id="armc-data">`, every `<` written `\u003c`) is
+//! the page's contract (`viewer/viewer.js`). World frame z up, base at the origin; millimetres,
+//! degrees, seconds; quaternions `[x, y, z, w]`. A series holds `n` samples at t = k · `dt_s`
+//! from t = 0, flat (`joints_deg`: j1, j2, j3 of sample 0, then of sample 1, …), rounded to
+//! 0.01 mm and 0.001°.
+//!
+//! - `format` (`"armc-view 1"`), `title` (the program's file name), `source` (its text),
+//!   `exit_status` (as the command's), `duration_s` (the plan's or the run's, the longer).
+//! - `lines`: `[{line, t}]`, each source line (1-based) the plan runs, at its first start.
+//! - `arm`: `d_mm` (d1, d2, d3), `tcp_local_mm` (the TCP in the tool's frame),
+//!   `magnet_radius_mm`, `home_deg`, `robot`, and `pieces`: the twin's collision pieces
+//!   (`cell::arm::ArmShapes`), each a box `{link (0 turntable, 1 upper arm, 2 forearm, 3 tool
+//!   and magnet), link_name, name (the solid), half_mm, local: {p, q} (in its link's frame),
+//!   motion: "rigid" | "level" | {"parallel": hinge}}`, posed as `ArmShapes::pose_of` does.
+//! - `cell`: `floor_mm`; `solids` `[{name, kind: "table" | "fixture", half_mm, p, q}]`; `parts`
+//!   `[{name, half_mm, p (where it starts), magnetic, mass_g}]`; `goals` `[{name, part, p,
+//!   tolerance_mm}]`.
+//! - `plan`: `dt_s`, `n`, `joints_deg` (3n), `tcp_mm` (3n), `speed_mm_s` (n, the TCP's),
+//!   `magnet` (n of 0/1); `zones` `[{p (the fly-by target), r_mm, line}]`; `moves` `[{t, t_end,
+//!   line, kind: "MOVJ" | "MOVL" | "MOVC"}]`.
+//! - `twin`: `dt_s`, `n`, the measured `joints_deg`, `tcp_mm`, `magnet`, and `parts` `[{name,
+//!   p (3n), q (4n)}]` in the cell's order — the twin's rows (a whole multiple of its controller
+//!   period), up to where the run stopped (its settling time after the plan included).
+//! - `real`: null, or from `--trace`: `dt_s`, `n`, `offset_s` (the trace's time of the program's
+//!   start), `joints_deg`, `tcp_mm`, `gap_deg` (3n each; gap = twin − real: the mirror's where the
+//!   trace has its columns, else this run's twin).
+//! - `incidents`: `[{t, kind, line, message, p}]` in time order: the report's incidents and a
+//!   fault other than a collision (`following_error`, …), `p` the twin's TCP then.
+//!
+//! The sampling interval is 25–30 Hz, coarser for a long run ([`sample_dt`]).
 
 mod arm;
 mod page;

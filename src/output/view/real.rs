@@ -137,7 +137,8 @@ pub fn offset(plan: &Plan, rows: &[Row]) -> f64 {
     }
 }
 
-/// The real arm on the plan's clock, sampled every `dt` where the trace has rows.
+/// The real arm on the plan's clock, sampled every `dt` from t = 0 to the trace's last row (as the
+/// trace's first row before it begins: a trace recorded from the program's start has none such).
 pub struct Real {
     pub dt: f64,
     /// The trace's time of the plan's t = 0.
@@ -145,8 +146,6 @@ pub struct Real {
     joints: Vec<f64>,
     tcp: Vec<f64>,
     gap: Vec<f64>,
-    /// The plan time of the first sample (≥ 0).
-    t0: f64,
 }
 
 impl Real {
@@ -155,10 +154,8 @@ impl Real {
     pub fn new(plan: &Plan, rows: &[Row], dt: f64, twin_joints: &dyn Fn(f64) -> Option<[f64; 3]>) -> Real {
         let offset = offset(plan, rows);
         let (mut joints, mut tcp, mut gap) = (Vec::new(), Vec::new(), Vec::new());
-        // Samples from the first grid time the trace covers to its last row.
-        let first = ((rows[0].t - offset) / dt).ceil().max(0.0) as usize;
         let last_t = rows[rows.len() - 1].t - offset;
-        let mut k = first;
+        let mut k = 0;
         let mut i = 0;
         while k as f64 * dt <= last_t + 1e-9 {
             let t = k as f64 * dt;
@@ -179,7 +176,7 @@ impl Real {
             gap.extend(rounded(g.unwrap_or([0.0; 3]), 3));
             k += 1;
         }
-        Real { dt, offset, joints, tcp, gap, t0: first as f64 * dt }
+        Real { dt, offset, joints, tcp, gap }
     }
 
     pub fn len(&self) -> usize {
@@ -191,7 +188,7 @@ impl Real {
     }
 
     pub fn json(&self) -> Value {
-        json!({"dt_s": self.dt, "t0_s": round(self.t0, 6), "n": self.len(), "offset_s": round(self.offset, 4),
+        json!({"dt_s": self.dt, "n": self.len(), "offset_s": round(self.offset, 4),
                "joints_deg": self.joints, "tcp_mm": self.tcp, "gap_deg": self.gap})
     }
 }
