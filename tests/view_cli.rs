@@ -302,6 +302,12 @@ fn serve_answers_get_of_the_page_and_404_otherwise() {
     assert!(index.starts_with("HTTP/1.1 200 OK"));
     assert!(missing.starts_with("HTTP/1.1 404"), "{missing}");
     assert!(!root().join("examples/units_demo.view.html").exists(), "served, not written without -o");
+    // An address it cannot listen on is a usage error, before anything runs; --addr needs --serve.
+    let o = armc(&["view", "examples/units_demo.arm", "--serve", "--addr", "nonsense"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot listen on nonsense"), "{}", stderr(&o));
+    let o = armc(&["view", "examples/units_demo.arm", "--addr", "127.0.0.1:0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
 #[test]

@@ -221,4 +221,18 @@ mod tests {
         let nan = format!("{HEADER}\nNaN,0,0,0,,90,90,0,,-90,-90,0,,1,2,3,0\n");
         assert_eq!(parse(&nan).unwrap_err().line, 2);
     }
+
+    #[test]
+    fn the_mirrors_gap_is_read_where_it_was_compared() {
+        let mirror = "j1_twin_deg,j2_twin_deg,j3_twin_deg,j1_gap_deg,j2_gap_deg,j3_gap_deg";
+        let text = format!(
+            "{HEADER},{mirror}\n0.1,0,0,0,,90,90,0,,-90,-90,0,,1,2,3,0,,,,,,\n0.2,1,1,0,,90,90,0,,-90,-90,0,,1,2,3,1,1.5,90,-90,0.5,0,0.25\n"
+        );
+        let rows = parse(&text).unwrap();
+        assert_eq!(rows[0].gap, None, "not compared while brought HOME");
+        assert_eq!(rows[1].gap, Some([0.5, 0.0, 0.25]));
+        let bad = text.replace("0.5,0,0.25", "0.5,x,0.25");
+        let e = parse(&bad).unwrap_err();
+        assert!(e.line == 3 && e.message.contains("j2_gap_deg"), "{e}");
+    }
 }
