@@ -140,10 +140,12 @@ fn the_data_holds_every_piece_part_and_line_and_the_plan_and_twin_as_they_are() 
     // Every line with a motion, at its first motion's start.
     let plan = plan_of("examples/pick_and_place.arm");
     let lines = d["lines"].as_array().unwrap();
-    for s in &plan.segments {
+    for s in plan.segments.iter().filter(|s| s.kind != armc_planner::plan::SegmentKind::Print) {
         let l = lines.iter().find(|l| l["line"] == s.line).unwrap_or_else(|| panic!("line {} missing", s.line));
         assert!(l["t"].as_f64().unwrap() <= s.t_start + 1e-4);
     }
+    let kinds: Vec<&str> = d["plan"]["moves"].as_array().unwrap().iter().map(|m| m["kind"].as_str().unwrap()).collect();
+    assert!(kinds.contains(&"WAIT") && kinds.contains(&"MAGNET") && kinds.contains(&"MOVL"), "{kinds:?}");
     let first_pick = plan.segments.iter().find(|s| s.line == 15).unwrap().t_start;
     assert!((lines.iter().find(|l| l["line"] == 15).unwrap()["t"].as_f64().unwrap() - first_pick).abs() < 1e-4);
 
@@ -327,8 +329,14 @@ fn zones_are_the_plans_fly_by_targets_with_their_radii() {
         assert_eq!(z["r_mm"].as_f64().unwrap(), s.zone_mm.unwrap());
     }
     let moves = d["plan"]["moves"].as_array().unwrap();
-    assert_eq!(moves.len(), plan.segments.iter().filter(|s| s.is_move()).count());
-    assert!(moves.iter().any(|m| m["kind"] == "MOVC") && moves.iter().all(|m| m["line"].as_u64().is_some()));
+    let motions: Vec<_> = plan.segments.iter().filter(|s| s.kind != armc_planner::plan::SegmentKind::Print).collect();
+    assert_eq!(moves.len(), motions.len());
+    for (m, s) in moves.iter().zip(motions) {
+        assert_eq!(m["line"], s.line);
+        assert_eq!(m["kind"], s.kind.name().to_uppercase());
+        assert!((m["t"].as_f64().unwrap() - s.t_start).abs() < 1e-4);
+    }
+    assert!(moves.iter().any(|m| m["kind"] == "MOVC"));
 }
 
 /// The twin's own trace read as the "real" arm: on the same clock (offset 0) and no gap.

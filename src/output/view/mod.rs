@@ -10,7 +10,8 @@
 //!
 //! - `format` (`"armc-view 1"`), `title` (the program's file name), `source` (its text),
 //!   `exit_status` (as the command's), `duration_s` (the plan's or the run's, the longer).
-//! - `lines`: `[{line, t}]`, each source line (1-based) the plan runs, at its first start.
+//! - `lines`: `[{line, t}]`, each source line (1-based) with a motion (a segment of the plan
+//!   other than PRINT's: a move, a WAIT, a MAGNET), at its first motion's start.
 //! - `arm`: `d_mm` (d1, d2, d3), `tcp_local_mm` (the TCP in the tool's frame),
 //!   `magnet_radius_mm`, `home_deg`, `robot`, and `pieces`: the twin's collision pieces
 //!   (`cell::arm::ArmShapes`), each a box `{link (0 turntable, 1 upper arm, 2 forearm, 3 tool
@@ -21,7 +22,7 @@
 //!   tolerance_mm}]`.
 //! - `plan`: `dt_s`, `n`, `joints_deg` (3n), `tcp_mm` (3n), `speed_mm_s` (n, the TCP's),
 //!   `magnet` (n of 0/1); `zones` `[{p (the fly-by target), r_mm, line}]`; `moves` `[{t, t_end,
-//!   line, kind: "MOVJ" | "MOVL" | "MOVC"}]`.
+//!   line, kind: "MOVJ" | "MOVL" | "MOVC" | "WAIT" | "MAGNET"}]`, every motion in time order.
 //! - `twin`: `dt_s`, `n`, the measured `joints_deg`, `tcp_mm`, `magnet`, and `parts` `[{name,
 //!   p (3n), q (4n)}]` in the cell's order — the twin's rows (a whole multiple of its controller
 //!   period), up to where the run stopped (its settling time after the plan included).
@@ -43,7 +44,7 @@ pub use samples::{sample_dt, Twin};
 
 use armc_cell::arm::ArmShapes;
 use armc_cell::scene::Scene;
-use armc_planner::plan::Plan;
+use armc_planner::plan::{Plan, SegmentKind};
 use armc_runtime::report::{FaultKind, RunReport};
 use serde_json::{json, Value};
 
@@ -85,7 +86,7 @@ pub(crate) fn rounded<const N: usize>(v: [f64; N], digits: i32) -> [f64; N] {
 /// The page's data.
 pub fn data(i: &Inputs) -> Result<Value, String> {
     let mut lines: Vec<(usize, f64)> = Vec::new();
-    for s in &i.plan.segments {
+    for s in i.plan.segments.iter().filter(|s| s.kind != SegmentKind::Print) {
         if !lines.iter().any(|(l, _)| *l == s.line) {
             lines.push((s.line, s.t_start));
         }

@@ -2,7 +2,7 @@
 //! rounded to what the page shows (0.01 mm, 0.001°).
 
 use super::{round, rounded};
-use armc_planner::plan::Plan;
+use armc_planner::plan::{Plan, SegmentKind};
 use armc_robot::Joints;
 use armc_runtime::report::TraceRow;
 use armc_runtime::twin::sim::PartPose;
@@ -65,10 +65,12 @@ pub fn plan_json(plan: &Plan, dt: f64) -> Value {
             Some(json!({"p": rounded(plan.robot.fk(s.q_end), 2), "r_mm": round(r, 2), "line": s.line}))
         })
         .collect();
+    // The program's motions, as the run counts them: every segment but PRINT's (a WAIT and a
+    // MAGNET execute for their time too, and the page shows their line meanwhile).
     let moves: Vec<Value> = plan
         .segments
         .iter()
-        .filter(|s| s.is_move())
+        .filter(|s| s.kind != SegmentKind::Print)
         .map(|s| {
             json!({"t": round(s.t_start, 4), "t_end": round(s.t_end, 4), "line": s.line,
                    "kind": s.kind.name().to_uppercase()})
