@@ -357,3 +357,34 @@ fn the_twins_own_trace_as_the_real_arm_has_no_offset_and_no_gap() {
     let (rn, tn) = (d["real"]["n"].as_i64().unwrap(), d["twin"]["n"].as_i64().unwrap());
     assert!((rn - tn).abs() <= 1, "{rn} real samples, {tn} of the twin");
 }
+
+/// A fault that is not a collision (an arm too weak for its load) is on the page as an incident,
+/// where the TCP was; --robot and --scene are taken as by run --sim.
+#[test]
+fn a_following_error_is_an_incident_on_the_page() {
+    let scene = std::fs::read_to_string(root().join("examples/pick_and_place.scene.toml")).unwrap();
+    let heavy = tmp("view-heavy", "heavy.toml");
+    std::fs::write(&heavy, scene.replacen("mass_g = 63", "mass_g = 3000", 1)).unwrap();
+    let out = tmp("view-heavy", "heavy.html");
+    let o = armc(&[
+        "view",
+        "--robot",
+        "tests/fixtures/robots/strong-magnet.toml",
+        "examples/pick_and_place.arm",
+        "--scene",
+        heavy.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let (_, d) = data_of(&out);
+    assert_eq!(d["exit_status"], 3);
+    let fault = d["incidents"].as_array().unwrap().iter().find(|i| i["kind"] == "following_error").expect("the fault");
+    assert!(fault["message"].as_str().unwrap().contains("lags its setpoint"));
+    let (t, p) = (fault["t"].as_f64().unwrap(), floats(&fault["p"]));
+    let tw = &d["twin"];
+    let k = ((t / tw["dt_s"].as_f64().unwrap()).round() as usize).min(tw["n"].as_u64().unwrap() as usize - 1);
+    let at = &floats(&tw["tcp_mm"])[3 * k..3 * k + 3];
+    assert!((0..3).all(|j| (p[j] - at[j]).abs() < 5.0), "{p:?} vs the twin's {at:?}");
+    assert_eq!(d["cell"]["parts"][0]["mass_g"], 3000.0);
+}
