@@ -388,3 +388,51 @@ fn a_following_error_is_an_incident_on_the_page() {
     assert!((0..3).all(|j| (p[j] - at[j]).abs() < 5.0), "{p:?} vs the twin's {at:?}");
     assert_eq!(d["cell"]["parts"][0]["mass_g"], 3000.0);
 }
+
+/// A mirrored run's trace: the page's gap is the mirror's own (twin − measured) at each sample.
+#[cfg(unix)]
+#[test]
+fn a_mirrored_trace_gives_the_mirrors_gap() {
+    let emu = Emulator::start(&["--twin"]);
+    let trace = tmp("view-mirror", "mirror.csv");
+    let o =
+        armc(&["run", "--port", &emu.port, "--mirror", "examples/units_demo.arm", "--trace", trace.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    drop(emu);
+    let out = tmp("view-mirror", "mirror.html");
+    let o = armc(&["view", "examples/units_demo.arm", "--trace", trace.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (_, d) = data_of(&out);
+    let real = &d["real"];
+    let (dt, n, offset) =
+        (real["dt_s"].as_f64().unwrap(), real["n"].as_u64().unwrap() as usize, real["offset_s"].as_f64().unwrap());
+    let gap = floats(&real["gap_deg"]);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let rows: Vec<Vec<Option<f64>>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().ok()).collect()).collect();
+    let mut compared = 0;
+    for k in 0..n {
+        let tt = k as f64 * dt + offset;
+        let Some(i) = rows.windows(2).position(|w| w[0][0].unwrap() <= tt && tt <= w[1][0].unwrap()) else { continue };
+        let (a, b) = (&rows[i], &rows[i + 1]);
+        // The gap columns are the last three.
+        let (ga, gb) = (&a[a.len() - 3..], &b[b.len() - 3..]);
+        if ga.iter().chain(gb).any(Option::is_none) {
+            continue;
+        }
+        let (ta, tb) = (a[0].unwrap(), b[0].unwrap());
+        let f = if tb > ta { (tt - ta) / (tb - ta) } else { 0.0 };
+        for j in 0..3 {
+            let want = ga[j].unwrap() + (gb[j].unwrap() - ga[j].unwrap()) * f;
+            assert!(
+                (gap[3 * k + j] - want).abs() < 0.002,
+                "t = {}: j{} gap {} vs {want}",
+                k as f64 * dt,
+                j + 1,
+                gap[3 * k + j]
+            );
+        }
+        compared += 1;
+    }
+    assert!(compared > n / 2, "{compared} of {n} samples compared");
+}

@@ -235,10 +235,11 @@ pub enum Command {
         /// second arm on the same timeline, aligned to the program's start, with the gap per joint.
         #[arg(long, value_name = "REAL.csv")]
         trace: Option<PathBuf>,
-        /// Serve the page on localhost instead of only writing it: prints `serving http://…/`.
+        /// Serve the page on localhost until Ctrl-C (written too only with -o): prints
+        /// `serving http://ADDR/`; GET of / answers the page, anything else 404.
         #[arg(long)]
         serve: bool,
-        /// Where --serve listens (port 0: any free port).
+        /// Where --serve listens: 127.0.0.1:8765 by default (port 0: any free port).
         #[arg(long, value_name = "ADDR", requires = "serve")]
         addr: Option<String>,
         #[command(flatten)]
