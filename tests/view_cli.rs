@@ -197,6 +197,10 @@ fn the_data_holds_every_piece_part_and_line_and_the_plan_and_twin_as_they_are() 
     for (p, goal) in tw["parts"].as_array().unwrap().iter().zip(&scene.goals) {
         let (pp, pq) = (floats(&p["p"]), floats(&p["q"]));
         assert_eq!((pp.len(), pq.len()), (3 * tn, 4 * tn));
+        for q in pq.chunks(4) {
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((norm - 1.0).abs() < 1e-4, "{} turned by {q:?}", goal.part);
+        }
         let end = &pp[3 * tn - 3..];
         assert!(
             (0..3).all(|j| (end[j] - goal.center_mm[j]).abs() < goal.tolerance_mm),
