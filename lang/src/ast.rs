@@ -103,6 +103,12 @@ pub enum StmtKind {
         target: Ident,
         value: Box<Expr>,
     },
+    /// `a[i] = v`: one element of a VAR list.
+    AssignIndex {
+        target: Ident,
+        index: Box<Expr>,
+        value: Box<Expr>,
+    },
     Call {
         name: Ident,
         args: Vec<Expr>,
@@ -222,6 +228,13 @@ pub enum ExprKind {
         rhs: Box<Expr>,
     },
     Paren(Box<Expr>),
+    /// A list literal `[a, b, c]` (maybe empty).
+    List(Box<[Expr]>),
+    /// `a[i]`: the element at 1-based index `i`.
+    Index {
+        base: Box<Expr>,
+        index: Box<Expr>,
+    },
     /// A token that was already reported as a lexical error.
     Error,
 }
@@ -334,6 +347,11 @@ impl Numbering {
                 self.name(target);
                 self.expr(value);
             }
+            StmtKind::AssignIndex { target, index, value } => {
+                self.name(target);
+                self.expr(index);
+                self.expr(value);
+            }
             StmtKind::Call { name, args } => {
                 self.name(name);
                 args.iter_mut().for_each(|a| self.expr(a));
@@ -402,6 +420,11 @@ impl Numbering {
             ExprKind::Binary { lhs, rhs, .. } => {
                 self.expr(lhs);
                 self.expr(rhs);
+            }
+            ExprKind::List(items) => items.iter_mut().for_each(|a| self.expr(a)),
+            ExprKind::Index { base, index } => {
+                self.expr(base);
+                self.expr(index);
             }
             ExprKind::Number(..) | ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::Error => {}
         }

@@ -50,6 +50,10 @@ builtins! {
     Atan2 = "atan2",
     Round = "round",
     Floor = "floor",
+    // Lists (docs/language.md, 'Lists').
+    Len = "len",
+    Repeat = "repeat",
+    Append = "append",
 }
 
 /// The built-in of this (lower-cased) name.
@@ -143,11 +147,12 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
                         help: Some(format!("the square root of {} has no unit", Dim::unit_text(d))),
                     }),
                 },
-                T::Percent | T::Bool | T::Str | T::Pose | T::Joints => {
+                T::Percent | T::Bool | T::Str | T::Pose | T::Joints | T::List(_) => {
                     Err(CallError::Type { arg: 0, expected: "a number or a quantity".into(), help: None })
                 }
             }
         }
+        Builtin::Len | Builtin::Repeat | Builtin::Append => list_signature(b, args),
         Builtin::Atan2 => {
             if args.len() != 2 {
                 return Err(CallError::Arity("2 arguments".into()));
@@ -165,6 +170,53 @@ pub fn signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
                 });
             }
             Ok(a)
+        }
+    }
+}
+
+/// LEN(list), REPEAT(value, n) and APPEND(list, value) (a statement: the checker sees to that).
+fn list_signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> {
+    use crate::types::Elem;
+    let want = if b == Builtin::Len { 1 } else { 2 };
+    if args.len() != want {
+        return Err(CallError::Arity(format!("{want} argument{}", if want == 1 { "" } else { "s" })));
+    }
+    let list_of = |t: Type| match t {
+        Type::List(e) => Ok(Some(e)),
+        Type::Error => Ok(None),
+        _ => Err(CallError::Type { arg: 0, expected: "a list".into(), help: None }),
+    };
+    match b {
+        Builtin::Len => list_of(args[0].0).map(|_| Type::NUMBER),
+        Builtin::Repeat => {
+            let elem = match args[0].0 {
+                Type::Error => None,
+                t => match Elem::of(t) {
+                    Some(e) => Some(e),
+                    None => {
+                        return Err(CallError::Type {
+                            arg: 0,
+                            expected: "a value that is not a list".into(),
+                            help: Some("lists of lists are not supported".into()),
+                        })
+                    }
+                },
+            };
+            if !args[1].0.fits(Type::NUMBER) {
+                return Err(CallError::Type { arg: 1, expected: Type::NUMBER.to_string(), help: None });
+            }
+            Ok(elem.map(Type::List).unwrap_or(Type::Error))
+        }
+        _ => {
+            let Some(e) = list_of(args[0].0)? else { return Ok(Type::Error) };
+            if !args[1].0.fits(e.ty()) {
+                return Err(CallError::Type {
+                    arg: 1,
+                    expected: e.ty().to_string(),
+                    help: Some(format!("the list is {}", Type::List(e))),
+                });
+            }
+            Ok(Type::List(e))
         }
     }
 }

@@ -13,6 +13,8 @@ pub enum Type {
     Str,
     Pose,
     Joints,
+    /// `LIST OF T`: a list of values of one non-list type (docs/language.md, 'Lists').
+    List(Elem),
     /// The type of an expression that already has an error; it matches everything, so one
     /// mistake is reported once.
     Error,
@@ -27,7 +29,11 @@ impl Type {
     pub const ANGSPEED: Type = Type::Quantity(Dim::ANGSPEED);
 
     /// The type for a name written in a declaration (upper-case), if there is one.
+    /// `LIST OF T` is written with single spaces (the parser writes it so); a list of lists is none.
     pub fn from_name(name: &str) -> Option<Type> {
+        if let Some(elem) = name.strip_prefix("LIST OF ") {
+            return Elem::of(Type::from_name(elem)?).map(Type::List);
+        }
         if let Some((_, d)) = Dim::NAMED.iter().find(|(n, _)| *n == name) {
             return Some(Type::Quantity(*d));
         }
@@ -64,7 +70,9 @@ impl Type {
             Type::Quantity(d) if d == Dim::ACCEL => "mm/s2",
             Type::Quantity(d) if d == Dim::ANGACCEL => "deg/s2",
             Type::Percent => "%",
-            Type::Quantity(_) | Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::Error => return None,
+            Type::Quantity(_) | Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::List(_) | Type::Error => {
+                return None
+            }
         })
     }
 }
@@ -78,7 +86,45 @@ impl fmt::Display for Type {
             Type::Str => f.write_str("STRING"),
             Type::Pose => f.write_str("POSE"),
             Type::Joints => f.write_str("JOINTS"),
+            Type::List(e) => write!(f, "LIST OF {}", e.ty()),
             Type::Error => f.write_str("an invalid value"),
+        }
+    }
+}
+
+/// The type of a list's elements: any type but a list (and kept `Copy`, like [`Type`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Elem {
+    Quantity(Dim),
+    Percent,
+    Bool,
+    Str,
+    Pose,
+    Joints,
+}
+
+impl Elem {
+    /// The element type for values of type `t`; none for a list or an invalid value.
+    pub fn of(t: Type) -> Option<Elem> {
+        Some(match t {
+            Type::Quantity(d) => Elem::Quantity(d),
+            Type::Percent => Elem::Percent,
+            Type::Bool => Elem::Bool,
+            Type::Str => Elem::Str,
+            Type::Pose => Elem::Pose,
+            Type::Joints => Elem::Joints,
+            Type::List(_) | Type::Error => return None,
+        })
+    }
+
+    pub fn ty(self) -> Type {
+        match self {
+            Elem::Quantity(d) => Type::Quantity(d),
+            Elem::Percent => Type::Percent,
+            Elem::Bool => Type::Bool,
+            Elem::Str => Type::Str,
+            Elem::Pose => Type::Pose,
+            Elem::Joints => Type::Joints,
         }
     }
 }

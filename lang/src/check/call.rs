@@ -12,7 +12,8 @@ impl Checker<'_> {
 
     pub(super) fn check_args(&mut self, index: usize, name: &Ident, args: &[Expr], span: Span) {
         let params = self.sigs[index].params.clone();
-        let types: Vec<Type> = args.iter().map(|a| self.expr(a)).collect();
+        let want = |i: usize| params.get(i).map_or(Type::Error, |p| p.0);
+        let types: Vec<Type> = args.iter().enumerate().map(|(i, a)| self.expr_for(a, want(i))).collect();
         if matches!(&self.program.items[index], Item::Routine(r) if !r.header_ok) {
             return; // its parameters are unknown
         }
@@ -68,6 +69,14 @@ impl Checker<'_> {
                 }
                 self.check_args(i, name, args, span);
                 self.sigs[i].ret
+            }
+            Some(Resolved::Builtin(Builtin::Append)) => {
+                for a in args {
+                    self.expr(a);
+                }
+                self.err(Code::E201, name.span, "APPEND changes a list and has no value").help =
+                    Some("write it as a statement of its own: APPEND(slots, p)".into());
+                Type::Error
             }
             Some(Resolved::Builtin(b)) if b != Builtin::Home => {
                 let mut types: Vec<(Type, Span)> = args.iter().map(|a| (self.expr(a), a.span)).collect();

@@ -132,10 +132,10 @@ impl Checker<'_> {
     }
 
     pub(super) fn check_const_value(&mut self, c: &ConstDecl) -> Type {
-        let found = self.expr(&c.value);
         match &c.ty {
             Some(t) => {
                 let want = self.resolve_type(t);
+                let found = self.expr_for(&c.value, want);
                 if !found.fits(want) {
                     let help = self.number_help(&c.value, want);
                     let d = self.mismatch(c.value.span, &want.to_string(), found);
@@ -144,7 +144,7 @@ impl Checker<'_> {
                 }
                 want
             }
-            None => found,
+            None => self.expr(&c.value),
         }
     }
 }

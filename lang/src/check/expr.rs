@@ -33,6 +33,8 @@ impl Checker<'_> {
             | ExprKind::Not(_)
             | ExprKind::Binary { .. }
             | ExprKind::Paren(_)
+            | ExprKind::List(_)
+            | ExprKind::Index { .. }
             | ExprKind::Error => (false, inner),
         };
         if let ExprKind::Number(v, Unit::None) = lit.kind {
@@ -86,13 +88,15 @@ impl Checker<'_> {
                 }
             },
             ExprKind::Call { name, args } => self.call(name, args, e.span),
+            ExprKind::List(items) => self.list_literal(e, items),
+            ExprKind::Index { base, index } => self.index(base, index),
             ExprKind::Field { base, field } => {
                 let t = self.expr(base);
                 let (fields, ty): (&[&str], Type) = match t {
                     Type::Pose => (&["x", "y", "z"], Type::LENGTH),
                     Type::Joints => (&["j1", "j2", "j3"], Type::ANGLE),
                     Type::Error => return Type::Error,
-                    other @ (Type::Quantity(_) | Type::Percent | Type::Bool | Type::Str) => {
+                    other @ (Type::Quantity(_) | Type::Percent | Type::Bool | Type::Str | Type::List(_)) => {
                         self.err(Code::E201, field.span, format!("{other} has no fields")).help =
                             Some("fields belong to POSE (x, y, z) and JOINTS (j1, j2, j3)".into());
                         return Type::Error;
@@ -110,7 +114,7 @@ impl Checker<'_> {
                 let t = self.expr(x);
                 match t {
                     Type::Quantity(_) | Type::Percent | Type::Error => t,
-                    other @ (Type::Bool | Type::Str | Type::Pose | Type::Joints) => {
+                    other @ (Type::Bool | Type::Str | Type::Pose | Type::Joints | Type::List(_)) => {
                         self.mismatch(x.span, "a number or a quantity", other).primary_label =
                             Some("cannot be negated".into());
                         Type::Error
@@ -154,9 +158,14 @@ impl Checker<'_> {
                     && match a {
                         Quantity(_) | Percent => true,
                         Type::Bool | Type::Str => matches!(op, BinOp::Eq | BinOp::Ne),
-                        Type::Pose | Type::Joints | Type::Error => false,
+                        Type::Pose | Type::Joints | Type::List(_) | Type::Error => false,
                     };
                 if ok {
+                    return Type::Bool;
+                }
+                if let (Type::List(_), true) = (a, a == b) {
+                    self.err(Code::E201, e.span, format!("lists cannot be compared with {}", op.symbol())).help =
+                        Some("compare their elements in a loop: FOR i = 1 TO LEN(a) DO ... a[i] ... END".into());
                     return Type::Bool;
                 }
                 if a == b {

@@ -15,13 +15,14 @@ mod checked;
 mod const_order;
 mod expr;
 mod globals;
+mod lists;
 mod scope;
 mod stmt;
 pub(crate) mod suggest;
 mod walk;
 
 pub use checked::{Checked, Decl, DeclId, NameKind, Place};
-pub use walk::sub_blocks;
+pub use walk::{strip_parens, sub_blocks};
 
 use crate::ast::{Ident, Item, Program, RoutineKind};
 use crate::builtins::Builtin;

@@ -87,10 +87,10 @@ impl Checker<'_> {
                 self.declare(&c.name, NameKind::Constant, ty);
             }
             StmtKind::Var { name, ty, value } => {
-                let found = self.expr(value);
                 let ty = match ty {
                     Some(t) => {
                         let want = self.resolve_type(t);
+                        let found = self.expr_for(value, want);
                         if !found.fits(want) {
                             let help = self.number_help(value, want);
                             let d = self.mismatch(value.span, &want.to_string(), found);
@@ -100,53 +100,29 @@ impl Checker<'_> {
                         }
                         want
                     }
-                    None => found,
+                    None => self.expr(value),
                 };
                 self.declare(name, NameKind::Variable, ty);
             }
             StmtKind::Assign { target, value } => {
-                let found = self.expr(value);
-                let resolved = self.lookup(&target.name);
-                if let Some(r) = resolved {
-                    self.record_use(target, r);
-                }
-                match resolved {
-                    None => self.unknown_name(target),
-                    Some(Resolved::Local(i)) if self.locals[i].kind == NameKind::Variable => {
-                        let want = self.locals[i].ty;
-                        let decl = self.locals[i].span;
-                        if !found.fits(want) {
-                            let help = self.number_help(value, want);
-                            let d = self.mismatch(value.span, &want.to_string(), found);
-                            d.labels.push(crate::diag::Label {
-                                span: decl,
-                                message: format!("`{}` is {want}", target.name),
-                            });
-                            d.help = help;
-                        }
-                    }
-                    Some(r) => {
-                        let what = match r {
-                            Resolved::Local(i) => self.locals[i].kind.describe(),
-                            Resolved::Global(Global::Const(_)) => "constant",
-                            Resolved::Global(Global::Routine(_)) => "routine",
-                            Resolved::Builtin(_) => "built-in name",
-                        };
-                        let decl = self.decl_span(r);
-                        let d = self.err(Code::E203, target.span, format!("cannot assign to {what} `{}`", target.name));
-                        if let Some(span) = decl {
-                            d.labels.push(crate::diag::Label { span, message: format!("declared as a {what} here") });
-                        }
-                        d.help = Some(match what {
-                            "parameter" => "parameters are read-only; copy it into a VAR".into(),
-                            "loop variable" => "the loop sets it; use a VAR for your own counter".into(),
-                            _ => "only a VAR can be assigned".into(),
-                        });
+                let found = self.expr_for(value, self.peek_type(target));
+                if let Some((want, decl)) = self.var_target(target) {
+                    if !found.fits(want) {
+                        let help = self.number_help(value, want);
+                        let d = self.mismatch(value.span, &want.to_string(), found);
+                        d.labels
+                            .push(crate::diag::Label { span: decl, message: format!("`{}` is {want}", target.name) });
+                        d.help = help;
                     }
                 }
             }
+            StmtKind::AssignIndex { target, index, value } => self.assign_index(target, index, value),
             StmtKind::Call { name, args } => {
-                self.no_effects_in_func(s.span, "calling a procedure");
+                let append =
+                    matches!(self.lookup(&name.name), Some(Resolved::Builtin(crate::builtins::Builtin::Append)));
+                if !append {
+                    self.no_effects_in_func(s.span, "calling a procedure");
+                }
                 match self.lookup(&name.name) {
                     Some(r @ Resolved::Global(Global::Routine(i))) if self.sigs[i].kind == RoutineKind::Proc => {
                         self.mark_used(r);
@@ -159,6 +135,7 @@ impl Checker<'_> {
                             self.expr(a);
                         }
                     }
+                    Some(Resolved::Builtin(crate::builtins::Builtin::Append)) => self.append_stmt(name, args, s.span),
                     Some(_) => {
                         let ty = self.call(name, args, s.span);
                         if !ty.is_error() {
@@ -257,7 +234,7 @@ impl Checker<'_> {
                         }
                     }
                     (RoutineKind::Func, Some(v)) => {
-                        let found = self.expr(v);
+                        let found = self.expr_for(v, ret);
                         if !found.fits(ret) {
                             let help = self.number_help(v, ret);
                             let d = self.mismatch(v.span, &ret.to_string(), found);

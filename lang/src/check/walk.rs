@@ -3,7 +3,7 @@
 use crate::ast::*;
 use crate::span::Span;
 
-pub(super) fn strip_parens(e: &Expr) -> &Expr {
+pub fn strip_parens(e: &Expr) -> &Expr {
     match &e.kind {
         ExprKind::Paren(x) => strip_parens(x),
         ExprKind::Number(..)
@@ -15,6 +15,8 @@ pub(super) fn strip_parens(e: &Expr) -> &Expr {
         | ExprKind::Neg(_)
         | ExprKind::Not(_)
         | ExprKind::Binary { .. }
+        | ExprKind::List(_)
+        | ExprKind::Index { .. }
         | ExprKind::Error => e,
     }
 }
@@ -32,6 +34,7 @@ pub(super) fn always_returns(body: &[Stmt]) -> bool {
         | StmtKind::Const(_)
         | StmtKind::Var { .. }
         | StmtKind::Assign { .. }
+        | StmtKind::AssignIndex { .. }
         | StmtKind::Call { .. }
         | StmtKind::While { .. }
         | StmtKind::For { .. }
@@ -64,6 +67,11 @@ pub(super) fn collect_names<'a>(e: &'a Expr, out: &mut Vec<&'a str>) {
             collect_names(lhs, out);
             collect_names(rhs, out);
         }
+        ExprKind::List(items) => items.iter().for_each(|a| collect_names(a, out)),
+        ExprKind::Index { base, index } => {
+            collect_names(base, out);
+            collect_names(index, out);
+        }
         ExprKind::Number(..) | ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::Error => {}
     }
 }
@@ -82,6 +90,10 @@ pub(super) fn for_each_expr<'a>(s: &'a Stmt, f: &mut dyn FnMut(&'a Expr)) {
     match &s.kind {
         StmtKind::Const(c) => f(&c.value),
         StmtKind::Var { value, .. } | StmtKind::Assign { value, .. } => f(value),
+        StmtKind::AssignIndex { index, value, .. } => {
+            f(index);
+            f(value);
+        }
         StmtKind::Call { args, .. } => args.iter().for_each(f),
         StmtKind::If { branches, .. } => branches.iter().for_each(|(c, _)| f(c)),
         StmtKind::While { cond, .. } => f(cond),
@@ -135,6 +147,7 @@ pub fn sub_blocks(s: &Stmt) -> Vec<&[Stmt]> {
         StmtKind::Const(_)
         | StmtKind::Var { .. }
         | StmtKind::Assign { .. }
+        | StmtKind::AssignIndex { .. }
         | StmtKind::Call { .. }
         | StmtKind::Break
         | StmtKind::Continue
@@ -158,6 +171,7 @@ pub(super) fn find_decl(body: &[Stmt], name: &str) -> Option<Span> {
             StmtKind::Var { name: n, .. } => (n.name == name).then_some(n.span),
             StmtKind::For { var, .. } => (var.name == name).then_some(var.span),
             StmtKind::Assign { .. }
+            | StmtKind::AssignIndex { .. }
             | StmtKind::Call { .. }
             | StmtKind::If { .. }
             | StmtKind::While { .. }

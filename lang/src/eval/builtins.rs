@@ -103,6 +103,7 @@ impl<'p> Evaluator<'p> {
             }
             Builtin::Round => Value::Q(num(self, 0)?.round(), Dim::NUMBER),
             Builtin::Floor => Value::Q(num(self, 0)?.floor(), Dim::NUMBER),
+            Builtin::Len | Builtin::Repeat | Builtin::Append => self.list_builtin(b, e, args, vals)?,
         })
     }
 }

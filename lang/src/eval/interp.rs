@@ -53,7 +53,7 @@ impl<'p> Evaluator<'p> {
     }
 
     /// The slot of a local the checker resolved `name` to.
-    fn slot(&self, name: &Ident) -> R<usize> {
+    pub(super) fn slot(&self, name: &Ident) -> R<usize> {
         match self.checked.place_of(name.id) {
             Some(Place::Local(slot)) => Ok(self.frame_base + slot as usize),
             Some(Place::Item(_) | Place::Builtin(_)) | None => {
@@ -89,8 +89,13 @@ impl<'p> Evaluator<'p> {
                     None => return Err(self.internal(target.span, "assignment to a local not yet declared")),
                 }
             }
+            StmtKind::AssignIndex { target, index, value } => self.assign_index(target, index, value)?,
             StmtKind::Call { name, args } => {
-                self.call_routine(name, args, s.span)?;
+                if let Some(Place::Builtin(crate::builtins::Builtin::Append)) = self.checked.place_of(name.id) {
+                    self.append(args, s.span)?;
+                } else {
+                    self.call_routine(name, args, s.span)?;
+                }
             }
             StmtKind::If { branches, otherwise } => {
                 for (cond, body) in branches {
@@ -128,7 +133,8 @@ impl<'p> Evaluator<'p> {
                 | Value::Bool(_)
                 | Value::Str(_)
                 | Value::Pose(_)
-                | Value::Joints(_)) => {
+                | Value::Joints(_)
+                | Value::List(_)) => {
                     if let Some(j) = self.joint_speed(&other, e.span)? {
                         self.state.vj = j;
                     }
@@ -378,11 +384,13 @@ impl<'p> Evaluator<'p> {
             ExprKind::Neg(x) => match self.expr(x)? {
                 Value::Q(v, d) => Value::Q(-v, d),
                 Value::Pct(v) => Value::Pct(-v),
-                Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) => {
+                Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) | Value::List(_) => {
                     return Err(self.internal(x.span, "negating a value that is not a number"))
                 }
             },
             ExprKind::Not(x) => Value::Bool(!self.truth(x)?),
+            ExprKind::List(items) => self.list_literal(items)?,
+            ExprKind::Index { base, index } => self.index_value(base, index)?,
             ExprKind::Binary { op, lhs, rhs } => self.binary(e, *op, lhs, rhs)?,
             ExprKind::Call { name, args } => match self.checked.place_of(name.id) {
                 Some(Place::Builtin(b)) => self.builtin(b, e, args)?,

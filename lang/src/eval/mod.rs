@@ -16,9 +16,11 @@
 mod builtins;
 mod failures;
 mod interp;
+mod lists;
 mod motion_check;
 mod value;
 
+pub use lists::MAX_LIST_LEN;
 pub use value::Value;
 
 /// The crate's number formatter under its earlier name, for the planner and the command line.

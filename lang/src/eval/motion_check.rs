@@ -73,7 +73,7 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             }
-            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) => {
+            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) | Value::List(_) => {
                 return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s"))
             }
         })
@@ -99,7 +99,7 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             },
-            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {
+            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::List(_) => {
                 return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS")))
             }
         })
@@ -166,7 +166,7 @@ impl<'p> Evaluator<'p> {
             match target {
                 Value::Pose(p) => self.state.pos = p,
                 Value::Joints(q) => self.state.pos = self.robot.fk(q),
-                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) => {}
+                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::List(_) => {}
             }
             self.state.pos_ok = false;
             return Ok(());

@@ -16,6 +16,9 @@ pub enum Value {
     Str(Rc<str>),
     Pose(Point),
     Joints(Joints),
+    /// A list (docs/language.md, 'Lists'): shared until one holder changes it (copy on write),
+    /// so assigning and passing a list copy its value without copying its elements.
+    List(Rc<Vec<Value>>),
 }
 
 impl std::fmt::Display for Value {
@@ -28,6 +31,16 @@ impl std::fmt::Display for Value {
             Value::Str(s) => f.write_str(s),
             Value::Pose(p) => write!(f, "POSE({}mm, {}mm, {}mm)", number(p[0]), number(p[1]), number(p[2])),
             Value::Joints(j) => write!(f, "JOINTS({}deg, {}deg, {}deg)", number(j[0]), number(j[1]), number(j[2])),
+            Value::List(items) => {
+                f.write_str("[")?;
+                for (i, v) in items.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    write!(f, "{v}")?;
+                }
+                f.write_str("]")
+            }
         }
     }
 }

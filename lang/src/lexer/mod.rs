@@ -35,6 +35,8 @@ pub enum Tok {
     Kw(Kw),
     LParen,
     RParen,
+    LBracket,
+    RBracket,
     Comma,
     Colon,
     Dot,
@@ -65,6 +67,8 @@ impl Tok {
             Tok::Kw(k) => format!("`{}`", k.as_str()),
             Tok::LParen => "`(`".into(),
             Tok::RParen => "`)`".into(),
+            Tok::LBracket => "`[`".into(),
+            Tok::RBracket => "`]`".into(),
             Tok::Comma => "`,`".into(),
             Tok::Colon => "`:`".into(),
             Tok::Dot => "`.`".into(),
@@ -103,6 +107,10 @@ enum Raw {
     LParen,
     #[token(")")]
     RParen,
+    #[token("[")]
+    LBracket,
+    #[token("]")]
+    RBracket,
     #[token(",")]
     Comma,
     #[token(":")]
@@ -282,6 +290,8 @@ pub fn lex(src: &str) -> Lexed {
             }
             Ok(Raw::LParen) => (Tok::LParen, span),
             Ok(Raw::RParen) => (Tok::RParen, span),
+            Ok(Raw::LBracket) => (Tok::LBracket, span),
+            Ok(Raw::RBracket) => (Tok::RBracket, span),
             Ok(Raw::Comma) => (Tok::Comma, span),
             Ok(Raw::Colon) => (Tok::Colon, span),
             Ok(Raw::Dot) => (Tok::Dot, span),
@@ -310,10 +320,10 @@ pub fn lex(src: &str) -> Lexed {
             }
         }
 
-        // Nesting: parentheses plus runs of prefix operators.
+        // Nesting: parentheses and brackets plus runs of prefix operators.
         match tok.0 {
-            Tok::LParen => depth += 1,
-            Tok::RParen => depth = depth.saturating_sub(1),
+            Tok::LParen | Tok::LBracket => depth += 1,
+            Tok::RParen | Tok::RBracket => depth = depth.saturating_sub(1),
             Tok::Newline
             | Tok::Number(..)
             | Tok::Str(_)
@@ -342,7 +352,7 @@ pub fn lex(src: &str) -> Lexed {
         }
         let nesting = depth + prefix_run;
         if skipping_deep {
-            if nesting <= MAX_NESTING && !matches!(tok.0, Tok::LParen | Tok::Minus | Tok::Kw(Kw::Not)) {
+            if nesting <= MAX_NESTING && !matches!(tok.0, Tok::LParen | Tok::LBracket | Tok::Minus | Tok::Kw(Kw::Not)) {
                 skipping_deep = false;
             } else {
                 if let Some(last) = out.tokens.last_mut() {

@@ -81,6 +81,8 @@ pub(super) fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
         | Tok::Ident
         | Tok::LParen
         | Tok::RParen
+        | Tok::LBracket
+        | Tok::RBracket
         | Tok::Comma
         | Tok::Colon
         | Tok::Dot
@@ -152,6 +154,7 @@ impl Builder<'_> {
                         .with_help("use CONST at the top level"),
                 ),
                 StmtKind::Assign { .. }
+                | StmtKind::AssignIndex { .. }
                 | StmtKind::Call { .. }
                 | StmtKind::If { .. }
                 | StmtKind::While { .. }

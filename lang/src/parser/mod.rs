@@ -68,12 +68,32 @@ where
         });
         let paren =
             expr.clone().delimited_by(just(Tok::LParen), just(Tok::RParen)).map(|e: Expr| ExprKind::Paren(Box::new(e)));
-        let atom = choice((literal, name_or_call, paren))
+        let list = expr
+            .clone()
+            .separated_by(just(Tok::Comma))
+            .allow_trailing()
+            .collect::<Vec<Expr>>()
+            .delimited_by(just(Tok::LBracket), just(Tok::RBracket))
+            .map(|items| ExprKind::List(items.into_boxed_slice()));
+        let atom = choice((literal, name_or_call, paren, list))
             .map_with(|kind, e| Expr::new(kind, to_span(e.span())))
             .labelled("an expression");
-        let field = atom.foldl(just(Tok::Dot).ignore_then(ident).repeated(), |base, field| {
-            let span = base.span.to(field.span);
-            Expr::new(ExprKind::Field { base: Box::new(base), field }, span)
+        // Postfix parts: `.field` and `[index]`, left to right.
+        let postfix = choice((
+            just(Tok::Dot).ignore_then(ident).map(Postfix::Field),
+            expr.clone()
+                .delimited_by(just(Tok::LBracket), just(Tok::RBracket))
+                .map_with(|i: Expr, e| Postfix::Index(i, to_span(e.span()))),
+        ));
+        let field = atom.foldl(postfix.repeated(), |base, part| match part {
+            Postfix::Field(field) => {
+                let span = base.span.to(field.span);
+                Expr::new(ExprKind::Field { base: Box::new(base), field }, span)
+            }
+            Postfix::Index(index, at) => {
+                let span = base.span.to(at);
+                Expr::new(ExprKind::Index { base: Box::new(base), index: Box::new(index) }, span)
+            }
         });
         macro_rules! bin {
             () => {
@@ -113,12 +133,23 @@ where
         ))
     });
 
-    let type_name = choice((
+    let base_type = choice((
         ident.map(|i| TypeName { name: i.name.to_ascii_uppercase(), span: i.span }),
         select! { Tok::Kw(Kw::Speed) = e => TypeName { name: "SPEED".into(), span: to_span(e.span()) } },
         select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: to_span(e.span()) } },
     ))
     .labelled("a type");
+    // `LIST OF T` (LIST and OF are not reserved); a list of lists parses, and the checker refuses it.
+    let type_name = word("list")
+        .then_ignore(word("of"))
+        .repeated()
+        .count()
+        .then(base_type)
+        .map_with(|(lists, t), e| match lists {
+            0 => t,
+            n => TypeName { name: format!("{}{}", "LIST OF ".repeat(n), t.name), span: to_span(e.span()) },
+        })
+        .labelled("a type");
     let annotation = just(Tok::Colon).ignore_then(type_name).or_not();
     let string =
         select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
@@ -177,12 +208,20 @@ where
         .separated_by(just(Tok::Comma))
         .collect::<Vec<Expr>>()
         .delimited_by(just(Tok::LParen), just(Tok::RParen));
-    let assign_or_call = ident.then(choice((just(Tok::Eq).ignore_then(expr.clone()).map(Ok), call_args.map(Err)))).map(
-        |(name, rest)| match rest {
-            Ok(value) => StmtKind::Assign { target: name, value: Box::new(value) },
-            Err(args) => StmtKind::Call { name, args },
-        },
-    );
+    let index = expr.clone().delimited_by(just(Tok::LBracket), just(Tok::RBracket));
+    let assign_or_call = ident
+        .then(choice((
+            just(Tok::Eq).ignore_then(expr.clone()).map(Target::Assign),
+            call_args.map(Target::Call),
+            index.then_ignore(just(Tok::Eq)).then(expr.clone()).map(|(i, v)| Target::Index(i, v)),
+        )))
+        .map(|(name, rest)| match rest {
+            Target::Assign(value) => StmtKind::Assign { target: name, value: Box::new(value) },
+            Target::Call(args) => StmtKind::Call { name, args },
+            Target::Index(index, value) => {
+                StmtKind::AssignIndex { target: name, index: Box::new(index), value: Box::new(value) }
+            }
+        });
 
     // Alternatives in order of how often lines start with them: each miss costs a token match.
     let stmt = choice((
@@ -228,6 +267,21 @@ where
         kw(Kw::Scene).ignore_then(string).map(|(s, sp)| Line::Scene(s, sp)),
     ));
     line.then_ignore(just(Tok::Newline)).then_ignore(end())
+}
+
+/// A postfix part of an expression.
+#[derive(Clone)]
+enum Postfix {
+    Field(Ident),
+    Index(Expr, Span),
+}
+
+/// What follows the name at the start of a statement.
+#[derive(Clone)]
+enum Target {
+    Assign(Expr),
+    Call(Vec<Expr>),
+    Index(Expr, Expr),
 }
 
 fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
