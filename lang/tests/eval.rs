@@ -330,10 +330,14 @@ fn motions_carry_their_provenance() {
 }
 
 /// A call of each built-in with well-typed arguments, and what PRINT shows of its value. The
-/// match has no wildcard: a built-in added to the table needs an example here.
+/// match has no wildcard: a built-in added to the table needs an example here. A statement
+/// (APPEND) is shown by the PRINT of what it changed, `before` the PRINT.
 fn example(b: armc_lang::builtins::Builtin, home: &str, fk_home: &str) -> (&'static str, String) {
     use armc_lang::builtins::Builtin as B;
     let (call, shown) = match b {
+        B::Len => ("LEN([1mm, 2mm, 3mm])", "3"),
+        B::Repeat => ("REPEAT(2s, 3)", "[2s, 2s, 2s]"),
+        B::Append => ("before: VAR xs = [1]\n  APPEND(xs, 2)\nxs", "[1, 2]"),
         B::Home => ("HOME", home),
         B::Pose => ("POSE(1mm, 2mm, 3.5mm)", "POSE(1mm, 2mm, 3.5mm)"),
         B::Joints => ("JOINTS(10deg, 20deg, 30deg)", "JOINTS(10deg, 20deg, 30deg)"),
@@ -369,7 +373,13 @@ fn every_built_in_evaluates() {
     for (b, (call, _)) in Builtin::ALL.iter().zip(&examples) {
         assert!(call.to_ascii_lowercase().contains(b.name()), "{b:?}: {call}");
     }
-    let body: Vec<String> = examples.iter().map(|(call, _)| format!("  PRINT {call}")).collect();
+    let body: Vec<String> = examples
+        .iter()
+        .map(|(call, _)| match call.strip_prefix("before: ").and_then(|c| c.rsplit_once('\n')) {
+            Some((before, value)) => format!("  {before}\n  PRINT {value}"),
+            None => format!("  PRINT {call}"),
+        })
+        .collect();
     let shown: Vec<String> = examples.into_iter().map(|(_, s)| s).collect();
     assert_eq!(prints(&in_main(&body.join("\n"))), shown);
 }

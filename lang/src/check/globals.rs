@@ -82,6 +82,13 @@ impl Checker<'_> {
     }
 
     pub(super) fn resolve_type(&mut self, t: &TypeName) -> Type {
+        if let Some(elem) = t.name.strip_prefix("LIST OF ") {
+            if elem.starts_with("LIST OF ") {
+                self.err(Code::E200, t.span, "a list cannot hold lists").help =
+                    Some(format!("LIST OF takes one of {}", Type::NAMES));
+                return Type::Error;
+            }
+        }
         match Type::from_name(&t.name) {
             Some(ty) => ty,
             None => {

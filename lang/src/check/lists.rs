@@ -14,7 +14,8 @@ impl Checker<'_> {
     /// The type of `e` where a value of type `want` is expected: an empty `[]` takes a list type
     /// from there; anything else is checked as usual (the caller compares the types).
     pub(super) fn expr_for(&mut self, e: &Expr, want: Type) -> Type {
-        if let (ExprKind::List(items), Type::List(_)) = (&strip_parens(e).kind, want) {
+        if let (ExprKind::List(items), Type::List(_) | Type::Error) = (&strip_parens(e).kind, want) {
+            // With the declared type unknown (already reported), `[]` says nothing more.
             if items.is_empty() {
                 self.out.set_type(strip_parens(e).id, want);
                 self.out.set_type(e.id, want);

@@ -127,6 +127,17 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
             }
         }
     }
+    // 4. `VAR slots[3]`: an array declared by its size, as in RAPID, KRL or C.
+    if let [(Tok::Kw(Kw::Var | Kw::Const), _), (Tok::Ident, name), (Tok::LBracket, at), ..] = line {
+        let name = text(name);
+        return Some(
+            Diagnostic::new(Code::E100, (*at).into(), "a list is declared by its value, not its size")
+                .with_primary("no size here")
+                .with_help(format!(
+                    "write `VAR {name} = REPEAT(value, 3)`, or `VAR {name}: LIST OF POSE = []` and APPEND to it"
+                )),
+        );
+    }
     None
 }
 
