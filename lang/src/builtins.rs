@@ -181,43 +181,40 @@ fn list_signature(b: Builtin, args: &[(Type, Span)]) -> Result<Type, CallError> 
     if args.len() != want {
         return Err(CallError::Arity(format!("{want} argument{}", if want == 1 { "" } else { "s" })));
     }
-    let list_of = |t: Type| match t {
-        Type::List(e) => Ok(Some(e)),
-        Type::Error => Ok(None),
-        _ => Err(CallError::Type { arg: 0, expected: "a list".into(), help: None }),
+    let list_of = |t: Type| {
+        if let Type::List(e) = t {
+            Ok(Some(e))
+        } else if t.is_error() {
+            Ok(None)
+        } else {
+            Err(CallError::Type { arg: 0, expected: "a list".into(), help: None })
+        }
     };
-    match b {
-        Builtin::Len => list_of(args[0].0).map(|_| Type::NUMBER),
-        Builtin::Repeat => {
-            let elem = match args[0].0 {
-                Type::Error => None,
-                t => match Elem::of(t) {
-                    Some(e) => Some(e),
-                    None => {
-                        return Err(CallError::Type {
-                            arg: 0,
-                            expected: "a value that is not a list".into(),
-                            help: Some("lists of lists are not supported".into()),
-                        })
-                    }
-                },
-            };
-            if !args[1].0.fits(Type::NUMBER) {
-                return Err(CallError::Type { arg: 1, expected: Type::NUMBER.to_string(), help: None });
-            }
-            Ok(elem.map(Type::List).unwrap_or(Type::Error))
+    if b == Builtin::Len {
+        list_of(args[0].0).map(|_| Type::NUMBER)
+    } else if b == Builtin::Repeat {
+        let elem = Elem::of(args[0].0);
+        if elem.is_none() && !args[0].0.is_error() {
+            return Err(CallError::Type {
+                arg: 0,
+                expected: "a value that is not a list".into(),
+                help: Some("lists of lists are not supported".into()),
+            });
         }
-        _ => {
-            let Some(e) = list_of(args[0].0)? else { return Ok(Type::Error) };
-            if !args[1].0.fits(e.ty()) {
-                return Err(CallError::Type {
-                    arg: 1,
-                    expected: e.ty().to_string(),
-                    help: Some(format!("the list is {}", Type::List(e))),
-                });
-            }
-            Ok(Type::List(e))
+        if !args[1].0.fits(Type::NUMBER) {
+            return Err(CallError::Type { arg: 1, expected: Type::NUMBER.to_string(), help: None });
         }
+        Ok(elem.map(Type::List).unwrap_or(Type::Error))
+    } else {
+        let Some(e) = list_of(args[0].0)? else { return Ok(Type::Error) };
+        if !args[1].0.fits(e.ty()) {
+            return Err(CallError::Type {
+                arg: 1,
+                expected: e.ty().to_string(),
+                help: Some(format!("the list is {}", Type::List(e))),
+            });
+        }
+        Ok(Type::List(e))
     }
 }
 

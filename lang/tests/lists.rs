@@ -209,11 +209,7 @@ proptest! {
         let (c, _) = run(&src);
         if index >= 1 && index as usize <= items.len() {
             prop_assert!(!c.has_errors(), "{:?}", c.diagnostics);
-            let shown: Vec<String> = c.motion_program().unwrap().motions.iter().filter_map(|m| match &m.kind {
-                MotionKind::Print(t) => Some(t.clone()),
-                _ => None,
-            }).collect();
-            prop_assert_eq!(shown, vec![format!("{}mm", items[index as usize - 1])]);
+            prop_assert_eq!(prints(&src), vec![format!("{}mm", items[index as usize - 1])]);
         } else {
             let codes: Vec<Code> = c.diagnostics.iter().map(|d| d.code).collect();
             prop_assert_eq!(codes, vec![Code::E404]);

@@ -65,29 +65,22 @@ impl Checker<'_> {
     pub(super) fn index(&mut self, base: &Expr, index: &Expr) -> Type {
         let tb = self.expr(base);
         self.check_index(index);
-        match tb {
-            Type::List(e) => e.ty(),
-            Type::Error => Type::Error,
-            other => {
-                self.err(Code::E201, base.span, format!("{other} is not a list and cannot be indexed")).help =
-                    Some("only a LIST OF ... value takes an index: slots[i]".into());
-                Type::Error
-            }
+        if let Type::List(e) = tb {
+            return e.ty();
         }
+        if !tb.is_error() {
+            self.err(Code::E201, base.span, format!("{tb} is not a list and cannot be indexed")).help =
+                Some("only a LIST OF ... value takes an index: slots[i]".into());
+        }
+        Type::Error
     }
 
     /// An index: a NUMBER; a literal one a whole number from 1.
     fn check_index(&mut self, index: &Expr) {
         self.expect(index, Type::NUMBER, "an index");
         let lit = strip_parens(index);
-        let value = match &lit.kind {
-            ExprKind::Number(v, Unit::None) => Some(*v),
-            ExprKind::Neg(x) => match strip_parens(x).kind {
-                ExprKind::Number(v, Unit::None) => Some(-v),
-                _ => None,
-            },
-            _ => None,
-        };
+        let (sign, lit) = if let ExprKind::Neg(x) = &lit.kind { (-1.0, strip_parens(x)) } else { (1.0, lit) };
+        let value = if let ExprKind::Number(v, Unit::None) = lit.kind { Some(sign * v) } else { None };
         if let Some(v) = value {
             if v.fract() != 0.0 || v < 1.0 {
                 self.err(
@@ -150,16 +143,15 @@ impl Checker<'_> {
         let found = self.expr(value);
         self.check_index(index);
         let Some((ty, decl)) = self.var_target(target) else { return };
-        let elem = match ty {
-            Type::List(e) => e.ty(),
-            Type::Error => return,
-            other => {
-                self.err(Code::E201, target.span, format!("`{}` is {other}, not a list", target.name))
+        let Type::List(elem) = ty else {
+            if !ty.is_error() {
+                self.err(Code::E201, target.span, format!("`{}` is {ty}, not a list", target.name))
                     .labels
                     .push(Label { span: decl, message: format!("`{}` is declared here", target.name) });
-                return;
             }
+            return;
         };
+        let elem = elem.ty();
         if !found.fits(elem) {
             let help = self.number_help(value, elem);
             let d = self.mismatch(value.span, &elem.to_string(), found);
@@ -169,11 +161,11 @@ impl Checker<'_> {
     }
 
     /// `APPEND(a, v)` as a statement: `a` a VAR list, `v` of its element type.
-    pub(super) fn append_stmt(&mut self, name: &Ident, args: &[Expr], span: Span) {
+    pub(super) fn append_stmt(&mut self, name: &Ident, args: &[Expr]) {
         self.record_use(name, Resolved::Builtin(Builtin::Append));
         let types: Vec<(Type, Span)> = args.iter().map(|a| (self.expr(a), a.span)).collect();
         if args.len() != 2 {
-            self.err(Code::E202, span, format!("`append` takes 2 arguments, but {} given", args.len())).help =
+            self.err(Code::E202, name.span, format!("`append` takes 2 arguments, but {} given", args.len())).help =
                 Some("APPEND(list, value) adds value at the end of a VAR list".into());
             return;
         }

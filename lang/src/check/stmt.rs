@@ -135,7 +135,7 @@ impl Checker<'_> {
                             self.expr(a);
                         }
                     }
-                    Some(Resolved::Builtin(crate::builtins::Builtin::Append)) => self.append_stmt(name, args, s.span),
+                    Some(Resolved::Builtin(crate::builtins::Builtin::Append)) => self.append_stmt(name, args),
                     Some(_) => {
                         let ty = self.call(name, args, s.span);
                         if !ty.is_error() {

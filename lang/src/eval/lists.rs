@@ -14,10 +14,10 @@ pub const MAX_LIST_LEN: usize = 1_000_000;
 
 /// How a message names the list an expression gives: "`slots`", or "the list".
 fn list_name(e: &Expr) -> String {
-    match &e.kind {
-        ExprKind::Name(n) => format!("`{}`", n.name),
-        ExprKind::Paren(x) => list_name(x),
-        _ => "the list".into(),
+    if let ExprKind::Name(n) = &crate::check::strip_parens(e).kind {
+        format!("`{}`", n.name)
+    } else {
+        "the list".into()
     }
 }
 
@@ -56,10 +56,12 @@ impl<'p> Evaluator<'p> {
     }
 
     fn index_number(&mut self, index: &'p Expr) -> R<f64> {
-        match self.expr(index)? {
-            Value::Q(i, d) if d == Dim::NUMBER => Ok(i),
-            _ => Err(self.internal(index.span, "an index that is not a NUMBER")),
+        if let Value::Q(i, d) = self.expr(index)? {
+            if d == Dim::NUMBER {
+                return Ok(i);
+            }
         }
+        Err(self.internal(index.span, "an index that is not a NUMBER"))
     }
 
     pub(super) fn index_value(&mut self, base: &'p Expr, index: &'p Expr) -> R<Value> {
@@ -83,10 +85,10 @@ impl<'p> Evaluator<'p> {
     pub(super) fn assign_index(&mut self, target: &'p Ident, index: &'p Expr, value: &'p Expr) -> R<()> {
         let v = self.expr(value)?;
         let i = self.index_number(index)?;
-        let len = match self.local_mut(target)? {
-            Value::List(items) => items.len(),
-            _ => return Err(self.internal(target.span, "an element assignment to a value that is not a list")),
+        let Value::List(items) = self.local_mut(target)? else {
+            return Err(self.internal(target.span, "an element assignment to a value that is not a list"));
         };
+        let len = items.len();
         let at = self.position(&format!("`{}`", target.name), index, i, len)?;
         if let Value::List(items) = self.local_mut(target)? {
             Rc::make_mut(items)[at] = v;
@@ -112,10 +114,10 @@ impl<'p> Evaluator<'p> {
             return Err(self.internal(list.span, "APPEND to something that is not a VAR"));
         };
         let v = self.expr(value)?;
-        let len = match self.local_mut(name)? {
-            Value::List(items) => items.len(),
-            _ => return Err(self.internal(list.span, "APPEND to a value that is not a list")),
+        let Value::List(items) = self.local_mut(name)? else {
+            return Err(self.internal(list.span, "APPEND to a value that is not a list"));
         };
+        let len = items.len();
         self.check_length((len + 1) as f64, span, "APPEND")?;
         if let Value::List(items) = self.local_mut(name)? {
             Rc::make_mut(items).push(v);

@@ -296,8 +296,11 @@ fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
     }
 }
 
-const OPERATORS: [&str; 15] =
-    ["`*`", "`+`", "`-`", "`.`", "`/`", "`<=`", "`<>`", "`<`", "`=`", "`>=`", "`>`", "`AND`", "`DIV`", "`MOD`", "`OR`"];
+/// What may follow a complete operand, named together as "an operator" (`.` and `[` included).
+const OPERATORS: [&str; 16] = [
+    "`*`", "`+`", "`-`", "`.`", "`/`", "`<=`", "`<>`", "`<`", "`=`", "`>=`", "`>`", "`AND`", "`DIV`", "`MOD`", "`OR`",
+    "`[`",
+];
 
 fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
     let span: Span = (*err.span()).into();
