@@ -177,6 +177,36 @@ fn e402_repeat_needs_a_whole_count_and_e401_caps_the_length() {
 }
 
 #[test]
+fn making_and_copying_elements_costs_steps() {
+    // Each pass copies a million elements (b shares a's until it changes): the step budget ends
+    // the loop after a few passes, instead of a very long run.
+    let src = in_main("  VAR a = REPEAT(0, 1000000)\n  LOOP\n    VAR b = a\n    b[1] = 1\n  END");
+    let d = only(&src, Code::E401, 5);
+    assert!(d.message.contains("more than 10000000 steps"), "{}", d.message);
+    // Changing a list no one else holds copies nothing: a million APPENDs fit the budget.
+    let grow =
+        "  VAR a: LIST OF NUMBER = []\n  FOR i = 1 TO 1000000 DO\n    APPEND(a, i)\n  END\n  PRINT LEN(a), a[1000000]";
+    assert_eq!(prints(&in_main(grow)), ["1000000 1000000"]);
+}
+
+#[test]
+fn print_shows_at_most_a_hundred_elements() {
+    let shown = prints(&in_main("  PRINT REPEAT(1, 250)"));
+    assert_eq!(shown[0], format!("[{}, … 150 more]", vec!["1"; 100].join(", ")));
+    assert_eq!(eval::Value::List(std::sync::Arc::new(vec![])).to_string(), "[]");
+}
+
+#[test]
+fn top_level_constants_in_lists_are_ordered_and_statements_with_brackets_are_not_keywords() {
+    let src = "CONST slots = [first, OFFS(first, 0mm, 35mm, 0mm)]\nCONST first = POSE(190mm, 40mm, 90mm)\n\
+               PROC main()\n  PRINT slots[2].y\nEND\n";
+    assert_eq!(prints(src), ["75mm"]);
+    // A name followed by `[` starts an element assignment, not a misspelled keyword (WAIT).
+    let d = only(&in_main("  waits[1] 2s"), Code::E100, 2);
+    assert!(!d.message.contains("unknown statement"), "{}", d.message);
+}
+
+#[test]
 fn a_list_of_slots_drives_moves() {
     let src = in_main(
         "  CONST slots = [POSE(200mm, 0mm, 100mm), POSE(220mm, 0mm, 100mm)]\n  FOR i = 1 TO LEN(slots) DO\n    MOVL slots[i]\n  END",

@@ -1,5 +1,12 @@
 //! Lists at evaluation: literals, 1-based indexing (E404 out of range), element assignment,
 //! LEN, REPEAT and APPEND, with a cap on a list's length (E401) so that memory stays bounded.
+//! Making or copying n elements costs n steps of the budget, so that time stays bounded too.
+
+/// Makes a list of its own for a holder that changes it (copy on write), charging the copy.
+fn own(items: &mut Rc<Vec<Value>>) -> (&mut Vec<Value>, usize) {
+    let copied = if Rc::strong_count(items) > 1 { items.len() } else { 0 };
+    (Rc::make_mut(items), copied)
+}
 
 use super::{stop, Evaluator, Value, R};
 use crate::ast::{Expr, ExprKind, Ident};
@@ -90,10 +97,22 @@ impl<'p> Evaluator<'p> {
         };
         let len = items.len();
         let at = self.position(&format!("`{}`", target.name), index, i, len)?;
+        let mut copied = 0;
         if let Value::List(items) = self.local_mut(target)? {
-            Rc::make_mut(items)[at] = v;
+            let (items, n) = own(items);
+            items[at] = v;
+            copied = n;
         }
-        Ok(())
+        self.charge(copied, index.span)
+    }
+
+    /// Counts `n` elements made or copied against the step budget (E401 beyond it).
+    fn charge(&mut self, n: usize, span: crate::span::Span) -> R<()> {
+        if n == 0 {
+            return Ok(());
+        }
+        self.steps = self.steps.saturating_add(n as u64 - 1);
+        self.step(span)
     }
 
     /// Refuses a list longer than [`MAX_LIST_LEN`] (E401).
@@ -119,10 +138,13 @@ impl<'p> Evaluator<'p> {
         };
         let len = items.len();
         self.check_length((len + 1) as f64, span, "APPEND")?;
+        let mut copied = 0;
         if let Value::List(items) = self.local_mut(name)? {
-            Rc::make_mut(items).push(v);
+            let (items, n) = own(items);
+            items.push(v);
+            copied = n;
         }
-        Ok(())
+        self.charge(copied, span)
     }
 
     /// LEN and REPEAT, their arguments evaluated (APPEND is a statement: see [`Self::append`]).
@@ -140,6 +162,7 @@ impl<'p> Evaluator<'p> {
                     return Err(d.into_context(self));
                 }
                 self.check_length(n, args[1].span, "REPEAT")?;
+                self.charge(n as usize, e.span)?;
                 Ok(Value::List(Rc::new(vec![v.clone(); n as usize])))
             }
             _ => Err(self.internal(e.span, &format!("{} with these arguments", b.name().to_uppercase()))),

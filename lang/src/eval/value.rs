@@ -6,6 +6,10 @@ use armc_robot::kinematics::Point;
 use armc_robot::Joints;
 use std::sync::Arc as Rc;
 
+/// PRINT shows at most this many elements of a list (then how many more), so that printing a
+/// long list in a loop does not fill memory with text.
+pub const SHOWN_ELEMENTS: usize = 100;
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Value {
     /// A quantity: its value in internal units (mm, deg, s) and its dimension.
@@ -33,11 +37,14 @@ impl std::fmt::Display for Value {
             Value::Joints(j) => write!(f, "JOINTS({}deg, {}deg, {}deg)", number(j[0]), number(j[1]), number(j[2])),
             Value::List(items) => {
                 f.write_str("[")?;
-                for (i, v) in items.iter().enumerate() {
+                for (i, v) in items.iter().take(SHOWN_ELEMENTS).enumerate() {
                     if i > 0 {
                         f.write_str(", ")?;
                     }
                     write!(f, "{v}")?;
+                }
+                if items.len() > SHOWN_ELEMENTS {
+                    write!(f, ", … {} more", items.len() - SHOWN_ELEMENTS)?;
                 }
                 f.write_str("]")
             }

@@ -92,7 +92,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
             );
         }
         // A name followed by `=` or `(` is an assignment or a call, never a keyword.
-        if !matches!(next, Some(Tok::Eq | Tok::LParen | Tok::Colon)) {
+        if !matches!(next, Some(Tok::Eq | Tok::LParen | Tok::LBracket | Tok::Colon)) {
             if let Some(kw) = suggest(word, statement_keywords()) {
                 return Some(
                     Diagnostic::new(Code::E100, (*fsp).into(), format!("unknown statement `{word}`"))
