@@ -147,6 +147,12 @@ fn e203_constant_and_parameter_lists_refuse_changes() {
 }
 
 #[test]
+fn append_to_an_unknown_name_is_one_e200() {
+    only(&in_main("  APPEND(nosuch, 2)"), Code::E200, 2);
+    only(&in_main("  APPEND(LEN, 2)"), Code::E201, 2);
+}
+
+#[test]
 fn e200_list_of_lists_is_no_type() {
     let d = only(&in_main("  VAR a: LIST OF LIST OF NUMBER = []\n  PRINT a"), Code::E200, 2);
     assert_eq!(d.message, "a list cannot hold lists");

@@ -177,7 +177,8 @@ impl Checker<'_> {
             return;
         };
         // A VAR: APPEND changes it (the name's use is recorded again here, to the same declaration).
-        if self.var_target(list).is_none() {
+        // A name already reported (unknown, or not a value) is not reported again.
+        if types[0].0.is_error() || self.var_target(list).is_none() {
             return;
         }
         if let Err(builtins::CallError::Type { arg, expected, help }) = builtins::signature(Builtin::Append, &types) {
