@@ -231,6 +231,22 @@ fn brackets_nest_like_parentheses() {
     assert_eq!(prints(&in_main("  PRINT [1,\n    2]")), ["[1, 2]"]);
 }
 
+/// Whether PRINT of `xs[i]` gives element `i`, or else E404 (and nothing else).
+fn index_or_e404(items: &[i32], index: f64, shown_index: &str) -> Result<(), TestCaseError> {
+    let list: Vec<String> = items.iter().map(|v| format!("{v}mm")).collect();
+    let src =
+        in_main(&format!("  VAR i = {shown_index}\n  VAR xs: LIST OF LENGTH = [{}]\n  PRINT xs[i]", list.join(", ")));
+    let (c, _) = run(&src);
+    if index.fract() == 0.0 && index >= 1.0 && index <= items.len() as f64 {
+        prop_assert!(!c.has_errors(), "{:?}", c.diagnostics);
+        prop_assert_eq!(prints(&src), vec![format!("{}mm", items[index as usize - 1])]);
+    } else {
+        let codes: Vec<Code> = c.diagnostics.iter().map(|d| d.code).collect();
+        prop_assert_eq!(codes, vec![Code::E404], "{}", src);
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
@@ -253,5 +269,15 @@ proptest! {
             prop_assert_eq!(msg, &format!("index {index} is out of range: `xs` has {} element{}",
                 items.len(), if items.len() == 1 { "" } else { "s" }));
         }
+    }
+
+    /// Any index computed at run time, whole or not, huge or tiny: the element or E404, never a panic.
+    #[test]
+    fn any_run_time_index_is_the_element_or_e404(
+        items in proptest::collection::vec(-1000i32..1000, 0..12),
+        index in prop_oneof![-1e6f64..1e6, -20.0f64..20.0, Just(1e300), Just(-1e300), Just(0.5)],
+    ) {
+        let shown = format!("{index:e}");
+        index_or_e404(&items, shown.parse().unwrap(), &shown)?;
     }
 }
