@@ -7,8 +7,9 @@
 //!
 //! The files: `globals` (top-level names, types written, `main`), `const_order` (the order of
 //! the top-level constants and their cycles), `scope` (locals and name lookup), `stmt`,
-//! `expr` and `call` (the walk), `walk` and `suggest` (helpers on the tree and on names),
-//! `checked` (what the checker hands over).
+//! `expr` and `call` (the walk), `lists` (list literals, indexing, element assignment, APPEND),
+//! `walk` and `suggest` (helpers on the tree and on names), `checked` (what the checker hands
+//! over).
 
 mod call;
 mod checked;

@@ -8,8 +8,9 @@
 //! Names are not looked up again: the evaluator follows what the checker resolved
 //! ([`Checked`]): locals by slot, constants and routines by item, built-ins by [`Builtin`].
 //! The files: `value` (values and their display), `interp` (statements and expressions),
-//! `builtins` (the built-in functions), `motion_check` (motion statements against the robot),
-//! `failures` (motion errors, counted per place).
+//! `builtins` (the built-in functions), `lists` (indexing, element changes, LEN, REPEAT,
+//! APPEND), `motion_check` (motion statements against the robot), `failures` (motion errors,
+//! counted per place).
 //!
 //! [`Builtin`]: crate::builtins::Builtin
 
