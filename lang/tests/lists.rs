@@ -156,7 +156,8 @@ fn append_to_an_unknown_name_is_one_e200() {
 fn e200_list_of_lists_is_no_type() {
     let d = only(&in_main("  VAR a: LIST OF LIST OF NUMBER = []\n  PRINT a"), Code::E200, 2);
     assert_eq!(d.message, "a list cannot hold lists");
-    only(&in_main("  VAR a: LIST OF POSES = []\n  PRINT a"), Code::E200, 2);
+    let d = only(&in_main("  VAR a: LIST OF POSES = []\n  PRINT a"), Code::E200, 2);
+    assert!(d.help.unwrap().starts_with("did you mean LIST OF POSE?"));
 }
 
 #[test]

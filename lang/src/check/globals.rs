@@ -93,8 +93,13 @@ impl Checker<'_> {
             Some(ty) => ty,
             None => {
                 let names: Vec<&str> = Type::NAMES.split(", ").collect();
-                let help = match suggest(&t.name, names.iter().copied()) {
-                    Some(s) => format!("did you mean {s}? The types are {}", Type::NAMES),
+                // In `LIST OF T`, the element type is the one misspelled.
+                let (list, elem) = match t.name.strip_prefix("LIST OF ") {
+                    Some(e) => ("LIST OF ", e),
+                    None => ("", t.name.as_str()),
+                };
+                let help = match suggest(elem, names.iter().copied()) {
+                    Some(s) => format!("did you mean {list}{s}? The types are {}", Type::NAMES),
                     None => format!("the types are {}", Type::NAMES),
                 };
                 self.err(Code::E200, t.span, format!("unknown type `{}`", t.name)).help = Some(help);
