@@ -7,8 +7,9 @@
 //!
 //! The files: `globals` (top-level names, types written, `main`), `const_order` (the order of
 //! the top-level constants and their cycles), `scope` (locals and name lookup), `stmt`,
-//! `expr` and `call` (the walk), `walk` and `suggest` (helpers on the tree and on names),
-//! `checked` (what the checker hands over).
+//! `expr` and `call` (the walk), `lists` (list literals, indexing, element assignment, APPEND),
+//! `walk` and `suggest` (helpers on the tree and on names), `checked` (what the checker hands
+//! over).
 
 mod call;
 mod checked;
@@ -16,13 +17,14 @@ mod const_order;
 mod expr;
 mod frames;
 mod globals;
+mod lists;
 mod scope;
 mod stmt;
 pub(crate) mod suggest;
 mod walk;
 
 pub use checked::{Checked, Decl, DeclId, NameKind, Place};
-pub use walk::sub_blocks;
+pub use walk::{strip_parens, sub_blocks};
 
 use crate::ast::{Ident, Item, Program, RoutineKind};
 use crate::builtins::Builtin;

@@ -116,6 +116,7 @@ impl<'p> Evaluator<'p> {
                 let p = pose(self, 1)?;
                 finite_pose(self, if b == Builtin::ToBase { w.to_base(p) } else { w.in_frame(p) })?
             }
+            Builtin::Len | Builtin::Repeat | Builtin::Append => self.list_builtin(b, e, args, vals)?,
         })
     }
 }

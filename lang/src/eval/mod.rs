@@ -8,8 +8,9 @@
 //! Names are not looked up again: the evaluator follows what the checker resolved
 //! ([`Checked`]): locals by slot, constants and routines by item, built-ins by [`Builtin`].
 //! The files: `value` (values and their display), `interp` (statements and expressions),
-//! `builtins` (the built-in functions), `motion_check` (motion statements against the robot),
-//! `failures` (motion errors, counted per place), `frame` (work-object frames).
+//! `builtins` (the built-in functions), `lists` (indexing, element changes, LEN, REPEAT,
+//! APPEND), `motion_check` (motion statements against the robot), `failures` (motion errors,
+//! counted per place), `frame` (work-object frames).
 //!
 //! [`Builtin`]: crate::builtins::Builtin
 
@@ -17,10 +18,12 @@ mod builtins;
 mod failures;
 mod frame;
 mod interp;
+mod lists;
 mod motion_check;
 mod value;
 
 pub use frame::{FrameUse, WorkFrame};
+pub use lists::MAX_LIST_LEN;
 pub use value::Value;
 
 /// The crate's number formatter under its earlier name, for the planner and the command line.

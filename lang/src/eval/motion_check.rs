@@ -74,9 +74,13 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             }
-            Value::Q(..) | Value::Bool(_) | Value::Str(_) | Value::Pose(_) | Value::Joints(_) | Value::Frame(_) => {
-                return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s"))
-            }
+            Value::Q(..)
+            | Value::Bool(_)
+            | Value::Str(_)
+            | Value::Pose(_)
+            | Value::Joints(_)
+            | Value::Frame(_)
+            | Value::List(_) => return Err(self.internal(span, "a joint speed that is neither a percentage nor deg/s")),
         })
     }
 
@@ -114,7 +118,7 @@ impl<'p> Evaluator<'p> {
                     None
                 }
             },
-            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) => {
+            Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) | Value::List(_) => {
                 return Err(self.internal(span, &format!("{what} is neither a POSE nor JOINTS")))
             }
         })
@@ -182,7 +186,7 @@ impl<'p> Evaluator<'p> {
             match target {
                 Value::Pose(p) => self.state.pos = frame.as_ref().map_or(p, |f| f.frame.to_base(p)),
                 Value::Joints(q) => self.state.pos = self.robot.fk(q),
-                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) => {}
+                Value::Q(..) | Value::Pct(_) | Value::Bool(_) | Value::Str(_) | Value::Frame(_) | Value::List(_) => {}
             }
             self.state.pos_ok = false;
             return Ok(());

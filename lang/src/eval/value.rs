@@ -6,6 +6,10 @@ use armc_robot::kinematics::Point;
 use armc_robot::Joints;
 use std::sync::Arc as Rc;
 
+/// PRINT shows at most this many elements of a list (then how many more), so that printing a
+/// long list in a loop does not fill memory with text.
+pub const SHOWN_ELEMENTS: usize = 100;
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Value {
     /// A quantity: its value in internal units (mm, deg, s) and its dimension.
@@ -18,6 +22,9 @@ pub enum Value {
     Joints(Joints),
     /// A work-object frame.
     Frame(super::WorkFrame),
+    /// A list (docs/language.md, 'Lists'): shared until one holder changes it (copy on write),
+    /// so assigning and passing a list copy its value without copying its elements.
+    List(Rc<Vec<Value>>),
 }
 
 impl std::fmt::Display for Value {
@@ -31,6 +38,19 @@ impl std::fmt::Display for Value {
             Value::Pose(p) => write!(f, "POSE({}mm, {}mm, {}mm)", number(p[0]), number(p[1]), number(p[2])),
             Value::Joints(j) => write!(f, "JOINTS({}deg, {}deg, {}deg)", number(j[0]), number(j[1]), number(j[2])),
             Value::Frame(w) => write!(f, "{w}"),
+            Value::List(items) => {
+                f.write_str("[")?;
+                for (i, v) in items.iter().take(SHOWN_ELEMENTS).enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    write!(f, "{v}")?;
+                }
+                if items.len() > SHOWN_ELEMENTS {
+                    write!(f, ", … {} more", items.len() - SHOWN_ELEMENTS)?;
+                }
+                f.write_str("]")
+            }
         }
     }
 }

@@ -92,7 +92,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
             );
         }
         // A name followed by `=` or `(` is an assignment or a call, never a keyword.
-        if !matches!(next, Some(Tok::Eq | Tok::LParen | Tok::Colon)) {
+        if !matches!(next, Some(Tok::Eq | Tok::LParen | Tok::LBracket | Tok::Colon)) {
             if let Some(kw) = suggest(word, statement_keywords()) {
                 return Some(
                     Diagnostic::new(Code::E100, (*fsp).into(), format!("unknown statement `{word}`"))
@@ -126,6 +126,17 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
                 );
             }
         }
+    }
+    // 4. `VAR slots[3]`: an array declared by its size, as in RAPID, KRL or C.
+    if let [(Tok::Kw(Kw::Var | Kw::Const), _), (Tok::Ident, name), (Tok::LBracket, at), ..] = line {
+        let name = text(name);
+        return Some(
+            Diagnostic::new(Code::E100, (*at).into(), "a list is declared by its value, not its size")
+                .with_primary("no size here")
+                .with_help(format!(
+                    "write `VAR {name} = REPEAT(value, 3)`, or `VAR {name}: LIST OF POSE = []` and APPEND to it"
+                )),
+        );
     }
     None
 }
