@@ -152,7 +152,8 @@ pub enum Command {
         /// Sampling interval of the CSV, a time with its unit (10ms, 0.05s).
         #[arg(long, default_value = "10ms", value_parser = parse_dt)]
         dt: f64,
-        /// Write the plan to this file instead of stdout.
+        /// Write the plan to this file instead of stdout; a name ending .mcap writes the samples
+        /// every --dt as MCAP (topics in docs/traces.md).
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<PathBuf>,
         /// Also draw the plan: the TCP path from above (x–y) and from the side (r–z) with the
@@ -192,8 +193,9 @@ pub enum Command {
         /// and as twin and gap columns in the trace) — how far to trust the twin (with --port).
         #[arg(long, requires = "port", conflicts_with = "sim")]
         mirror: bool,
-        /// Write commanded and measured joints, motor voltages and currents, TCP and magnet (CSV).
-        #[arg(long, value_name = "FILE.csv")]
+        /// Write commanded and measured joints, motor voltages and currents, TCP and magnet: CSV,
+        /// or MCAP (topics in docs/traces.md, for Foxglove or Lichtblick) for a name ending .mcap.
+        #[arg(long, value_name = "FILE.csv|FILE.mcap")]
         trace: Option<PathBuf>,
         /// Write the run's summary as JSON.
         #[arg(long, value_name = "FILE.json")]

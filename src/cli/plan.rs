@@ -4,7 +4,8 @@ use super::args::{PlanFormat, ProgramOpts};
 use super::exit::ExitCode;
 use super::program::{check_outputs, load_plan_in_cell, robot_file};
 use super::render::print_io;
-use armc::output::{plan as out, plot};
+use armc::output::{mcap, plan as out, plot};
+use armc_planner::plan::Plan;
 use std::io::Write;
 use std::path::Path;
 
@@ -22,6 +23,12 @@ pub fn plan(
         [("-o", output), ("--plot", plot_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
     if let Err(status) = check_outputs("plan", &inputs, &outputs) {
         return status;
+    }
+    // An MCAP file holds the samples: the JSON segments do not go into one.
+    let to_mcap = output.filter(|p| mcap::is_mcap(p));
+    if let (Some(p), PlanFormat::Json) = (to_mcap, format) {
+        eprintln!("armc plan: -o {} writes the plan's samples as MCAP; --format json cannot go into it", p.display());
+        return ExitCode::UsageOrIo;
     }
     // A plot's name and window are checked, after the outputs (none may be an input), before anything is planned, so nothing is lost.
     if let Some(p) = plot_path {
@@ -44,27 +51,12 @@ pub fn plan(
     for (_, text) in plan.prints() {
         eprintln!("{}", armc::output::diag::escape_controls(text));
     }
-    let mut sink: Box<dyn Write> = match output {
-        Some(p) => match std::fs::File::create(p) {
-            Ok(f) => Box::new(std::io::BufWriter::new(f)),
-            Err(e) => {
-                print_io(format!("cannot write {}: {e}", p.display()));
-                return ExitCode::UsageOrIo;
-            }
-        },
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    let written = match to_mcap {
+        Some(p) => write_mcap(&plan, dt, p),
+        None => write_text(&plan, format, dt, output),
     };
-    let written = match format {
-        PlanFormat::Csv => out::write_csv(&plan, dt, &mut sink),
-        PlanFormat::Json => writeln!(sink, "{}", out::to_json(&plan)),
-    }
-    .and_then(|_| sink.flush());
-    if let Err(e) = written {
-        if e.kind() != std::io::ErrorKind::BrokenPipe {
-            let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
-            print_io(format!("cannot write {target}: {e}"));
-            return ExitCode::UsageOrIo;
-        }
+    if let Err(status) = written {
+        return status;
     }
     if let Some(file) = plot_path {
         if let Err(e) = plot::write_plan(&plan, scene.as_ref(), window, file) {
@@ -73,4 +65,42 @@ pub fn plan(
         }
     }
     ExitCode::Success
+}
+
+/// The plan as CSV samples or JSON segments, to the file or stdout (a closed pipe is no error).
+fn write_text(plan: &Plan, format: PlanFormat, dt: f64, output: Option<&Path>) -> Result<(), ExitCode> {
+    let mut sink: Box<dyn Write> = match output {
+        Some(p) => match std::fs::File::create(p) {
+            Ok(f) => Box::new(std::io::BufWriter::new(f)),
+            Err(e) => {
+                print_io(format!("cannot write {}: {e}", p.display()));
+                return Err(ExitCode::UsageOrIo);
+            }
+        },
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    let written = match format {
+        PlanFormat::Csv => out::write_csv(plan, dt, &mut sink),
+        PlanFormat::Json => writeln!(sink, "{}", out::to_json(plan)),
+    }
+    .and_then(|_| sink.flush());
+    if let Err(e) = written {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
+            print_io(format!("cannot write {target}: {e}"));
+            return Err(ExitCode::UsageOrIo);
+        }
+    }
+    Ok(())
+}
+
+/// The plan's samples every `dt` as MCAP (docs/traces.md).
+fn write_mcap(plan: &Plan, dt: f64, path: &Path) -> Result<(), ExitCode> {
+    let fail = |e: String| {
+        print_io(format!("cannot write {}: {e}", path.display()));
+        ExitCode::UsageOrIo
+    };
+    let file = std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
+    let mut file = mcap::write_plan(plan, dt, std::io::BufWriter::new(file)).map_err(|e| fail(mcap::error_text(&e)))?;
+    file.flush().map_err(|e| fail(e.to_string()))
 }

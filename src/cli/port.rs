@@ -58,7 +58,7 @@ pub fn run_port(
             return ExitCode::UsageOrIo;
         }
     };
-    let (mut trace, summary) = match outputs.open(mirror.is_some(), false) {
+    let (mut trace, summary) = match outputs.open(mirror.is_some(), false, &plan.robot.name) {
         Ok(o) => o,
         Err(status) => return status,
     };
@@ -101,7 +101,7 @@ pub fn run_port(
             }
         }
     });
-    if let Some(Err(status)) = trace.map(|t| t.finish()) {
+    if let Some(Err(status)) = trace.map(|t| t.finish(result.as_ref().ok())) {
         return status;
     }
     if let Some(b) = &bar {

@@ -42,7 +42,7 @@ pub fn run_sim(
         }
     }
     let in_a_cell = scene.table.is_some() || !scene.fixtures.is_empty() || !scene.parts.is_empty();
-    let (mut trace, summary) = match outputs.open(false, in_a_cell) {
+    let (mut trace, summary) = match outputs.open(false, in_a_cell, &plan.robot.name) {
         Ok(o) => o,
         Err(status) => return status,
     };
@@ -87,7 +87,7 @@ pub fn run_sim(
         }
     };
     let wall = started.elapsed().as_secs_f64();
-    if let Some(Err(status)) = trace.map(|t| t.finish()) {
+    if let Some(Err(status)) = trace.map(|t| t.finish(Some(&report))) {
         return status;
     }
     if let Some(Err(status)) = summary.map(|s| s.write(&report)) {
