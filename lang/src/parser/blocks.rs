@@ -138,9 +138,20 @@ struct Builder<'d> {
     diags: &'d mut Vec<Diagnostic>,
     seen_declaration: bool,
     reported_depth: bool,
+    /// The offset of each line's start, made the first time a message names a line.
+    line_starts: std::cell::OnceCell<Vec<usize>>,
 }
 
 impl Builder<'_> {
+    /// The 1-based line of a byte offset, by binary search in the line index (messages name
+    /// lines; counting from the start each time made a file of many routines quadratic).
+    fn line_of(&self, offset: usize) -> usize {
+        let starts = self
+            .line_starts
+            .get_or_init(|| std::iter::once(0).chain(self.src.match_indices('\n').map(|(i, _)| i + 1)).collect());
+        starts.partition_point(|&s| s <= offset)
+    }
+
     fn push_stmt(&mut self, stmt: Stmt) {
         match self.stack.last_mut() {
             Some((_, body)) => body.push(stmt),
@@ -220,7 +231,7 @@ impl Builder<'_> {
             return;
         }
         let outer = self.stack[k].0.keyword();
-        let line = line_of(self.src, end.start);
+        let line = self.line_of(end.start);
         for _ in k + 1..=top {
             let Some((open, _)) = self.stack.last() else { return };
             let kw = open.keyword();
@@ -266,11 +277,6 @@ fn indentation(src: &str, span: Span) -> Option<usize> {
     lead.bytes().all(|c| c == b' ' || c == b'\t').then_some(lead.len())
 }
 
-/// The 1-based line of a byte offset.
-fn line_of(src: &str, offset: usize) -> usize {
-    src.get(..offset).map_or(1, |s| s.bytes().filter(|c| *c == b'\n').count() + 1)
-}
-
 pub(super) fn build(src: &str, lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnostic>) -> Program {
     let mut b = Builder {
         src,
@@ -279,6 +285,7 @@ pub(super) fn build(src: &str, lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnos
         diags,
         seen_declaration: false,
         reported_depth: false,
+        line_starts: std::cell::OnceCell::new(),
     };
     for (index, (line, span)) in lines.into_iter().enumerate() {
         match line {
@@ -315,7 +322,10 @@ pub(super) fn build(src: &str, lines: Vec<(Line, Span)>, diags: &mut Vec<Diagnos
             Line::Routine { kind, name, params, ret, ok } => {
                 b.seen_declaration = true;
                 let what = if kind == RoutineKind::Proc { "PROC" } else { "FUNC" };
-                b.close_all_unclosed(&format!("this {what} (line {})", line_of(src, span.start)));
+                if !b.stack.is_empty() {
+                    let line = b.line_of(span.start);
+                    b.close_all_unclosed(&format!("this {what} (line {line})"));
+                }
                 b.open(Open::Routine { kind, name, params, ret, span, ok });
             }
             Line::If(cond) => b.open(Open::If { span, branches: Vec::new(), otherwise: None, cond }),
