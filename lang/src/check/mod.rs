@@ -38,6 +38,9 @@ struct Local {
     span: Span,
     used: bool,
     decl: DeclId,
+    /// The local of the same name this one hides in [`Checker::visible`], if any (only after
+    /// an E204), restored when this one goes out of scope.
+    hides: Option<usize>,
 }
 
 /// A top-level name: the index of its item.
@@ -78,6 +81,8 @@ struct Checker<'p> {
     /// By position in [`Builtin::ALL`]: the declaration standing for it, once used.
     builtin_decls: Vec<Option<DeclId>>,
     locals: Vec<Local>,
+    /// By name: the innermost visible local (an index into `locals`), so a lookup is one hash.
+    visible: HashMap<String, usize>,
     /// Each open scope: the index in `locals` where it starts.
     scopes: Vec<usize>,
     /// The routine being checked, if any.
@@ -99,6 +104,7 @@ pub fn check(program: &Program) -> (Checked, Vec<Diagnostic>) {
         sigs: Vec::new(),
         builtin_decls: vec![None; Builtin::ALL.len()],
         locals: Vec::new(),
+        visible: HashMap::new(),
         scopes: Vec::new(),
         routine: None,
         loop_depth: 0,

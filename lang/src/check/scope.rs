@@ -19,6 +19,13 @@ impl Checker<'_> {
 
     pub(super) fn pop_scope(&mut self) {
         let start = self.scopes.pop().unwrap_or(0);
+        // Innermost first, so that a hidden local comes back before its own scope ends.
+        for l in self.locals[start..].iter().rev() {
+            match l.hides {
+                Some(prev) => self.visible.insert(l.name.clone(), prev),
+                None => self.visible.remove(&l.name),
+            };
+        }
         for l in self.locals.drain(start..) {
             if !l.used && matches!(l.kind, NameKind::Variable | NameKind::Constant) {
                 self.diags.push(
@@ -30,7 +37,7 @@ impl Checker<'_> {
     }
 
     pub(super) fn lookup(&self, name: &str) -> Option<Resolved> {
-        if let Some(i) = self.locals.iter().rposition(|l| l.name == name) {
+        if let Some(&i) = self.visible.get(name) {
             return Some(Resolved::Local(i));
         }
         if let Some(g) = self.globals.get(name) {
@@ -72,7 +79,8 @@ impl Checker<'_> {
             place: Place::Local(slot),
         });
         self.out.resolve(name, decl);
-        self.locals.push(Local { name: name.name.clone(), kind, ty, span: name.span, used: false, decl });
+        let hides = self.visible.insert(name.name.clone(), self.locals.len());
+        self.locals.push(Local { name: name.name.clone(), kind, ty, span: name.span, used: false, decl, hides });
     }
 
     /// Records what a name written in the program refers to.
