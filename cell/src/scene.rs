@@ -108,6 +108,8 @@ pub struct Goal {
 impl Scene {
     /// Parses and checks a scene; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str) -> Result<Scene, String> {
+        // A UTF-8 byte order mark (as some editors on Windows write) is not part of the scene.
+        let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
         let scene: Scene = toml::from_str(text).map_err(|e| format!("scene {source}: {}", e.to_string().trim()))?;
         scene.validate().map_err(|e| format!("scene {source}: {e}"))?;
         Ok(scene)
@@ -221,6 +223,14 @@ mod tests {
         assert!(s.parts[0].magnetic);
         assert_eq!(s.goals[0].tolerance_mm, 3.0);
         assert_eq!(Scene::default().floor_mm(), 0.0);
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let with_bom = Scene::from_toml(&format!("\u{FEFF}{PART}"), "s").unwrap();
+        assert_eq!(with_bom.parts[0].name, "a");
+        // Only at the start: elsewhere it is a character like any other, and TOML refuses it.
+        assert!(Scene::from_toml(&format!("{PART}\u{FEFF}"), "s").is_err());
     }
 
     #[test]
