@@ -1,7 +1,7 @@
 //! Front-end throughput: lexing, parsing and checking a generated 100,000-line program.
 //! Run with `cargo bench --bench check`; divide 100,000 lines by the median time.
 
-use armc_lang::{check, front_end, lexer, parser, SourceFile};
+use armc_lang::{check, compile, eval, front_end, lexer, parser, RobotChoice, SourceFile};
 
 // The same allocator as the armc binary.
 #[global_allocator]
@@ -59,4 +59,57 @@ fn lex_parse_and_check(b: divan::Bencher) {
         let parsed = parser::parse(&src, &lexed);
         check::check(&parsed.program).1.len()
     });
+}
+
+/// One procedure with `n` local variables, each computed from the one before: a name lookup
+/// among `n` visible locals per line (issue 13: 19 s for 50,000 with a linear search).
+fn many_locals(n: usize) -> String {
+    let mut s = String::from("PROC main()\n  VAR v0 = 1mm\n");
+    for i in 1..n {
+        s.push_str(&format!("  VAR v{i} = v{} + 1mm\n", i - 1));
+    }
+    s.push_str(&format!("  PRINT v{}\nEND\n", n - 1));
+    s
+}
+
+const LOCALS: usize = 50_000;
+
+#[divan::bench(sample_count = 20)]
+fn check_50000_locals(b: divan::Bencher) {
+    let src = many_locals(LOCALS);
+    let file = SourceFile::new("locals.arm", src.as_str());
+    assert!(front_end(&file).diagnostics.is_empty(), "the generated program is clean");
+    b.bench(|| {
+        let lexed = lexer::lex(divan::black_box(&src));
+        let parsed = parser::parse(&src, &lexed);
+        check::check(&parsed.program).1.len()
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn compile_50000_locals(b: divan::Bencher) {
+    let src = many_locals(LOCALS);
+    let file = SourceFile::new("locals.arm", src.as_str());
+    b.bench(|| {
+        let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
+        assert!(!c.has_errors());
+        c.motion_program().map(|p| p.motions.len())
+    });
+}
+
+/// Rendering 20,000 warnings of one file for the terminal (issue 13: 16,000 took 22 s),
+/// every one in full as with `--all-warnings`.
+#[divan::bench(sample_count = 10)]
+fn render_20000_diagnostics(b: divan::Bencher) {
+    const N: usize = 20_000;
+    let mut src = String::from("PROC main()\n");
+    for i in 0..N {
+        src.push_str(&format!("  VAR unused{i} = {i}mm\n"));
+    }
+    src.push_str("END\n");
+    let file = SourceFile::new("unused.arm", src);
+    let diagnostics = front_end(&file).diagnostics;
+    assert_eq!(diagnostics.len(), N);
+    let renderer = armc::output::diag::Renderer::new(false);
+    b.bench(|| diagnostics.iter().map(|d| renderer.render(divan::black_box(d), &file).len()).sum::<usize>());
 }

@@ -285,6 +285,10 @@ pub struct ProgramOpts {
     /// Evaluation step budget: more steps than this is E401.
     #[arg(long, value_name = "N", default_value_t = eval::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,
+    /// Show every warning on the terminal: without it, the first three of each code are shown
+    /// and the rest counted in one line (`… and 12 more W100`). JSON output has every one.
+    #[arg(long)]
+    pub all_warnings: bool,
 }
 
 #[derive(clap::Args)]

@@ -3,10 +3,9 @@
 use super::args::{Format, ProgramOpts};
 use super::exit::ExitCode;
 use super::program::{compile_and_plan, read_program};
-use super::render::use_color;
+use super::render::print_diagnostics;
 use armc::output::diag;
 use armc_lang::{Diagnostic, SourceFile};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The result of checking one file.
@@ -32,7 +31,6 @@ fn check_one(path: &Path, program: &ProgramOpts) -> FileResult {
 
 pub fn check(files: Vec<PathBuf>, format: Format, program: &ProgramOpts) -> ExitCode {
     let results: Vec<FileResult> = files.iter().map(|p| check_one(p, program)).collect();
-    let color = use_color();
     let mut status = ExitCode::Success;
     let (mut ok, mut bad) = (0, 0);
     for r in &results {
@@ -52,14 +50,10 @@ pub fn check(files: Vec<PathBuf>, format: Format, program: &ProgramOpts) -> Exit
     }
     match format {
         Format::Human => {
-            let mut err = std::io::stderr().lock();
             for r in &results {
-                for d in &r.diagnostics {
-                    let (d, safe) = diag::for_terminal(d, &r.source);
-                    let _ = write!(err, "{}", diag::render(&d, safe.as_ref().unwrap_or(&r.source), color));
-                }
+                print_diagnostics(&r.diagnostics, &r.source, program.all_warnings);
             }
-            let _ = writeln!(err, "{}", summary_line(results.len(), ok, bad));
+            eprintln!("{}", summary_line(results.len(), ok, bad));
         }
         Format::Json => {
             let files: Vec<serde_json::Value> = results

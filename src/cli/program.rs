@@ -99,7 +99,7 @@ pub fn load_plan_in_cell(
         ExitCode::UsageOrIo
     })?;
     let outcome = compile_and_plan(&source, path, program);
-    print_diagnostics(&outcome.diagnostics, &source);
+    print_diagnostics(&outcome.diagnostics, &source, program.all_warnings);
     let status = if outcome.io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors };
     if outcome.has_errors() && !(run_collisions && outcome.only_collisions()) {
         if outcome.only_collisions() {

@@ -1,29 +1,34 @@
 //! What the commands show on the terminal: diagnostics, notes, a progress bar.
 
-use armc::output::diag::{for_terminal, render};
+use armc::output::diag::{for_terminal, summarised, Renderer, Shown};
 use armc_lang::{Diagnostic, SourceFile};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 
 /// Colour on a terminal, unless `NO_COLOR` is set.
 pub fn use_color() -> bool {
     std::env::var_os("NO_COLOR").is_none() && std::io::stderr().is_terminal()
 }
 
-/// Prints a program's diagnostics on stderr.
-pub fn print_diagnostics(diagnostics: &[Diagnostic], source: &SourceFile) {
-    let color = use_color();
-    for d in diagnostics {
-        // Control characters in the program (ESC, BEL, …) are shown escaped, never sent raw.
-        let (d, safe) = for_terminal(d, source);
-        eprint!("{}", render(&d, safe.as_ref().unwrap_or(source), color));
+/// Prints a program's diagnostics on stderr: with `all_warnings` every one, else the first
+/// three warnings of each code and a line counting the rest.
+pub fn print_diagnostics(diagnostics: &[Diagnostic], source: &SourceFile, all_warnings: bool) {
+    let renderer = Renderer::new(use_color());
+    let mut err = std::io::BufWriter::new(std::io::stderr().lock());
+    for shown in summarised(diagnostics, all_warnings) {
+        let text = match shown {
+            // Control characters in the program (ESC, BEL, …) are shown escaped, never sent raw.
+            Shown::Diagnostic(d) => renderer.render(&for_terminal(d), source),
+            Shown::More { code, count } => Shown::more_line(code, count),
+        };
+        let _ = err.write_all(text.as_bytes());
     }
+    let _ = err.flush();
 }
 
 /// Prints a diagnostic that belongs to no source text.
 pub fn print_plain(d: &Diagnostic) {
     let empty = SourceFile::new("", "");
-    let (d, _) = for_terminal(d, &empty);
-    eprint!("{}", render(&d, &empty, use_color()));
+    eprint!("{}", Renderer::new(use_color()).render(&for_terminal(d), &empty));
 }
 
 /// Prints an E001 (a file that cannot be read or written).

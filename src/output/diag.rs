@@ -4,6 +4,12 @@
 use armc_lang::{Diagnostic, Severity, SourceFile, Span};
 use serde_json::{json, Map, Value};
 
+mod excerpt;
+mod repeated;
+
+use excerpt::Excerpt;
+pub use repeated::{summarised, Shown, SHOWN_PER_CODE};
+
 /// One diagnostic's JSON object (docs/language.md, 'JSON output').
 pub fn to_json(d: &Diagnostic, src: &SourceFile) -> Value {
     let mut o = Map::new();
@@ -35,36 +41,55 @@ pub fn to_json(d: &Diagnostic, src: &SourceFile) -> Value {
     Value::Object(o)
 }
 
-/// Renders with miette's graphical handler: source snippet, labels, help.
+/// Renders with miette's graphical handler: source snippet, labels, help. The source is read
+/// only around the diagnostic's spans (see [`Excerpt`]): rendering many diagnostics of one file
+/// costs time in proportion to their number, not to the number times the file's length.
 pub fn render(d: &Diagnostic, src: &SourceFile, color: bool) -> String {
-    use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic};
-    let severity = match d.severity {
-        Severity::Error => miette::Severity::Error,
-        Severity::Warning => miette::Severity::Warning,
-        Severity::Note => miette::Severity::Advice,
-    };
-    let mut m = MietteDiagnostic::new(d.message.clone()).with_code(d.code.as_str()).with_severity(severity);
-    let mut labels = Vec::new();
-    // A bare underline of the whole span would hide labels inside it: leave it out then.
-    let covers_labels = |span: Span| d.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
-    if let Some(span) = d.span.filter(|s| d.primary_label.is_some() || !covers_labels(*s)) {
-        labels.push(LabeledSpan::new_primary_with_span(d.primary_label.clone(), (span.start, span.len())));
+    Renderer::new(color).render(d, src)
+}
+
+/// Renders diagnostics for a terminal with one miette handler.
+pub struct Renderer {
+    handler: miette::GraphicalReportHandler,
+}
+
+impl Renderer {
+    pub fn new(color: bool) -> Renderer {
+        use miette::{GraphicalReportHandler, GraphicalTheme};
+        let theme = if color { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
+        Renderer { handler: GraphicalReportHandler::new_themed(theme).with_width(100) }
     }
-    for l in &d.labels {
-        labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start, l.span.len())));
-    }
-    m = m.with_labels(labels);
-    if let Some(h) = &d.help {
-        m = m.with_help(h.clone());
-    }
-    let theme = if color { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
-    let handler = GraphicalReportHandler::new_themed(theme).with_width(100);
-    let named = miette::NamedSource::new(src.name.clone(), src.text.clone());
-    let report = miette::Report::new(m).with_source_code(named);
-    let mut out = String::new();
-    match handler.render_report(&mut out, report.as_ref()) {
-        Ok(()) => out,
-        Err(_) => format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message),
+
+    /// One diagnostic with its source snippet (control characters of the source shown as `?`;
+    /// escape the messages first with [`for_terminal`]).
+    pub fn render(&self, d: &Diagnostic, src: &SourceFile) -> String {
+        use miette::{LabeledSpan, MietteDiagnostic};
+        let severity = match d.severity {
+            Severity::Error => miette::Severity::Error,
+            Severity::Warning => miette::Severity::Warning,
+            Severity::Note => miette::Severity::Advice,
+        };
+        let mut m = MietteDiagnostic::new(d.message.clone()).with_code(d.code.as_str()).with_severity(severity);
+        let mut labels = Vec::new();
+        // A bare underline of the whole span would hide labels inside it: leave it out then.
+        let covers_labels = |span: Span| d.labels.iter().any(|l| l.span.start >= span.start && l.span.end <= span.end);
+        if let Some(span) = d.span.filter(|s| d.primary_label.is_some() || !covers_labels(*s)) {
+            labels.push(LabeledSpan::new_primary_with_span(d.primary_label.clone(), (span.start, span.len())));
+        }
+        for l in &d.labels {
+            labels.push(LabeledSpan::new_with_span(Some(l.message.clone()), (l.span.start, l.span.len())));
+        }
+        let excerpt = Excerpt::new(src, labels.iter().map(|l| (l.offset(), l.offset() + l.len())));
+        m = m.with_labels(labels);
+        if let Some(h) = &d.help {
+            m = m.with_help(h.clone());
+        }
+        let report = miette::Report::new(m).with_source_code(excerpt);
+        let mut out = String::new();
+        match self.handler.render_report(&mut out, report.as_ref()) {
+            Ok(()) => out,
+            Err(_) => format!("{}[{}]: {}\n", d.severity.as_str(), d.code, d.message),
+        }
     }
 }
 
@@ -86,10 +111,9 @@ pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
     std::borrow::Cow::Owned(out)
 }
 
-/// A diagnostic and its source made safe for a terminal: messages escaped (see
-/// [`escape_controls`]), and each control character of the shown source replaced by `?` (one
-/// byte for one byte, so that every span still points where it did).
-pub fn for_terminal(d: &Diagnostic, src: &SourceFile) -> (Diagnostic, Option<SourceFile>) {
+/// A diagnostic made safe for a terminal: its messages escaped (see [`escape_controls`]). The
+/// source's control characters are replaced where it is shown (see [`Renderer::render`]).
+pub fn for_terminal(d: &Diagnostic) -> Diagnostic {
     let mut d = d.clone();
     d.message = escape_controls(&d.message).into_owned();
     d.help = d.help.map(|h| escape_controls(&h).into_owned());
@@ -97,9 +121,5 @@ pub fn for_terminal(d: &Diagnostic, src: &SourceFile) -> (Diagnostic, Option<Sou
     for l in &mut d.labels {
         l.message = escape_controls(&l.message).into_owned();
     }
-    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r') || c == '\u{7f}';
-    let safe = src.text.contains(bad).then(|| {
-        SourceFile::new(src.name.clone(), src.text.chars().map(|c| if bad(c) { '?' } else { c }).collect::<String>())
-    });
-    (d, safe)
+    d
 }

@@ -13,7 +13,10 @@ pub const SHOWN_PER_CODE: usize = 3;
 pub enum Shown<'a> {
     Diagnostic(&'a Diagnostic),
     /// After the last warning of `code` shown in full: how many more there are.
-    More { code: Code, count: usize },
+    More {
+        code: Code,
+        count: usize,
+    },
 }
 
 impl Shown<'_> {
