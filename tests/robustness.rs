@@ -290,10 +290,10 @@ fn endless_loops_end_in_e401_within_bounded_memory() {
     std::fs::write(&moving, "PROC main()\n  LOOP\n    MOVJ HOME\n  END\nEND\n").unwrap();
     let (code, kb) = peak_rss_kb(&["check", moving.to_str().unwrap()]);
     assert_eq!(code, Some(1));
-    // One million motions at most (E401): a few hundred bytes each.
-    assert!(kb > 0 && kb < 600_000, "an endless loop with a move peaked at {kb} kB");
+    // 150,000 motions at most (E401): a few hundred bytes each.
+    assert!(kb > 0 && kb < 100_000, "an endless loop with a move peaked at {kb} kB");
     let out = common::armc(&["check", "--format", "json", moving.to_str().unwrap()]);
-    assert!(common::stdout(&out).contains("more than 1000000 motions"), "{}", common::stdout(&out));
+    assert!(common::stdout(&out).contains("more than 150000 motions"), "{}", common::stdout(&out));
 }
 
 #[test]

@@ -161,7 +161,7 @@ fn an_empty_endless_loop_keeps_no_context_per_pass_and_moves_are_capped() {
     let (c, _) = run_with(&in_main("  LOOP\n    WAIT 0s\n  END"), u64::MAX);
     assert_eq!(c.diagnostics.len(), 1);
     assert_eq!(c.diagnostics[0].code, Code::E401);
-    assert!(c.diagnostics[0].message.contains("more than 1000000 motions"), "{}", c.diagnostics[0].message);
+    assert!(c.diagnostics[0].message.contains("more than 150000 motions"), "{}", c.diagnostics[0].message);
     assert_eq!(c.evaluation.as_ref().unwrap().program.motions.len(), eval::MAX_MOTIONS);
 }
 

@@ -37,8 +37,10 @@ use std::sync::Arc as Rc;
 /// The default step budget (`--max-steps`).
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 /// A program makes at most this many motions (moves, waits, magnet switches, prints): beyond,
-/// E401, so that an endless loop with a move ends with bounded memory.
-pub const MAX_MOTIONS: usize = 1_000_000;
+/// E401, so that an endless loop with a move ends with bounded memory: about 400 bytes a
+/// motion with its context, so under 100 MB resident (at 1,000,000 it peaked at 326 MB, at
+/// 200,000 at 92 MB); half again the largest programs benchmarked (100,000 moves).
+pub const MAX_MOTIONS: usize = 150_000;
 /// `main` runs at depth 1; a call that would reach this depth is E403.
 pub const MAX_DEPTH: usize = 257;
 /// Straight lines and arcs are checked at points no farther apart than this (mm).
