@@ -70,11 +70,14 @@
   }
   const tcpOf = (links) => apply(links[3], arm.tcp_local_mm);
 
-  // ---- Tracks: samples every dt_s, read at any time (linear between samples).
+  // ---- Tracks: samples every dt_s from t0_s (0 unless given), read at any time (linear between
+  // samples); a track that starts later (a real trace) has nothing before its start.
   function at(track, t) {
     const n = track ? track.n : 0;
     if (!n) return null;
-    const x = Math.max(0, t / track.dt_s);
+    const t0 = track.t0_s || 0;
+    if (t0 > 0 && t < t0 - 1e-9) return null;
+    const x = Math.max(0, (t - t0) / track.dt_s);
     const i = Math.min(Math.floor(x), n - 1);
     return { i, j: Math.min(i + 1, n - 1), f: i + 1 < n ? Math.min(x - i, 1) : 0 };
   }
@@ -146,7 +149,7 @@
     const m = withEdges(new T.Mesh(partGeom(p), lambert(0x4f6d8f)), 0x22364d);
     m.name = p.name;
     scene.add(m);
-    partMeshes.push({ mesh: m, track: twinParts.get(p.name) });
+    partMeshes.push({ mesh: m, track: twinParts.get(p.name), part: p });
   }
   const partsByName = new Map((cell.parts || []).map((p) => [p.name, p]));
   for (const g of cell.goals || []) {
@@ -236,12 +239,12 @@
   // ---- Camera: orbit, pan, zoom; presets (z up).
   const controls = new T.OrbitControls(camera, renderer.domElement);
   const tbl = (cell.solids || []).find((s) => s.kind === "table");
-  const centre = tbl ? [tbl.p[0], tbl.p[1], floor + 80] : [150, 0, floor + 80];
+  const centre = tbl ? [tbl.p[0], tbl.p[1], floor + 60] : [150, 0, floor + 60];
   const presets = {
-    home: [750, -900, 650],
-    top: [0, -1, 1400],
-    side: [0, -1300, 120],
-    front: [1300, 0, 120],
+    home: [520, -700, 440],
+    top: [0, -1, 1200],
+    side: [0, -1100, 100],
+    front: [1100, 0, 100],
   };
   function preset(name) {
     const o = presets[name] || presets.home;
@@ -273,7 +276,7 @@
   // A click on a line with a motion: the cursor to its first motion (the hook's clickLine too).
   function onLine(n) {
     if (!firstMotion.has(n)) return false;
-    seek(firstMotion.get(n));
+    update(firstMotion.get(n), n);
     return true;
   }
   source.addEventListener("click", (e) => {
@@ -344,9 +347,10 @@
   let speed = 1;
   let cur = null;
   let shownLine = null;
-  function update(time) {
+  // `line`: the line to show as executing (a clicked one: another move may start at the same time).
+  function update(time, line) {
     t = Math.min(Math.max(Number(time) || 0, 0), duration);
-    const s = { t, line: lineAt(t), plannedTcp: null, twinTcp: null, realTcp: null, magnet: false, speed: null };
+    const s = { t, line: line || lineAt(t), plannedTcp: null, twinTcp: null, realTcp: null, magnet: false, speed: null };
     const ps = at(plan, t);
     if (ps) {
       s.plannedQ = lerp(plan.joints_deg, 3, ps);
@@ -361,10 +365,11 @@
     if (ts) s.twinTcp = tcp;
     s.magnet = ts ? twin.magnet[ts.i] === 1 : ps ? plan.magnet[ps.i] === 1 : false;
     if (twinArm.magnet) twinArm.magnet.color.copy(s.magnet ? magnetOn : magnetOff);
-    for (const { mesh, track } of partMeshes) {
-      const k = track && ts ? ts : null;
-      mesh.visible = !!k;
+    for (const { mesh, track, part } of partMeshes) {
+      const k = track && track.p.length && ts ? ts : null;
       if (k) place(mesh, lerp(track.p, 3, k), slerpish(track.q, k));
+      else if (part.p) place(mesh, part.p, I); // no twin: where the scene puts it
+      mesh.visible = !!k || !!part.p;
     }
     const rs = realArm ? at(data.real, t) : null;
     if (rs) {

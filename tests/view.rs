@@ -1,0 +1,417 @@
+//! The page of `armc view` in a real browser: Debian's Chromium, headless with software WebGL,
+//! driven over the DevTools protocol (`headless_chrome`). Each example's page loads from disk with
+//! no console error and no network request; the scene holds every piece of the arm and every
+//! part; the page's planned TCP follows the plan (`armc plan` CSV) and its twin's TCP the run's
+//! trace (`run --sim --trace`) within 1 mm; its posed pieces are Rust's `ArmShapes::pose_of`;
+//! a click on a source line moves the cursor to that line's first motion (`plan --format json`);
+//! the screenshot is not blank where the arm stands. A page with `--trace` shows the real arm.
+//! Without `/usr/bin/chromium` these tests fail (`scripts/test` installs it).
+
+mod common;
+
+use armc_cell::arm::ArmShapes;
+use armc_robot::{Joints, Robot};
+use common::{armc, root, stderr, stdout, tmp};
+use headless_chrome::protocol::cdp::types::Event;
+use headless_chrome::protocol::cdp::{Network, Page};
+use headless_chrome::{Browser, LaunchOptions, Tab};
+use serde_json::Value;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+/// One browser at a time: the machine is small.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+/// What the page did while loaded: the URLs it requested, the errors it reported.
+#[derive(Default)]
+struct Seen {
+    requests: Vec<String>,
+    errors: Vec<String>,
+}
+
+struct Page_ {
+    _browser: Browser,
+    tab: Arc<Tab>,
+    seen: Arc<Mutex<Seen>>,
+    url: String,
+}
+
+fn launch() -> Browser {
+    assert!(
+        Path::new(CHROMIUM).exists(),
+        "the browser tests need Debian's chromium at {CHROMIUM} (scripts/test installs it: apt-get install chromium)"
+    );
+    let args: Vec<&OsStr> =
+        ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--enable-webgl", "--ignore-gpu-blocklist"]
+            .iter()
+            .map(OsStr::new)
+            .collect();
+    let options = LaunchOptions::default_builder()
+        .path(Some(PathBuf::from(CHROMIUM)))
+        .headless(true)
+        .sandbox(false)
+        .enable_gpu(true)
+        .window_size(Some((1280, 800)))
+        .idle_browser_timeout(Duration::from_secs(120))
+        .args(args)
+        .build()
+        .expect("launch options");
+    Browser::new(options).expect("chromium starts")
+}
+
+/// Opens a page file in a fresh browser and waits for its hook to be ready.
+fn open(html: &Path) -> Page_ {
+    let browser = launch();
+    let tab = browser.new_tab().expect("a tab");
+    let seen = Arc::new(Mutex::new(Seen::default()));
+    let s = seen.clone();
+    tab.add_event_listener(Arc::new(move |event: &Event| {
+        let mut s = s.lock().unwrap();
+        match event {
+            Event::NetworkRequestWillBeSent(e) => s.requests.push(e.params.request.url.clone()),
+            Event::RuntimeExceptionThrown(e) => s.errors.push(format!("exception: {:?}", e.params.exception_details)),
+            Event::RuntimeConsoleAPICalled(e) if format!("{:?}", e.params.Type) == "Error" => {
+                s.errors.push(format!("console.error: {:?}", e.params.args))
+            }
+            Event::LogEntryAdded(e) if format!("{:?}", e.params.entry.level) == "Error" => {
+                s.errors.push(format!("log: {}", e.params.entry.text))
+            }
+            _ => {}
+        }
+    }))
+    .unwrap();
+    tab.enable_log().unwrap().enable_runtime().unwrap();
+    tab.call_method(Network::Enable {
+        max_total_buffer_size: None,
+        max_resource_buffer_size: None,
+        max_post_data_size: None,
+        report_direct_socket_traffic: None,
+        enable_durable_messages: None,
+    })
+    .unwrap();
+    let url = format!("file://{}", html.canonicalize().unwrap().display());
+    tab.navigate_to(&url).unwrap().wait_until_navigated().unwrap();
+    let page = Page_ { _browser: browser, tab, seen, url };
+    let start = Instant::now();
+    while page.eval("!!(window.armcView && window.armcView.ready)") != Value::Bool(true) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the page's hook is not ready: {:?}",
+            page.seen.lock().unwrap().errors
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    page
+}
+
+impl Page_ {
+    /// Evaluates an expression in the page; its value as JSON.
+    fn eval(&self, js: &str) -> Value {
+        let r = self.tab.evaluate(&format!("JSON.stringify(({js}))"), true).unwrap_or_else(|e| panic!("{js}: {e}"));
+        match r.value {
+            Some(Value::String(s)) => serde_json::from_str(&s).unwrap(),
+            other => panic!("{js}: {other:?} ({:?})", r.description),
+        }
+    }
+
+    fn state(&self) -> Value {
+        self.eval("armcView.state()")
+    }
+
+    fn seek(&self, t: f64) -> Value {
+        self.eval(&format!("armcView.seek({t})"));
+        self.state()
+    }
+
+    /// No console error, and no request but the page itself.
+    fn assert_clean(&self) {
+        let s = self.seen.lock().unwrap();
+        assert!(s.errors.is_empty(), "console errors: {:#?}", s.errors);
+        let others: Vec<_> = s.requests.iter().filter(|u| **u != self.url).collect();
+        assert!(others.is_empty(), "network requests besides the page: {others:?}");
+        assert!(s.requests.len() <= 1, "requests: {:?}", s.requests);
+    }
+}
+
+fn vec3(v: &Value) -> [f64; 3] {
+    let a = v.as_array().unwrap_or_else(|| panic!("not a point: {v}"));
+    [0, 1, 2].map(|k| a[k].as_f64().unwrap())
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// A CSV's rows of numbers (empty cells as NaN), with its header.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let rows = lines.map(|l| l.split(',').map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+/// Columns x_mm, y_mm, z_mm at time t, linear between the rows around it.
+fn tcp_at(header: &[String], rows: &[Vec<f64>], t: f64) -> [f64; 3] {
+    let (ct, cx) = (col(header, "t_s"), col(header, "x_mm"));
+    let k = rows.partition_point(|r| r[ct] <= t).clamp(1, rows.len() - 1);
+    let (a, b) = (&rows[k - 1], &rows[k]);
+    let f = if b[ct] > a[ct] { ((t - a[ct]) / (b[ct] - a[ct])).clamp(0.0, 1.0) } else { 0.0 };
+    [0, 1, 2].map(|i| a[cx + i] * (1.0 - f) + b[cx + i] * f)
+}
+
+fn run_ok(args: &[&str]) {
+    let o = armc(args);
+    assert!(o.status.success(), "armc {args:?}: {}", stderr(&o));
+}
+
+/// Writes the example's page (and its plan, plan JSON and sim trace); returns the page's path.
+fn make_page(example: &str, extra: &[&str]) -> PathBuf {
+    let html = tmp("view", &format!("{example}.view.html"));
+    let file = format!("examples/{example}.arm");
+    let mut args = vec!["view", file.as_str(), "-o", html.to_str().unwrap()];
+    args.extend(extra);
+    let o = armc(&args);
+    assert!(o.status.success(), "armc {args:?}: {}", stderr(&o));
+    assert!(stdout(&o).contains(html.to_str().unwrap()), "armc view names its page: {}", stdout(&o));
+    html
+}
+
+fn the_arm() -> (Robot, ArmShapes) {
+    let robot = Robot::default_robot();
+    let shapes = ArmShapes::from_robot(&robot).unwrap();
+    (robot, shapes)
+}
+
+/// Everything the brief asks of one example's page.
+fn check_example(example: &str, scene: Option<&str>) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let file = format!("examples/{example}.arm");
+    let plan_csv = tmp("view", &format!("{example}.plan.csv"));
+    let plan_json = tmp("view", &format!("{example}.plan.json"));
+    let trace = tmp("view", &format!("{example}.trace.csv"));
+    run_ok(&["plan", &file, "--dt", "10ms", "-o", plan_csv.to_str().unwrap()]);
+    run_ok(&["plan", &file, "--format", "json", "-o", plan_json.to_str().unwrap()]);
+    run_ok(&["run", "--sim", &file, "--trace", trace.to_str().unwrap()]);
+    let html = make_page(example, &[]);
+    let page = open(&html);
+    let (robot, shapes) = the_arm();
+
+    // The scene: every piece of the arm (by its solid's name) and every part of the cell.
+    let st = page.seek(0.0);
+    let mut links: Vec<String> = st["links"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().into()).collect();
+    let mut want: Vec<String> = shapes.pieces.iter().map(|p| p.solid.clone()).collect();
+    links.sort();
+    want.sort();
+    assert_eq!(links, want, "{example}: the arm's pieces in the scene");
+    let mut parts: Vec<String> =
+        st["parts"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().into()).collect();
+    let mut want: Vec<String> = match scene {
+        Some(s) => {
+            let text = std::fs::read_to_string(root().join("examples").join(s)).unwrap();
+            armc_cell::scene::Scene::from_toml(&text, s).unwrap().parts.into_iter().map(|p| p.name).collect()
+        }
+        None => vec![],
+    };
+    parts.sort();
+    want.sort();
+    assert_eq!(parts, want, "{example}: the parts in the scene");
+    assert_eq!(st["real_links"].as_u64(), Some(0), "{example}: no real arm without a trace");
+    assert!(st["real_tcp_mm"].is_null());
+
+    // Scrubbing: the planned TCP is the plan's, the twin's TCP the trace's, within 1 mm.
+    let duration = page.eval("armcView.duration").as_f64().unwrap();
+    let (ph, prows) = csv(&plan_csv);
+    let (th, trows) = csv(&trace);
+    let plan_end = prows.last().unwrap()[0];
+    assert!((duration - plan_end).abs() < 0.5, "{example}: page {duration} s, plan {plan_end} s");
+    for f in [0.03, 0.17, 0.36, 0.52, 0.71, 0.88, 0.99] {
+        let t = (f * plan_end * 100.0).round() / 100.0; // on the plan CSV's 10 ms grid
+        let st = page.seek(t);
+        assert!((st["t"].as_f64().unwrap() - t).abs() < 1e-9, "{example}: seek({t}) gave {}", st["t"]);
+        let row = prows.iter().find(|r| (r[0] - t).abs() < 1e-6).unwrap_or_else(|| panic!("plan row at {t}"));
+        let planned = [row[col(&ph, "x_mm")], row[col(&ph, "y_mm")], row[col(&ph, "z_mm")]];
+        let got = vec3(&st["planned_tcp_mm"]);
+        assert!(dist(got, planned) < 1.0, "{example} t={t}: page's planned TCP {got:?}, plan {planned:?}");
+        let twin = tcp_at(&th, &trows, t);
+        let got = vec3(&st["twin_tcp_mm"]);
+        assert!(dist(got, twin) < 1.0, "{example} t={t}: page's twin TCP {got:?}, trace {twin:?}");
+    }
+
+    // The posed pieces are Rust's, for a few joint sets.
+    for q in [[0.0, 90.0, -90.0], [30.0, 120.0, -60.0], [-45.0, 70.0, -100.0], [60.0, 100.0, -30.0]] {
+        let js = Joints::new(q[0], q[1], q[2]);
+        let got = page.eval(&format!("armcView.poseArm([{}, {}, {}])", q[0], q[1], q[2]));
+        let pieces = got["pieces"].as_array().unwrap();
+        assert_eq!(pieces.len(), shapes.pieces.len());
+        let poses = shapes.link_poses(js);
+        for (piece, p) in shapes.pieces.iter().zip(pieces) {
+            assert_eq!(p["name"].as_str().unwrap(), piece.solid);
+            let w = shapes.pose_of(piece, &poses);
+            let rust = [w.translation.x, w.translation.y, w.translation.z].map(|x| x as f64 * 1000.0);
+            let at = vec3(&p["p_mm"]);
+            assert!(dist(at, rust) < 0.1, "{example} q={q:?} {}: page {at:?}, Rust {rust:?}", piece.solid);
+            let r = w.rotation;
+            let pq: Vec<f64> = p["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            let dot = pq[0] * r.x as f64 + pq[1] * r.y as f64 + pq[2] * r.z as f64 + pq[3] * r.w as f64;
+            assert!(dot.abs() > 1.0 - 1e-5, "{example} q={q:?} {}: page q {pq:?}, Rust {r:?}", piece.solid);
+        }
+        let tcp = vec3(&got["tcp_mm"]);
+        let fk = robot.fk(js);
+        assert!(dist(tcp, fk) < 0.1, "{example} q={q:?}: page TCP {tcp:?}, fk {fk:?}");
+    }
+
+    // A click on a source line: the cursor at that line's first motion.
+    let segs: Value = serde_json::from_str(&std::fs::read_to_string(&plan_json).unwrap()).unwrap();
+    let mut first: Vec<(i64, f64)> = vec![];
+    for s in segs["segments"].as_array().unwrap() {
+        let kind = s["kind"].as_str().unwrap();
+        if !["movj", "movl", "movc"].contains(&kind) {
+            continue;
+        }
+        let (line, t) = (s["line"].as_i64().unwrap(), s["t_start_s"].as_f64().unwrap());
+        match first.iter_mut().find(|(l, _)| *l == line) {
+            Some(e) => e.1 = e.1.min(t),
+            None => first.push((line, t)),
+        }
+    }
+    assert!(!first.is_empty(), "{example}: no motion in the plan");
+    let picks = [first[0], first[first.len() / 2], first[first.len() - 1]];
+    for (line, t) in picks {
+        page.seek(duration * 0.5 + 0.123);
+        page.eval(&format!("armcView.clickLine({line})"));
+        let st = page.state();
+        let at = st["t"].as_f64().unwrap();
+        assert!((at - t).abs() < 0.01, "{example}: click on line {line}: cursor {at} s, its first motion {t} s");
+        assert_eq!(st["line"].as_i64(), Some(line), "{example}: the executing line after the click");
+    }
+
+    // The screenshot is not blank where the arm stands.
+    page.seek(duration * 0.4);
+    assert_not_blank_at_base(&page, &shapes, example);
+    page.assert_clean();
+}
+
+/// Pixels around the arm's base on a screenshot: varied, and unlike the page's background.
+fn assert_not_blank_at_base(page: &Page_, _shapes: &ArmShapes, example: &str) {
+    page.eval("armcView.rendered()");
+    let base = page.eval("armcView.project([0, 0, armcView.data.arm.d_mm[0] / 2])");
+    let dpr = page.eval("window.devicePixelRatio").as_f64().unwrap();
+    let (x, y) = (base[0].as_f64().unwrap() * dpr, base[1].as_f64().unwrap() * dpr);
+    let png = page.tab.capture_screenshot(Page::CaptureScreenshotFormatOption::Png, None, None, true).unwrap();
+    let decoder = png::Decoder::new(std::io::Cursor::new(png));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let ch = info.color_type.samples();
+    let (w, h) = (info.width as i64, info.height as i64);
+    let background = [0xee, 0xf0, 0xf3];
+    let (mut differ, mut total, mut colours) = (0, 0, std::collections::HashSet::new());
+    for dy in -30..=30 {
+        for dx in -30..=30 {
+            let (px, py) = (x as i64 + dx, y as i64 + dy);
+            if px < 0 || py < 0 || px >= w || py >= h {
+                continue;
+            }
+            let i = ((py * w + px) as usize) * ch;
+            let c = [buf[i], buf[i + 1], buf[i + 2]];
+            total += 1;
+            colours.insert(c);
+            if (0..3).any(|k| (c[k] as i32 - background[k]).abs() > 24) {
+                differ += 1;
+            }
+        }
+    }
+    assert!(total > 1000, "{example}: the base at ({x}, {y}) is off the screenshot ({w}x{h})");
+    assert!(
+        differ * 4 > total,
+        "{example}: around the base only {differ} of {total} pixels differ from the background"
+    );
+    assert!(colours.len() > 8, "{example}: around the base only {} colours", colours.len());
+}
+
+#[test]
+fn pick_and_place_page() {
+    check_example("pick_and_place", Some("pick_and_place.scene.toml"));
+}
+
+#[test]
+fn palletize_page() {
+    check_example("palletize", Some("palletize.scene.toml"));
+}
+
+#[test]
+fn stack_page() {
+    check_example("stack", Some("stack.scene.toml"));
+}
+
+#[test]
+fn drawing_page() {
+    check_example("drawing", None);
+}
+
+/// A page with a real trace (here the twin's own trace, written by `run --sim --trace`, in the
+/// format `run --port --trace` writes): the translucent real arm is there, its TCP where the
+/// trace has it.
+#[test]
+fn real_arm_from_a_trace() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let trace = tmp("view", "real.trace.csv");
+    run_ok(&["run", "--sim", "examples/pick_and_place.arm", "--trace", trace.to_str().unwrap()]);
+    let html = make_page("pick_and_place", &["--trace", trace.to_str().unwrap()]);
+    let page = open(&html);
+    let (_, shapes) = the_arm();
+    let duration = page.eval("armcView.duration").as_f64().unwrap();
+    // The trace's clock is aligned to the plan's by `armc view`: the data says by how much.
+    let offset = page.eval("armcView.data.real.offset_s").as_f64().unwrap();
+    let (th, trows) = csv(&trace);
+    for f in [0.2, 0.5, 0.8] {
+        let st = page.seek(duration * f);
+        assert_eq!(st["real_links"].as_u64(), Some(shapes.pieces.len() as u64), "the real arm's pieces");
+        let t = st["t"].as_f64().unwrap();
+        let (real, recorded) = (vec3(&st["real_tcp_mm"]), tcp_at(&th, &trows, t + offset));
+        assert!(dist(real, recorded) < 1.0, "t={t}: the real arm's TCP {real:?}, the trace's {recorded:?}");
+    }
+    page.assert_clean();
+}
+
+/// A ten-minute program (a long loop of moves over the pick-and-place cell), played in the page:
+/// prints the frames per second the page measured (`armcView.fps()`) and the page's size. A
+/// measurement for the README's Performance table, not an assertion on speed: run it with
+/// `scripts/view-fps` (`cargo test --test view -- --ignored --nocapture ten_minute`).
+#[test]
+#[ignore]
+fn ten_minute_program_fps() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let program = tmp("view", "ten_minutes.arm");
+    let scene = root().join("examples/pick_and_place.scene.toml");
+    let mut text = format!("PROGRAM ten_minutes\nSCENE \"{}\"\n\nPROC main()\n  MOVJ HOME\n", scene.display());
+    text.push_str("  FOR i = 0 TO 159 DO\n");
+    text.push_str("    MOVJ POSE(240mm, -60mm, 160mm)\n    MOVL POSE(240mm, 60mm, 160mm) V=40mm/s\n");
+    text.push_str("    MOVL POSE(180mm, 60mm, 200mm) V=40mm/s\n  END\n  MOVJ HOME\nEND\n");
+    std::fs::write(&program, text).unwrap();
+    let html = tmp("view", "ten_minutes.view.html");
+    let o = armc(&["view", program.to_str().unwrap(), "-o", html.to_str().unwrap()]);
+    assert!(html.exists(), "armc view wrote no page: {}", stderr(&o));
+    let page = open(&html);
+    let duration = page.eval("armcView.duration").as_f64().unwrap();
+    let size = std::fs::metadata(&html).unwrap().len();
+    for speed in [1.0, 4.0] {
+        page.eval(&format!("armcView.seek({}), armcView.setSpeed({speed}), armcView.play()", duration * 0.3));
+        std::thread::sleep(Duration::from_secs(10));
+        let fps = page.eval("armcView.fps()").as_f64().unwrap();
+        page.eval("armcView.pause()");
+        println!(
+            "ten-minute program ({duration:.0} s, page {:.2} MB): {fps:.1} fps playing at {speed}x",
+            size as f64 / 1e6
+        );
+    }
+    page.assert_clean();
+}
