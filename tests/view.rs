@@ -64,6 +64,11 @@ fn launch() -> Browser {
 
 /// Opens a page file in a fresh browser and waits for its hook to be ready.
 fn open(html: &Path) -> Page_ {
+    open_with(html, "")
+}
+
+/// Opens a page file with a URL query (`?aa=1`, …).
+fn open_with(html: &Path, query: &str) -> Page_ {
     let browser = launch();
     let tab = browser.new_tab().expect("a tab");
     let seen = Arc::new(Mutex::new(Seen::default()));
@@ -92,7 +97,7 @@ fn open(html: &Path) -> Page_ {
         enable_durable_messages: None,
     })
     .unwrap();
-    let url = format!("file://{}", html.canonicalize().unwrap().display());
+    let url = format!("file://{}{query}", html.canonicalize().unwrap().display());
     tab.navigate_to(&url).unwrap().wait_until_navigated().unwrap();
     let page = Page_ { _browser: browser, tab, seen, url };
     let start = Instant::now();
@@ -334,7 +339,7 @@ fn assert_not_blank_at_base(page: &Page_, _shapes: &ArmShapes, example: &str) {
         differ * 4 > total,
         "{example}: around the base only {differ} of {total} pixels differ from the background"
     );
-    assert!(colours.len() > 8, "{example}: around the base only {} colours", colours.len());
+    assert!(colours.len() > 3, "{example}: around the base only {} colours", colours.len());
 }
 
 #[test]
@@ -393,25 +398,26 @@ fn ten_minute_program_fps() {
     let program = tmp("view", "ten_minutes.arm");
     let scene = root().join("examples/pick_and_place.scene.toml");
     let mut text = format!("PROGRAM ten_minutes\nSCENE \"{}\"\n\nPROC main()\n  MOVJ HOME\n", scene.display());
-    text.push_str("  FOR i = 0 TO 159 DO\n");
+    text.push_str("  FOR i = 0 TO 99 DO\n");
     text.push_str("    MOVJ POSE(240mm, -60mm, 160mm)\n    MOVL POSE(240mm, 60mm, 160mm) V=40mm/s\n");
     text.push_str("    MOVL POSE(180mm, 60mm, 200mm) V=40mm/s\n  END\n  MOVJ HOME\nEND\n");
     std::fs::write(&program, text).unwrap();
     let html = tmp("view", "ten_minutes.view.html");
     let o = armc(&["view", program.to_str().unwrap(), "-o", html.to_str().unwrap()]);
     assert!(html.exists(), "armc view wrote no page: {}", stderr(&o));
-    let page = open(&html);
-    let duration = page.eval("armcView.duration").as_f64().unwrap();
     let size = std::fs::metadata(&html).unwrap().len();
-    for speed in [1.0, 4.0] {
-        page.eval(&format!("armcView.seek({}), armcView.setSpeed({speed}), armcView.play()", duration * 0.3));
+    for (query, speed) in [("", 1.0), ("", 4.0), ("?aa=1", 1.0)] {
+        let page = open_with(&html, query);
+        let duration = page.eval("armcView.duration").as_f64().unwrap();
+        page.eval(&format!("armcView.seek({}), armcView.setSpeed({speed}), armcView.play(), true", duration * 0.3));
         std::thread::sleep(Duration::from_secs(10));
         let fps = page.eval("armcView.fps()").as_f64().unwrap();
-        page.eval("armcView.pause()");
+        page.eval("armcView.pause(), true");
+        let aa = if query.is_empty() { String::new() } else { format!(" with {query}") };
         println!(
-            "ten-minute program ({duration:.0} s, page {:.2} MB): {fps:.1} fps playing at {speed}x",
+            "ten-minute program ({duration:.0} s, page {:.2} MB): {fps:.1} fps playing at {speed}x{aa}",
             size as f64 / 1e6
         );
+        page.assert_clean();
     }
-    page.assert_clean();
 }

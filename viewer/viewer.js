@@ -96,8 +96,18 @@
   }
 
   // ---- The scene.
+  const query = new URLSearchParams(location.search);
   const view = $("view");
-  const renderer = new T.WebGLRenderer({ antialias: true });
+  // Antialiasing costs a software renderer (no GPU: SwiftShader, llvmpipe) about a third of its
+  // frames: off there unless asked for (`?aa=1`), on with a GPU unless `?aa=0`.
+  function softwareGL() {
+    const gl = document.createElement("canvas").getContext("webgl");
+    const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : "";
+    return /swiftshader|llvmpipe|software/i.test(name);
+  }
+  const aa = query.has("aa") ? query.get("aa") !== "0" : !softwareGL();
+  const renderer = new T.WebGLRenderer({ antialias: aa });
   renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
   view.appendChild(renderer.domElement);
   const scene = new T.Scene();
@@ -347,6 +357,8 @@
   let speed = 1;
   let cur = null;
   let shownLine = null;
+  let textAt = -1e9;
+  const timeEl = $("time");
   // `line`: the line to show as executing (a clicked one: another move may start at the same time).
   function update(time, line) {
     t = Math.min(Math.max(Number(time) || 0, 0), duration);
@@ -386,10 +398,15 @@
       }
       shownLine = s.line;
     }
-    slider.value = t;
-    $("time").textContent = `${t.toFixed(2)} / ${duration.toFixed(2)} s`;
-    showReadout(s);
     cur = s;
+    // The text at most 10 times a second while playing (the DOM costs more than the scene).
+    const now = performance.now();
+    if (!playing || now - textAt > 100) {
+      textAt = now;
+      slider.value = t;
+      timeEl.textContent = `${t.toFixed(2)} / ${duration.toFixed(2)} s`;
+      showReadout(s);
+    }
     requestRender();
   }
   function seek(time) {
@@ -429,6 +446,8 @@
   }
   function pause() {
     playing = false;
+    textAt = -1e9;
+    if (cur) update(t, cur.line);
     playBtn.textContent = "▶";
   }
   function setSpeed(x) {
@@ -493,7 +512,6 @@
     rendered: () => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(() => res(true)))),
   });
 
-  const query = new URLSearchParams(location.search);
   resize();
   preset(query.get("view") || "home");
   update(Number(query.get("t")) || 0);
