@@ -4,7 +4,7 @@
 //!
 //! The trace's clock starts when the host starts (a move to HOME may come first); the plan's at
 //! the program's start. The two are aligned where the commanded joints first leave the plan's
-//! starting joints after standing on them — the same instant as the plan's first movement.
+//! starting joints after standing on them: the plan's first movement ([`offset`]).
 
 use super::{round, rounded};
 use armc_planner::plan::Plan;
@@ -101,34 +101,44 @@ pub fn parse(text: &str) -> Result<Vec<Row>, TraceError> {
 /// How far (°) commanded joints may be from the plan's and still count as on them.
 const ON_DEG: f64 = 0.05;
 
-fn near(a: [f64; 3], b: [f64; 3]) -> bool {
-    (0..3).all(|k| (a[k] - b[k]).abs() <= ON_DEG)
+/// How far joints are from `start`: the largest of the three (°).
+fn away(a: [f64; 3], start: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - start[k]).abs()).fold(0.0, f64::max)
 }
 
-/// The trace's time of the plan's t = 0: where the commanded joints first leave the plan's
-/// start after standing on it, less the plan's own first movement's time. A plan that never
-/// moves, or a trace that never leaves: where the commands first reach the start.
+fn near(a: [f64; 3], start: [f64; 3]) -> bool {
+    away(a, start) <= ON_DEG
+}
+
+/// The trace's time of the plan's t = 0. The commanded joints first stand on the plan's start
+/// (after a move to HOME, if one came first), then leave it: the row where they have left is
+/// matched to the plan time where the plan is as far from its start (to 1 ms), on its way out.
+/// A plan that never moves, or a trace that never leaves: where the commands first reach the
+/// start; a trace that never stands on it: its first row.
 pub fn offset(plan: &Plan, rows: &[Row]) -> f64 {
     let start = plan.sample(0.0).joints;
     let start = [start[0], start[1], start[2]];
     let Some(on) = rows.iter().position(|r| near(r.cmd, start)) else {
         return rows[0].t;
     };
-    let leaves = rows[on..].iter().find(|r| !near(r.cmd, start));
-    // The plan's first movement, found as the trace's was: its first sample off the start.
+    let Some(left) = rows[on..].iter().find(|r| !near(r.cmd, start)) else {
+        return rows[on].t;
+    };
+    let far = away(left.cmd, start);
     let step = 0.001;
     let n = (plan.duration / step).ceil() as usize;
-    let plan_leaves = (0..=n).map(|k| k as f64 * step).find(|t| {
+    let as_far = (0..=n).map(|k| k as f64 * step).find(|t| {
         let q = plan.sample(*t).joints;
-        !near([q[0], q[1], q[2]], start)
+        away([q[0], q[1], q[2]], start) >= far - 1e-9
     });
-    match (leaves, plan_leaves) {
-        (Some(r), Some(t)) => r.t - t,
-        _ => rows[on].t,
+    match as_far {
+        Some(t) => left.t - t,
+        None => rows[on].t,
     }
 }
 
-/// The real arm on the plan's clock, sampled every `dt` where the trace has rows.
+/// The real arm on the plan's clock, sampled every `dt` from t = 0 to the trace's last row (as the
+/// trace's first row before it begins: a trace recorded from the program's start has none such).
 pub struct Real {
     pub dt: f64,
     /// The trace's time of the plan's t = 0.
@@ -136,8 +146,6 @@ pub struct Real {
     joints: Vec<f64>,
     tcp: Vec<f64>,
     gap: Vec<f64>,
-    /// The plan time of the first sample (≥ 0).
-    t0: f64,
 }
 
 impl Real {
@@ -146,10 +154,8 @@ impl Real {
     pub fn new(plan: &Plan, rows: &[Row], dt: f64, twin_joints: &dyn Fn(f64) -> Option<[f64; 3]>) -> Real {
         let offset = offset(plan, rows);
         let (mut joints, mut tcp, mut gap) = (Vec::new(), Vec::new(), Vec::new());
-        // Samples from the first grid time the trace covers to its last row.
-        let first = ((rows[0].t - offset) / dt).ceil().max(0.0) as usize;
         let last_t = rows[rows.len() - 1].t - offset;
-        let mut k = first;
+        let mut k = 0;
         let mut i = 0;
         while k as f64 * dt <= last_t + 1e-9 {
             let t = k as f64 * dt;
@@ -170,7 +176,7 @@ impl Real {
             gap.extend(rounded(g.unwrap_or([0.0; 3]), 3));
             k += 1;
         }
-        Real { dt, offset, joints, tcp, gap, t0: first as f64 * dt }
+        Real { dt, offset, joints, tcp, gap }
     }
 
     pub fn len(&self) -> usize {
@@ -182,7 +188,7 @@ impl Real {
     }
 
     pub fn json(&self) -> Value {
-        json!({"dt_s": self.dt, "t0_s": round(self.t0, 6), "n": self.len(), "offset_s": round(self.offset, 4),
+        json!({"dt_s": self.dt, "n": self.len(), "offset_s": round(self.offset, 4),
                "joints_deg": self.joints, "tcp_mm": self.tcp, "gap_deg": self.gap})
     }
 }
@@ -214,5 +220,19 @@ mod tests {
         assert_eq!(parse(&format!("{HEADER}\n")).unwrap_err().line, 1);
         let nan = format!("{HEADER}\nNaN,0,0,0,,90,90,0,,-90,-90,0,,1,2,3,0\n");
         assert_eq!(parse(&nan).unwrap_err().line, 2);
+    }
+
+    #[test]
+    fn the_mirrors_gap_is_read_where_it_was_compared() {
+        let mirror = "j1_twin_deg,j2_twin_deg,j3_twin_deg,j1_gap_deg,j2_gap_deg,j3_gap_deg";
+        let text = format!(
+            "{HEADER},{mirror}\n0.1,0,0,0,,90,90,0,,-90,-90,0,,1,2,3,0,,,,,,\n0.2,1,1,0,,90,90,0,,-90,-90,0,,1,2,3,1,1.5,90,-90,0.5,0,0.25\n"
+        );
+        let rows = parse(&text).unwrap();
+        assert_eq!(rows[0].gap, None, "not compared while brought HOME");
+        assert_eq!(rows[1].gap, Some([0.5, 0.0, 0.25]));
+        let bad = text.replace("0.5,0,0.25", "0.5,x,0.25");
+        let e = parse(&bad).unwrap_err();
+        assert!(e.line == 3 && e.message.contains("j2_gap_deg"), "{e}");
     }
 }

@@ -2,7 +2,7 @@
 //! rounded to what the page shows (0.01 mm, 0.001°).
 
 use super::{round, rounded};
-use armc_planner::plan::Plan;
+use armc_planner::plan::{Plan, SegmentKind};
 use armc_robot::Joints;
 use armc_runtime::report::TraceRow;
 use armc_runtime::twin::sim::PartPose;
@@ -65,10 +65,12 @@ pub fn plan_json(plan: &Plan, dt: f64) -> Value {
             Some(json!({"p": rounded(plan.robot.fk(s.q_end), 2), "r_mm": round(r, 2), "line": s.line}))
         })
         .collect();
+    // The program's motions, as the run counts them: every segment but PRINT's (a WAIT and a
+    // MAGNET execute for their time too, and the page shows their line meanwhile).
     let moves: Vec<Value> = plan
         .segments
         .iter()
-        .filter(|s| s.is_move())
+        .filter(|s| s.kind != SegmentKind::Print)
         .map(|s| {
             json!({"t": round(s.t_start, 4), "t_end": round(s.t_end, 4), "line": s.line,
                    "kind": s.kind.name().to_uppercase()})
@@ -162,5 +164,23 @@ impl Twin {
         let parts: Vec<Value> = self.parts.iter().map(|(name, p, q)| json!({"name": name, "p": p, "q": q})).collect();
         json!({"dt_s": self.dt, "n": self.len(), "joints_deg": self.joints, "tcp_mm": self.tcp,
                "magnet": self.magnet, "parts": parts})
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_is_25_to_30_hz_and_coarser_only_for_long_runs() {
+        let row = 1.0 / 30.0;
+        assert_eq!(sample_dt(30.0, 4, row), row);
+        assert_eq!(sample_dt(600.0, 4, row), row, "a 10-minute run keeps every row");
+        assert_eq!(sample_dt(10.0, 0, 0.01), 0.04);
+        let long = sample_dt(4.0 * 3600.0, 20, row);
+        assert!(long > 0.5, "{long}");
+        assert!(((long / row) - (long / row).round()).abs() < 1e-9, "a whole multiple of the row period");
+        // The series stay within their budget.
+        assert!(4.0 * 3600.0 / long * (24.0 + 7.0 * 20.0) <= MAX_NUMBERS * 1.05);
     }
 }
