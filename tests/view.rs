@@ -387,8 +387,9 @@ fn real_arm_from_a_trace() {
     page.assert_clean();
 }
 
-/// A ten-minute program (a long loop of moves over the pick-and-place cell), played in the page:
-/// prints the frames per second the page measured (`armcView.fps()`) and the page's size. A
+/// A ten-minute program (a long loop of moves over the pick-and-place cell), and the
+/// pick-and-place example for comparison, played in the page: prints the frames per second the
+/// page measured (`armcView.fps()`) and the page's size. A
 /// measurement for the README's Performance table, not an assertion on speed: run it with
 /// `scripts/view-fps` (`cargo test --test view -- --ignored --nocapture ten_minute`).
 #[test]
@@ -406,18 +407,20 @@ fn ten_minute_program_fps() {
     let o = armc(&["view", program.to_str().unwrap(), "-o", html.to_str().unwrap()]);
     assert!(html.exists(), "armc view wrote no page: {}", stderr(&o));
     let size = std::fs::metadata(&html).unwrap().len();
-    for (query, speed) in [("", 1.0), ("", 4.0), ("?aa=1", 1.0)] {
-        let page = open_with(&html, query);
+    let small = make_page("pick_and_place", &[]);
+    let small_size = std::fs::metadata(&small).unwrap().len();
+    let runs =
+        [(&small, small_size, "", 1.0), (&html, size, "", 1.0), (&html, size, "", 4.0), (&html, size, "?aa=1", 1.0)];
+    for (html, size, query, speed) in runs {
+        let page = open_with(html, query);
         let duration = page.eval("armcView.duration").as_f64().unwrap();
         page.eval(&format!("armcView.seek({}), armcView.setSpeed({speed}), armcView.play(), true", duration * 0.3));
         std::thread::sleep(Duration::from_secs(10));
         let fps = page.eval("armcView.fps()").as_f64().unwrap();
         page.eval("armcView.pause(), true");
         let aa = if query.is_empty() { String::new() } else { format!(" with {query}") };
-        println!(
-            "ten-minute program ({duration:.0} s, page {:.2} MB): {fps:.1} fps playing at {speed}x{aa}",
-            size as f64 / 1e6
-        );
+        let name = html.file_name().unwrap().to_string_lossy();
+        println!("{name} ({duration:.0} s, page {:.2} MB): {fps:.1} fps playing at {speed}x{aa}", size as f64 / 1e6);
         page.assert_clean();
     }
 }

@@ -249,9 +249,9 @@
   // ---- Camera: orbit, pan, zoom; presets (z up).
   const controls = new T.OrbitControls(camera, renderer.domElement);
   const tbl = (cell.solids || []).find((s) => s.kind === "table");
-  const centre = tbl ? [tbl.p[0], tbl.p[1], floor + 60] : [150, 0, floor + 60];
+  const centre = tbl ? [tbl.p[0] - 40, tbl.p[1], floor + 110] : [110, 0, floor + 110];
   const presets = {
-    home: [520, -700, 440],
+    home: [600, -820, 430],
     top: [0, -1, 1200],
     side: [0, -1100, 100],
     front: [1100, 0, 100],
