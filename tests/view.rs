@@ -424,3 +424,30 @@ fn ten_minute_program_fps() {
         page.assert_clean();
     }
 }
+
+/// A colliding program (`armc view` exits 3, the page written): its incidents are markers on the
+/// timeline and spheres in the scene where the run had them, and a click on a marker moves the
+/// cursor to its time.
+#[test]
+fn incidents_on_the_timeline_and_in_the_scene() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let html = tmp("view", "sweep_through_cubes.view.html");
+    let o = armc(&["view", "tests/fixtures/sweep_through_cubes.arm", "-o", html.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let page = open(&html);
+    let incidents = page.eval("armcView.data.incidents");
+    let incidents = incidents.as_array().unwrap();
+    assert!(!incidents.is_empty(), "the collision is in the page's data");
+    let markers = page.eval("document.querySelectorAll('#markers .marker').length").as_u64().unwrap();
+    assert_eq!(markers, incidents.len() as u64, "a marker per incident");
+    let st = page.seek(0.0);
+    let spheres = st["incidents"].as_array().unwrap();
+    assert_eq!(spheres.len(), incidents.iter().filter(|i| !i["p"].is_null()).count());
+    for (s, i) in spheres.iter().zip(incidents) {
+        assert!(dist(vec3(&s["p_mm"]), vec3(&i["p"])) < 1e-6, "{s} at {i}");
+    }
+    let t = page.eval("document.querySelector('#markers .marker').click(), armcView.state().t");
+    let first = incidents[0]["t"].as_f64().unwrap();
+    assert!((t.as_f64().unwrap() - first).abs() < 1e-6, "a click on the first marker: cursor {t}, incident at {first}");
+    page.assert_clean();
+}

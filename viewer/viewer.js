@@ -238,12 +238,14 @@
   scene.add(ghost);
   const incidents = data.incidents || [];
   const incidentMat = new T.MeshBasicMaterial({ color: 0xe00000, transparent: true, opacity: 0.7 });
+  const incidentMeshes = [];
   for (const inc of incidents) {
     if (!inc.p) continue;
     const s = new T.Mesh(new T.SphereGeometry(9, 14, 10), incidentMat);
     s.name = "incident " + inc.kind;
     place(s, inc.p);
     scene.add(s);
+    incidentMeshes.push(s);
   }
 
   // ---- Camera: orbit, pan, zoom; presets (z up).
@@ -493,6 +495,7 @@
       real_links: realArm && realArm.group.visible ? realArm.group.children.length : 0,
       magnet: cur.magnet,
       playing,
+      incidents: incidentMeshes.filter((m) => m.parent === scene).map(worldPose),
       pieces: twinArm.group.children.map(worldPose),
     }),
     // Poses the twin's arm at joints q (degrees) until the cursor moves; its pieces and TCP.
