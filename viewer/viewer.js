@@ -401,7 +401,7 @@
       shownLine = s.line;
     }
     cur = s;
-    // The text at most 10 times a second while playing (the DOM costs more than the scene).
+    // The text at most 10 times a second while playing: no one reads it faster.
     const now = performance.now();
     if (!playing || now - textAt > 100) {
       textAt = now;
