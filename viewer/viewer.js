@@ -209,10 +209,37 @@
   // Paths: the plan's TCP coloured by speed (blue slow → red fast), zones, the twin's followed path.
   const plan = data.plan || { n: 0 };
   const maxSpeed = Math.max(1, ...(plan.speed_mm_s || [0]));
+  // The samples a path is drawn through: a point is left out where the line from the last one
+  // kept to the next passes within 0.2 mm of every point between. A software renderer pays per
+  // line segment: a ten-minute run's 18,000 samples a path cost it a third of its frames.
+  function keptSamples(tcp) {
+    const n = tcp.length / 3;
+    const kept = n ? [0] : [];
+    const off = (a, b, k) => {
+      const d = [0, 1, 2].map((c) => tcp[3 * b + c] - tcp[3 * a + c]);
+      const v = [0, 1, 2].map((c) => tcp[3 * k + c] - tcp[3 * a + c]);
+      const dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      const f = dd > 0 ? Math.min(Math.max((v[0] * d[0] + v[1] * d[1] + v[2] * d[2]) / dd, 0), 1) : 0;
+      return Math.hypot(v[0] - f * d[0], v[1] - f * d[1], v[2] - f * d[2]);
+    };
+    let a = 0;
+    for (let e = 2; e < n; e++) {
+      let fits = e - a <= 256;
+      for (let k = a + 1; fits && k < e; k++) fits = off(a, e, k) <= 0.2;
+      if (!fits) {
+        a = e - 1;
+        kept.push(a);
+      }
+    }
+    if (n > 1) kept.push(n - 1);
+    return kept;
+  }
   function pathLine(tcp, colors, color) {
+    const kept = keptSamples(tcp);
+    const pick = (arr) => kept.flatMap((i) => [arr[3 * i], arr[3 * i + 1], arr[3 * i + 2]]);
     const g = new T.BufferGeometry();
-    g.setAttribute("position", new T.Float32BufferAttribute(tcp, 3));
-    if (colors) g.setAttribute("color", new T.Float32BufferAttribute(colors, 3));
+    g.setAttribute("position", new T.Float32BufferAttribute(pick(tcp), 3));
+    if (colors) g.setAttribute("color", new T.Float32BufferAttribute(pick(colors), 3));
     const line = new T.Line(g, new T.LineBasicMaterial(colors ? { vertexColors: true } : { color }));
     scene.add(line);
     return line;
