@@ -18,6 +18,7 @@ use chumsky::pratt::{infix, left, none, prefix};
 use chumsky::prelude::*;
 
 mod blocks;
+mod fast;
 mod hints;
 mod line;
 mod motion;
@@ -408,6 +409,11 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
         let last = slice[slice.len() - 1].1;
         let line_span = Span::new(first.1.start, last.start.max(first.1.end));
         let eoi: SimpleSpan = (last.end..last.end).into();
+        // The hand-written parser first; chumsky where it is unsure, and for every diagnostic.
+        if let Some(line) = fast::line(src, &lexed.strings, slice) {
+            lines.push((line, line_span));
+            continue;
+        }
         if let Ok(line) = fast.parse(slice.split_token_span(eoi)).into_result() {
             lines.push((line, line_span));
             continue;
