@@ -17,6 +17,7 @@ mod const_order;
 mod expr;
 mod frames;
 mod globals;
+mod hash;
 mod lists;
 mod scope;
 mod stmt;
@@ -31,7 +32,7 @@ use crate::builtins::Builtin;
 use crate::diag::{Code, Diagnostic};
 use crate::span::Span;
 use crate::types::Type;
-use std::collections::{HashMap, HashSet};
+use hash::{FastMap, FastSet};
 
 /// A local name in scope.
 struct Local {
@@ -75,8 +76,8 @@ struct Checker<'p> {
     diags: Vec<Diagnostic>,
     /// What is handed over: types, resolutions, declarations.
     out: Checked,
-    globals: HashMap<String, Global>,
-    global_used: HashSet<Global>,
+    globals: FastMap<String, Global>,
+    global_used: FastSet<Global>,
     /// By item: the declaration of its name, once declared.
     global_decls: Vec<Option<DeclId>>,
     const_types: Vec<Type>,
@@ -85,7 +86,7 @@ struct Checker<'p> {
     builtin_decls: Vec<Option<DeclId>>,
     locals: Vec<Local>,
     /// By name: the innermost visible local (an index into `locals`), so a lookup is one hash.
-    visible: HashMap<String, usize>,
+    visible: FastMap<String, usize>,
     /// Each open scope: the index in `locals` where it starts.
     scopes: Vec<usize>,
     /// The routine being checked, if any.
@@ -100,14 +101,14 @@ pub fn check(program: &Program) -> (Checked, Vec<Diagnostic>) {
         program,
         diags: Vec::new(),
         out: Checked::with_sizes(program.expr_count, program.name_count),
-        globals: HashMap::new(),
-        global_used: HashSet::new(),
+        globals: FastMap::default(),
+        global_used: FastSet::default(),
         global_decls: Vec::new(),
         const_types: Vec::new(),
         sigs: Vec::new(),
         builtin_decls: vec![None; Builtin::ALL.len()],
         locals: Vec::new(),
-        visible: HashMap::new(),
+        visible: FastMap::default(),
         scopes: Vec::new(),
         routine: None,
         loop_depth: 0,
