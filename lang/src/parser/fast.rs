@@ -9,10 +9,9 @@ use super::line::{ident_of, Line};
 use crate::ast::*;
 use crate::lexer::{Kw, Tok};
 use crate::span::Span;
-use chumsky::span::SimpleSpan;
 
 /// Parses one logical line (its tokens end with its [`Tok::Newline`]); `None` when unsure.
-pub(super) fn line(src: &str, strings: &[String], toks: &[(Tok, SimpleSpan)]) -> Option<Line> {
+pub(super) fn line(src: &str, strings: &[String], toks: &[(Tok, Span)]) -> Option<Line> {
     let mut p = P { src, strings, toks, pos: 0 };
     let line = p.line()?;
     (p.pos + 1 == toks.len() && p.peek() == Tok::Newline).then_some(line)
@@ -21,7 +20,7 @@ pub(super) fn line(src: &str, strings: &[String], toks: &[(Tok, SimpleSpan)]) ->
 struct P<'a> {
     src: &'a str,
     strings: &'a [String],
-    toks: &'a [(Tok, SimpleSpan)],
+    toks: &'a [(Tok, Span)],
     pos: usize,
 }
 
@@ -63,7 +62,7 @@ impl P<'_> {
     fn bump(&mut self) -> Span {
         let s = self.toks[self.pos].1;
         self.pos += 1;
-        s.into()
+        s
     }
 
     fn eat(&mut self, t: Tok) -> Option<Span> {
@@ -79,7 +78,7 @@ impl P<'_> {
         (self.peek() == Tok::Ident).then(|| {
             let s = self.toks[self.pos].1;
             self.pos += 1;
-            ident_of(self.src, s)
+            ident_of(self.src, s.into())
         })
     }
 

@@ -9,7 +9,8 @@ use chumsky::prelude::*;
 
 /// Compares both parsers on one line (its tokens end with the newline): (hand, chumsky) took it.
 fn agree(src: &str, strings: &[String], line: &[(Tok, SimpleSpan)]) -> (bool, bool) {
-    let hand = super::line(src, strings, line);
+    let spans: Vec<(Tok, crate::span::Span)> = line.iter().map(|(t, s)| (*t, (*s).into())).collect();
+    let hand = super::line(src, strings, &spans);
     let last = line[line.len() - 1].1;
     let eoi: SimpleSpan = (last.end..last.end).into();
     let reference = line_parser::<EmptyErr>(src, strings).parse(line.split_token_span(eoi)).into_result().ok();

@@ -388,10 +388,8 @@ fn number_line(ids: &mut Numbering, line: &mut Line) {
 
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
-    let toks: Vec<(Tok, SimpleSpan)> = lexed.tokens.iter().map(|(t, s)| (*t, (*s).into())).collect();
+    let toks = &lexed.tokens;
     let line_count = toks.iter().filter(|(t, _)| *t == Tok::Newline).count();
-    let fast = line_parser::<EmptyErr>(src, &lexed.strings);
-    let rich = line_parser::<Rich<'_, Tok, SimpleSpan>>(src, &lexed.strings);
     let mut diags = lexed.diagnostics.clone();
     let mut lines = Vec::with_capacity(line_count);
     let mut start = 0;
@@ -400,20 +398,24 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
         if *t != Tok::Newline {
             continue;
         }
-        let slice = &toks[start..=i];
+        let line_toks = &toks[start..=i];
         start = i + 1;
-        if slice.len() == 1 {
+        if line_toks.len() == 1 {
             continue; // an empty line (only at the start of a file)
         }
-        let first = slice[0];
-        let last = slice[slice.len() - 1].1;
-        let line_span = Span::new(first.1.start, last.start.max(first.1.end));
-        let eoi: SimpleSpan = (last.end..last.end).into();
+        let (first, last) = (line_toks[0].1, line_toks[line_toks.len() - 1].1);
+        let line_span = Span::new(first.start, last.start.max(first.end));
         // The hand-written parser first; chumsky where it is unsure, and for every diagnostic.
-        if let Some(line) = fast::line(src, &lexed.strings, slice) {
+        if let Some(line) = fast::line(src, &lexed.strings, line_toks) {
             lines.push((line, line_span));
             continue;
         }
+        let owned: Vec<(Tok, SimpleSpan)> = line_toks.iter().map(|(t, s)| (*t, (*s).into())).collect();
+        let slice = owned.as_slice();
+        // Built per line that needs them (few do): their input borrows this line's tokens.
+        let fast = line_parser::<EmptyErr>(src, &lexed.strings);
+        let rich = line_parser::<Rich<'_, Tok, SimpleSpan>>(src, &lexed.strings);
+        let eoi: SimpleSpan = (last.end..last.end).into();
         if let Ok(line) = fast.parse(slice.split_token_span(eoi)).into_result() {
             lines.push((line, line_span));
             continue;
