@@ -45,7 +45,20 @@ fn infix_op(t: Tok) -> Option<(BinOp, i32, bool)> {
         Tok::Ge => (BinOp::Ge, 8, true),
         Tok::Kw(Kw::And) => (BinOp::And, 4, false),
         Tok::Kw(Kw::Or) => (BinOp::Or, 2, false),
-        _ => return None,
+        Tok::Newline
+        | Tok::Number(..)
+        | Tok::Str(_)
+        | Tok::Ident
+        | Tok::Kw(_)
+        | Tok::LParen
+        | Tok::RParen
+        | Tok::LBracket
+        | Tok::RBracket
+        | Tok::Comma
+        | Tok::Colon
+        | Tok::Dot
+        | Tok::Percent
+        | Tok::Error => return None,
     })
 }
 
@@ -113,7 +126,29 @@ impl P<'_> {
                 let span = op.to(rhs.span);
                 Expr::new(ExprKind::Not(Box::new(rhs)), span)
             }
-            _ => self.postfix()?,
+            Tok::Newline
+            | Tok::Number(..)
+            | Tok::Str(_)
+            | Tok::Ident
+            | Tok::Kw(_)
+            | Tok::LParen
+            | Tok::RParen
+            | Tok::LBracket
+            | Tok::RBracket
+            | Tok::Comma
+            | Tok::Colon
+            | Tok::Dot
+            | Tok::Plus
+            | Tok::Star
+            | Tok::Slash
+            | Tok::Eq
+            | Tok::Ne
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::Percent
+            | Tok::Error => self.postfix()?,
         };
         while let Some((op, power, non_assoc)) = infix_op(self.peek()) {
             let binds = if non_assoc { power > min } else { power >= min };
@@ -150,7 +185,28 @@ impl P<'_> {
                     let span = base.span.to(self.since(start));
                     base = Expr::new(ExprKind::Index { base: Box::new(base), index: Box::new(index) }, span);
                 }
-                _ => return Some(base),
+                Tok::Newline
+                | Tok::Number(..)
+                | Tok::Str(_)
+                | Tok::Ident
+                | Tok::Kw(_)
+                | Tok::LParen
+                | Tok::RParen
+                | Tok::RBracket
+                | Tok::Comma
+                | Tok::Colon
+                | Tok::Plus
+                | Tok::Minus
+                | Tok::Star
+                | Tok::Slash
+                | Tok::Eq
+                | Tok::Ne
+                | Tok::Lt
+                | Tok::Le
+                | Tok::Gt
+                | Tok::Ge
+                | Tok::Percent
+                | Tok::Error => return Some(base),
             }
         }
     }
@@ -190,7 +246,24 @@ impl P<'_> {
                 }
                 ExprKind::List(items.into_boxed_slice())
             }
-            _ => return None,
+            Tok::Newline
+            | Tok::Kw(_)
+            | Tok::RParen
+            | Tok::RBracket
+            | Tok::Comma
+            | Tok::Colon
+            | Tok::Dot
+            | Tok::Plus
+            | Tok::Minus
+            | Tok::Star
+            | Tok::Slash
+            | Tok::Eq
+            | Tok::Ne
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::Percent => return None,
         };
         if self.pos == start {
             self.pos += 1; // a one-token literal
@@ -226,7 +299,29 @@ impl P<'_> {
             Tok::Ident => self.ident().map(|i| TypeName { name: i.name.to_ascii_uppercase(), span: i.span })?,
             Tok::Kw(Kw::Speed) => TypeName { name: "SPEED".into(), span: self.bump() },
             Tok::Kw(Kw::Accel) => TypeName { name: "ACCEL".into(), span: self.bump() },
-            _ => return None,
+            Tok::Newline
+            | Tok::Number(..)
+            | Tok::Str(_)
+            | Tok::Kw(_)
+            | Tok::LParen
+            | Tok::RParen
+            | Tok::LBracket
+            | Tok::RBracket
+            | Tok::Comma
+            | Tok::Colon
+            | Tok::Dot
+            | Tok::Plus
+            | Tok::Minus
+            | Tok::Star
+            | Tok::Slash
+            | Tok::Eq
+            | Tok::Ne
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::Percent
+            | Tok::Error => return None,
         };
         Some(match lists {
             0 => t,
@@ -336,12 +431,11 @@ impl P<'_> {
             Kw::Proc | Kw::Func => {
                 let name = self.ident()?;
                 let params = self.params()?;
-                let (kind, ret) = match kw {
-                    Kw::Proc => (RoutineKind::Proc, None),
-                    _ => {
-                        self.eat(Tok::Colon)?;
-                        (RoutineKind::Func, Some(self.type_name()?))
-                    }
+                let (kind, ret) = if kw == Kw::Proc {
+                    (RoutineKind::Proc, None)
+                } else {
+                    self.eat(Tok::Colon)?;
+                    (RoutineKind::Func, Some(self.type_name()?))
                 };
                 Some(Line::Routine { kind, name, params, ret, ok: true })
             }
@@ -351,7 +445,18 @@ impl P<'_> {
                 let (text, span) = (self.string(i), self.bump());
                 Some(if kw == Kw::Robot { Line::Robot(text, span) } else { Line::Scene(text, span) })
             }
-            _ => None,
+            Kw::Then
+            | Kw::Do
+            | Kw::To
+            | Kw::Step
+            | Kw::And
+            | Kw::Or
+            | Kw::Not
+            | Kw::Mod
+            | Kw::Div
+            | Kw::True
+            | Kw::False
+            | Kw::Magnet => None,
         }
     }
 
@@ -377,7 +482,27 @@ impl P<'_> {
                 self.eat(Tok::Eq)?;
                 StmtKind::AssignIndex { target: name, index, value: Box::new(self.expr()?) }
             }
-            _ => return None,
+            Tok::Newline
+            | Tok::Number(..)
+            | Tok::Str(_)
+            | Tok::Ident
+            | Tok::Kw(_)
+            | Tok::RParen
+            | Tok::RBracket
+            | Tok::Comma
+            | Tok::Colon
+            | Tok::Dot
+            | Tok::Plus
+            | Tok::Minus
+            | Tok::Star
+            | Tok::Slash
+            | Tok::Ne
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::Percent
+            | Tok::Error => return None,
         })
     }
 
