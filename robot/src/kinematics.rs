@@ -147,6 +147,12 @@ pub struct ReachCheck<'r> {
     c_range: [f64; 2],
     /// Whether the fast form applies to these limits at all (see `usable`).
     usable: bool,
+    /// The wrist distances from the shoulder where the arm is stretched, folded, or j3 at a
+    /// limit: circles of the wrist plane that [`ReachCheck::clearance`] keeps away from.
+    radii: [f64; 4],
+    /// Whether [`ReachCheck::clearance`] may answer (the fast form is usable and every angular
+    /// range lies within (−180°, 180°), where the IK's angles and their directions agree).
+    clearance_usable: bool,
 }
 
 /// sin(1e-6°): the margin below which the full IK decides.
@@ -165,8 +171,18 @@ impl<'r> ReachCheck<'r> {
         // j3 = -acos(c) (elbow up) or acos(c): c = cos(j3) either way, and cos is monotonic on
         // the limit range when it does not cross 0° (checked in `usable`).
         let (a, b) = (cos(l.j3_deg[0].to_radians()), cos(l.j3_deg[1].to_radians()));
-        let mut check = ReachCheck { geometry, limits, dirs, c_range: [a.min(b), a.max(b)], usable: false };
+        let c_range = [a.min(b), a.max(b)];
+        let (d2, d3) = (geometry.d2_mm, geometry.d3_mm);
+        let radius = |c: f64| sqrt((d2 * d2 + d3 * d3 + 2.0 * d2 * d3 * c.clamp(-1.0, 1.0)).max(0.0));
+        let radii = [d2 + d3, (d2 - d3).abs(), radius(c_range[0]), radius(c_range[1])];
+        let mut check = ReachCheck { geometry, limits, dirs, c_range, usable: false, radii, clearance_usable: false };
         check.usable = check.usable();
+        let within_half_turn = |r: [f64; 2]| r[0] > -180.0 && r[1] < 180.0;
+        check.clearance_usable = check.usable
+            && within_half_turn(l.j1_deg)
+            && within_half_turn(l.j2_deg)
+            && within_half_turn(l.phi_deg)
+            && [d2, d3, geometry.tool_dx_mm, geometry.tool_dz_mm, geometry.d1_mm].iter().all(|v| v.is_finite());
         check
     }
 
@@ -212,6 +228,48 @@ impl<'r> ReachCheck<'r> {
         match self.fast(p) {
             Some(answer) => answer,
             None => self.geometry.ik(self.limits, p).is_ok(),
+        }
+    }
+
+    /// A distance (mm) such that every point closer than it to `p` is reachable (nominal limits,
+    /// so the IK's tolerance only adds room); 0 when `p` is not clearly reachable.
+    ///
+    /// Why it holds: p ↦ (j1's direction, wrist point w = (r − tool_dx, z − d1 − tool_dz)) moves
+    /// each part by at most as far as p moves. j1's limits make a wedge narrower than 180°, the
+    /// intersection of two half-spaces through the z axis, whose signed distances are exact. In
+    /// the wrist plane, w = d2·e(j2) + d3·e(φ) maps the limits' polygon of (j2, φ) (with j3 =
+    /// φ − j2 on the elbow's side of 0°) one-to-one onto the reachable region, so that region's
+    /// boundary lies on the images of the polygon's edges: circles of radius d3 about d2·e(j2
+    /// limit), of radius d2 about d3·e(φ limit), and about the shoulder at the stretched, folded
+    /// and j3-limit radii. The distance to the nearest such full circle bounds the distance to
+    /// the boundary from below.
+    #[inline]
+    pub fn clearance(&self, p: Point) -> f64 {
+        if !self.clearance_usable || self.fast(p) != Some(true) {
+            return 0.0;
+        }
+        let g = self.geometry;
+        let [(lc, ls), (hc, hs)] = self.dirs[0];
+        let mut m = (lc * p[1] - ls * p[0]).min(p[0] * hs - p[1] * hc);
+        let rw = sqrt(p[0] * p[0] + p[1] * p[1]) - g.tool_dx_mm;
+        let zw = p[2] - g.d1_mm - g.tool_dz_mm;
+        let (a, b) = (g.d2_mm, g.d3_mm);
+        let rho = sqrt(rw * rw + zw * zw);
+        for r in self.radii {
+            m = m.min((rho - r).abs());
+        }
+        let circle = |cx: f64, cz: f64, r: f64| (sqrt((rw - cx) * (rw - cx) + (zw - cz) * (zw - cz)) - r).abs();
+        for (c, s) in self.dirs[1] {
+            m = m.min(circle(a * c, a * s, b));
+        }
+        for (c, s) in self.dirs[2] {
+            m = m.min(circle(b * c, b * s, a));
+        }
+        // Rounding in the sums above and in the caller's path points is far below a micrometre.
+        if m.is_finite() {
+            (m - 1e-6).max(0.0)
+        } else {
+            0.0
         }
     }
 

@@ -246,12 +246,27 @@ impl<'p> Evaluator<'p> {
 
     /// Checks points along a path no more than [`PATH_CHECK_STEP_MM`] apart (E302).
     /// A framed move's message gives the point in its frame too.
+    ///
+    /// Points within a checked point's clearance are reachable (see
+    /// [`armc_robot::kinematics::ReachCheck::clearance`]) and are skipped: along the path, point
+    /// k + j is at most j steps of `length / n` from point k (a chord is no longer than its arc).
+    /// The first unreachable point, and so the message, is the one a check of every point finds.
     fn check_path(&mut self, span: Span, at: impl Fn(f64) -> Point, length: f64, frame: Option<&FrameUse>) -> bool {
         let n = (length / PATH_CHECK_STEP_MM).ceil().max(1.0) as usize;
+        let step = length / n as f64;
         let reach = self.robot.reach_check();
-        for k in 1..n {
+        let mut k = 1;
+        while k < n {
             let t = k as f64 / n as f64;
             let p = at(t);
+            let clearance = reach.clearance(p);
+            if clearance > 0.0 {
+                // Points k+1 ..= k+skip lie closer than the clearance; 1e-9 keeps "closer" strict.
+                let skip = if step > 0.0 { (clearance / step * (1.0 - 1e-9)).floor() } else { 0.0 };
+                k += 1 + skip.min(n as f64) as usize;
+                continue;
+            }
+            k += 1;
             if reach.reachable(p) {
                 continue;
             }
