@@ -10,7 +10,7 @@ use std::sync::Arc as Rc;
 /// long list in a loop does not fill memory with text.
 pub const SHOWN_ELEMENTS: usize = 100;
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub enum Value {
     /// A quantity: its value in internal units (mm, deg, s) and its dimension.
     Q(f64, Dim),
@@ -25,6 +25,25 @@ pub enum Value {
     /// A list (docs/language.md, 'Lists'): shared until one holder changes it (copy on write),
     /// so assigning and passing a list copy its value without copying its elements.
     List(Rc<Vec<Value>>),
+}
+
+/// By hand rather than derived so that it inlines: reading a variable clones its value, and the
+/// derived clone, a call, wrote the value in pieces that the caller then read back whole (a
+/// stalled store forwarding, the largest cost of evaluating expressions).
+impl Clone for Value {
+    #[inline(always)]
+    fn clone(&self) -> Self {
+        match self {
+            Value::Q(v, d) => Value::Q(*v, *d),
+            Value::Pct(v) => Value::Pct(*v),
+            Value::Bool(b) => Value::Bool(*b),
+            Value::Str(s) => Value::Str(Rc::clone(s)),
+            Value::Pose(p) => Value::Pose(*p),
+            Value::Joints(j) => Value::Joints(*j),
+            Value::Frame(w) => Value::Frame(*w),
+            Value::List(items) => Value::List(Rc::clone(items)),
+        }
+    }
 }
 
 impl std::fmt::Display for Value {
