@@ -140,4 +140,12 @@ impl MotionProgram {
             MotionKind::Wait(_) | MotionKind::Magnet(_) | MotionKind::Print(_) => None,
         })
     }
+
+    /// What the program's PRINT statements print, in order.
+    pub fn printed(&self) -> impl Iterator<Item = &str> {
+        self.motions.iter().filter_map(|m| match &m.kind {
+            MotionKind::Print(t) => Some(t.as_str()),
+            MotionKind::Move(_) | MotionKind::Wait(_) | MotionKind::Magnet(_) => None,
+        })
+    }
 }

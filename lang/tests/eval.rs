@@ -23,14 +23,7 @@ fn program(src: &str) -> MotionProgram {
 }
 
 fn prints(src: &str) -> Vec<String> {
-    program(src)
-        .motions
-        .iter()
-        .filter_map(|m| match &m.kind {
-            MotionKind::Print(t) => Some(t.clone()),
-            MotionKind::Move(_) | MotionKind::Wait(_) | MotionKind::Magnet(_) => None,
-        })
-        .collect()
+    program(src).printed().map(str::to_owned).collect()
 }
 
 fn in_main(body: &str) -> String {

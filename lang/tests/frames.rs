@@ -1,7 +1,7 @@
 //! Work-object frames (docs/language.md, 'Frames'): the FRAME type and its fields, FRAME(),
 //! TOBASE() and INFRAME(), WOBJ= on MOVJ/MOVL/MOVC, and the diagnostics of framed moves.
 
-use armc_lang::motion::{MotionKind, MotionProgram, MoveCmd};
+use armc_lang::motion::{MotionProgram, MoveCmd};
 use armc_lang::{compile, eval, Code, Compiled, Diagnostic, RobotChoice, Severity, SourceFile};
 use armc_robot::kinematics::Point;
 use proptest::prelude::*;
@@ -40,13 +40,7 @@ fn moves(p: &MotionProgram) -> Vec<MoveCmd> {
 }
 
 fn prints(p: &MotionProgram) -> Vec<String> {
-    p.motions
-        .iter()
-        .filter_map(|m| match &m.kind {
-            MotionKind::Print(t) => Some(t.clone()),
-            MotionKind::Move(_) | MotionKind::Wait(_) | MotionKind::Magnet(_) => None,
-        })
-        .collect()
+    p.printed().map(str::to_owned).collect()
 }
 
 fn in_main(body: &str) -> String {

@@ -32,15 +32,7 @@ fn only(src: &str, code: Code, line: usize) -> Diagnostic {
 fn prints(src: &str) -> Vec<String> {
     let (c, _) = run(src);
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    c.motion_program()
-        .unwrap()
-        .motions
-        .iter()
-        .filter_map(|m| match &m.kind {
-            MotionKind::Print(t) => Some(t.clone()),
-            MotionKind::Move(_) | MotionKind::Wait(_) | MotionKind::Magnet(_) => None,
-        })
-        .collect()
+    c.motion_program().unwrap().printed().map(str::to_owned).collect()
 }
 
 /// Statements in a main procedure (line 2 is the first statement).
