@@ -362,6 +362,33 @@ fn drawing_page() {
     check_example("drawing", None);
 }
 
+/// The examples without a cell: the arm alone on the twin.
+#[test]
+fn pages_of_the_examples_without_a_cell() {
+    for example in WITHOUT_A_CELL {
+        check_example(example, None);
+    }
+}
+
+const WITHOUT_A_CELL: [&str; 4] = ["draw_shapes", "procedures", "units_demo", "frames"];
+
+/// Every program in `examples/` has its page tested here: a new example must join a list above.
+#[test]
+fn every_example_has_its_page_tested() {
+    let tested = ["pick_and_place", "palletize", "stack", "drawing"];
+    let mut missing = Vec::new();
+    for entry in std::fs::read_dir(root().join("examples")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "arm") {
+            let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+            if !tested.contains(&name.as_str()) && !WITHOUT_A_CELL.contains(&name.as_str()) {
+                missing.push(name);
+            }
+        }
+    }
+    assert!(missing.is_empty(), "examples whose page no test opens: {missing:?}");
+}
+
 /// A page with a real trace (here the twin's own trace, written by `run --sim --trace`, in the
 /// format `run --port --trace` writes): the translucent real arm is there, its TCP where the
 /// trace has it.
