@@ -25,7 +25,7 @@ pub(crate) mod suggest;
 mod walk;
 
 pub use checked::{Checked, Decl, DeclId, NameKind, Place};
-pub use walk::{strip_parens, sub_blocks};
+pub use walk::strip_parens;
 
 use crate::ast::{Ident, Item, Program, RoutineKind};
 use crate::builtins::Builtin;

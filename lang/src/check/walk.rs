@@ -51,151 +51,29 @@ pub(super) fn always_returns(body: &[Stmt]) -> bool {
     }
 }
 
-/// Every name an expression refers to (lower-cased).
+/// Every name an expression refers to (lower-cased): its names and the functions it calls, not
+/// its fields.
 pub(super) fn collect_names<'a>(e: &'a Expr, out: &mut Vec<&'a str>) {
-    match &e.kind {
-        ExprKind::Name(n) => out.push(&n.name),
-        ExprKind::Call { name, args } => {
-            out.push(&name.name);
-            for a in args {
-                collect_names(a, out);
-            }
+    e.for_each_expr(&mut |x| {
+        if let ExprKind::Name(n) | ExprKind::Call { name: n, .. } = &x.kind {
+            out.push(&n.name);
         }
-        ExprKind::Field { base, .. } => collect_names(base, out),
-        ExprKind::Neg(x) | ExprKind::Not(x) | ExprKind::Paren(x) => collect_names(x, out),
-        ExprKind::Binary { lhs, rhs, .. } => {
-            collect_names(lhs, out);
-            collect_names(rhs, out);
-        }
-        ExprKind::List(items) => items.iter().for_each(|a| collect_names(a, out)),
-        ExprKind::Index { base, index } => {
-            collect_names(base, out);
-            collect_names(index, out);
-        }
-        ExprKind::Number(..) | ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::Error => {}
-    }
+    });
 }
 
+/// Every name the expressions of a block refer to, nested blocks included.
 pub(super) fn collect_names_block<'a>(body: &'a [Stmt], out: &mut Vec<&'a str>) {
-    for s in body {
-        for_each_expr(s, &mut |e| collect_names(e, out));
-        for b in sub_blocks(s) {
-            collect_names_block(b, out);
-        }
-    }
+    for_each_stmt(body, &mut |s| s.for_each_expr(|e| collect_names(e, out)));
 }
 
-/// Calls `f` on each expression written directly in a statement (not in its sub-blocks).
-pub(super) fn for_each_expr<'a>(s: &'a Stmt, f: &mut dyn FnMut(&'a Expr)) {
-    match &s.kind {
-        StmtKind::Const(c) => f(&c.value),
-        StmtKind::Var { value, .. } | StmtKind::Assign { value, .. } => f(value),
-        StmtKind::AssignIndex { index, value, .. } => {
-            f(index);
-            f(value);
-        }
-        StmtKind::Call { args, .. } => args.iter().for_each(f),
-        StmtKind::If { branches, .. } => branches.iter().for_each(|(c, _)| f(c)),
-        StmtKind::While { cond, .. } => f(cond),
-        StmtKind::For { from, to, step, .. } => {
-            f(from);
-            f(to);
-            if let Some(s) = step {
-                f(s);
-            }
-        }
-        StmtKind::Return(Some(e)) | StmtKind::Speed(e) | StmtKind::Accel(e) | StmtKind::Wait(e) => f(e),
-        StmtKind::Print(v) => v.iter().for_each(f),
-        StmtKind::Assert { cond, message } => {
-            f(cond);
-            if let Some(m) = message {
-                f(m);
-            }
-        }
-        StmtKind::Move(m) => {
-            if let Some(v) = &m.via {
-                f(v);
-            }
-            f(&m.target);
-            for e in [&m.speed, &m.acc, &m.wobj].into_iter().flatten() {
-                f(e);
-            }
-            if let Some(Zone::Radius(z)) = &m.zone {
-                f(z);
-            }
-        }
-        StmtKind::Return(None)
-        | StmtKind::Loop { .. }
-        | StmtKind::Break
-        | StmtKind::Continue
-        | StmtKind::Magnet(_)
-        | StmtKind::Broken => {}
-    }
-}
-
-/// The blocks nested directly in a statement.
-pub fn sub_blocks(s: &Stmt) -> Vec<&[Stmt]> {
-    match &s.kind {
-        StmtKind::If { branches, otherwise } => {
-            let mut v: Vec<&[Stmt]> = branches.iter().map(|(_, b)| b.as_slice()).collect();
-            if let Some(o) = otherwise {
-                v.push(o);
-            }
-            v
-        }
-        StmtKind::While { body, .. } | StmtKind::For { body, .. } | StmtKind::Loop { body } => vec![body],
-        StmtKind::Const(_)
-        | StmtKind::Var { .. }
-        | StmtKind::Assign { .. }
-        | StmtKind::AssignIndex { .. }
-        | StmtKind::Call { .. }
-        | StmtKind::Break
-        | StmtKind::Continue
-        | StmtKind::Return(_)
-        | StmtKind::Move(_)
-        | StmtKind::Speed(_)
-        | StmtKind::Accel(_)
-        | StmtKind::Magnet(_)
-        | StmtKind::Wait(_)
-        | StmtKind::Print(_)
-        | StmtKind::Assert { .. }
-        | StmtKind::Broken => Vec::new(),
-    }
-}
-
-/// Where a local of this name is declared in a routine body, if anywhere.
+/// Where a local of this name is declared in a routine body, if anywhere: the first declaration
+/// in source order.
 pub(super) fn find_decl(body: &[Stmt], name: &str) -> Option<Span> {
-    for s in body {
-        let found = match &s.kind {
-            StmtKind::Const(c) => (c.name.name == name).then_some(c.name.span),
-            StmtKind::Var { name: n, .. } => (n.name == name).then_some(n.span),
-            StmtKind::For { var, .. } => (var.name == name).then_some(var.span),
-            StmtKind::Assign { .. }
-            | StmtKind::AssignIndex { .. }
-            | StmtKind::Call { .. }
-            | StmtKind::If { .. }
-            | StmtKind::While { .. }
-            | StmtKind::Loop { .. }
-            | StmtKind::Break
-            | StmtKind::Continue
-            | StmtKind::Return(_)
-            | StmtKind::Move(_)
-            | StmtKind::Speed(_)
-            | StmtKind::Accel(_)
-            | StmtKind::Magnet(_)
-            | StmtKind::Wait(_)
-            | StmtKind::Print(_)
-            | StmtKind::Assert { .. }
-            | StmtKind::Broken => None,
-        };
-        if found.is_some() {
-            return found;
+    let mut found = None;
+    for_each_stmt(body, &mut |s| {
+        if found.is_none() {
+            found = s.declared_name().filter(|n| n.name == name).map(|n| n.span);
         }
-        for b in sub_blocks(s) {
-            if let Some(f) = find_decl(b, name) {
-                return Some(f);
-            }
-        }
-    }
-    None
+    });
+    found
 }

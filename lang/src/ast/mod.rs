@@ -6,6 +6,10 @@
 use crate::span::Span;
 use crate::units::Unit;
 
+mod walk;
+
+pub use walk::{for_each_expr_in, for_each_stmt, for_each_stmt_mut, Part, PartMut};
+
 /// An expression's number within its program.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ExprId(pub u32);
@@ -284,8 +288,7 @@ impl BinOp {
     }
 }
 
-/// Hands out ids in source order. The parser numbers each line as it parses it (while the line
-/// is in the cache); [`Program::number`] numbers a whole tree.
+/// Hands out ids in source order (see [`Program::number`]).
 #[derive(Default)]
 pub struct Numbering {
     pub exprs: u32,
@@ -293,22 +296,26 @@ pub struct Numbering {
 }
 
 impl Program {
-    /// Gives every expression and every name of the program its id, in source order. The
-    /// parser calls it; a tree built or changed by hand needs it again before checking.
+    /// Gives every expression and every name of the program its id, in source order (the order
+    /// of [`Stmt::for_each_part`]). The parser calls it; a tree built or changed by hand needs it
+    /// again before checking.
     pub fn number(&mut self) {
-        let mut n = Numbering { exprs: 0, names: 0 };
+        let mut n = Numbering::default();
         if let Some(name) = &mut self.name {
             n.name(name);
         }
         for item in &mut self.items {
             match item {
-                Item::Const(c) => n.const_decl(c),
+                Item::Const(c) => {
+                    n.name(&mut c.name);
+                    n.expr(&mut c.value);
+                }
                 Item::Routine(r) => {
                     n.name(&mut r.name);
                     for p in &mut r.params {
                         n.name(&mut p.name);
                     }
-                    n.block(&mut r.body);
+                    r.body.iter_mut().for_each(|s| n.stmt(s));
                 }
             }
         }
@@ -323,115 +330,21 @@ impl Numbering {
         self.names += 1;
     }
 
-    fn const_decl(&mut self, c: &mut ConstDecl) {
-        self.name(&mut c.name);
-        self.expr(&mut c.value);
-    }
-
-    fn block(&mut self, body: &mut [Stmt]) {
-        for s in body {
-            self.stmt(s);
-        }
-    }
-
-    fn stmt(&mut self, s: &mut Stmt) {
-        self.stmt_kind(&mut s.kind);
-    }
-
-    pub fn stmt_kind(&mut self, kind: &mut StmtKind) {
-        match kind {
-            StmtKind::Const(c) => self.const_decl(c),
-            StmtKind::Var { name, value, .. } => {
-                self.name(name);
-                self.expr(value);
-            }
-            StmtKind::Assign { target, value } => {
-                self.name(target);
-                self.expr(value);
-            }
-            StmtKind::AssignIndex { target, index, value } => {
-                self.name(target);
-                self.expr(index);
-                self.expr(value);
-            }
-            StmtKind::Call { name, args } => {
-                self.name(name);
-                args.iter_mut().for_each(|a| self.expr(a));
-            }
-            StmtKind::If { branches, otherwise } => {
-                for (cond, body) in branches {
-                    self.expr(cond);
-                    self.block(body);
-                }
-                if let Some(body) = otherwise {
-                    self.block(body);
-                }
-            }
-            StmtKind::While { cond, body } => {
-                self.expr(cond);
-                self.block(body);
-            }
-            StmtKind::For { var, from, to, step, body } => {
-                self.name(var);
-                self.expr(from);
-                self.expr(to);
-                if let Some(st) = step {
-                    self.expr(st);
-                }
-                self.block(body);
-            }
-            StmtKind::Loop { body } => self.block(body),
-            StmtKind::Return(Some(e)) | StmtKind::Speed(e) | StmtKind::Accel(e) | StmtKind::Wait(e) => self.expr(e),
-            StmtKind::Print(values) => values.iter_mut().for_each(|v| self.expr(v)),
-            StmtKind::Assert { cond, message } => {
-                self.expr(cond);
-                if let Some(m) = message {
-                    self.expr(m);
-                }
-            }
-            StmtKind::Move(m) => {
-                if let Some(via) = &mut m.via {
-                    self.expr(via);
-                }
-                self.expr(&mut m.target);
-                for e in [&mut m.speed, &mut m.acc].into_iter().flatten() {
-                    self.expr(e);
-                }
-                if let Some(Zone::Radius(z)) = &mut m.zone {
-                    self.expr(z);
-                }
-                if let Some(w) = &mut m.wobj {
-                    self.expr(w);
-                }
-            }
-            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Magnet(_) | StmtKind::Broken => {}
-        }
+    pub fn stmt(&mut self, s: &mut Stmt) {
+        s.for_each_part_mut(|p| self.part(p));
     }
 
     pub fn expr(&mut self, e: &mut Expr) {
         e.id = ExprId(self.exprs);
         self.exprs += 1;
-        match &mut e.kind {
-            ExprKind::Name(n) => self.name(n),
-            ExprKind::Call { name, args } => {
-                self.name(name);
-                args.iter_mut().for_each(|a| self.expr(a));
-            }
-            ExprKind::Field { base, field } => {
-                self.expr(base);
-                self.name(field);
-            }
-            ExprKind::Neg(x) | ExprKind::Not(x) | ExprKind::Paren(x) => self.expr(x),
-            ExprKind::Binary { lhs, rhs, .. } => {
-                self.expr(lhs);
-                self.expr(rhs);
-            }
-            ExprKind::List(items) => items.iter_mut().for_each(|a| self.expr(a)),
-            ExprKind::Index { base, index } => {
-                self.expr(base);
-                self.expr(index);
-            }
-            ExprKind::Number(..) | ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::Error => {}
+        e.for_each_part_mut(|p| self.part(p));
+    }
+
+    fn part(&mut self, p: PartMut<'_>) {
+        match p {
+            PartMut::Expr(e) => self.expr(e),
+            PartMut::Name(n) => self.name(n),
+            PartMut::Block(b) => b.iter_mut().for_each(|s| self.stmt(s)),
         }
     }
 }
