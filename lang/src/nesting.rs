@@ -23,7 +23,7 @@ pub fn too_deep(lexed: &Lexed) -> Option<Diagnostic> {
         if !std::mem::take(&mut line_start) {
             continue;
         }
-        if matches!(tok, Tok::Kw(Kw::Proc | Kw::Func | Kw::If | Kw::While | Kw::For | Kw::Loop)) {
+        if matches!(tok, Tok::Kw(k) if k.opens_block()) {
             depth += 1;
             if depth > MAX_BLOCK_DEPTH {
                 return Some(

@@ -102,8 +102,19 @@ impl Kw {
     }
 
     /// Keywords that can stand inside an expression; any other keyword starts a statement.
-    pub(super) fn in_expression(self) -> bool {
+    pub fn in_expression(self) -> bool {
         matches!(self, Kw::And | Kw::Or | Kw::Not | Kw::Mod | Kw::Div | Kw::True | Kw::False)
+    }
+
+    /// The keywords that open a block, which an END closes.
+    pub fn opens_block(self) -> bool {
+        matches!(self, Kw::Proc | Kw::Func | Kw::If | Kw::While | Kw::For | Kw::Loop)
+    }
+
+    /// The words inside a block's header line (`IF c THEN`, `FOR i = 1 TO 9 STEP 2 DO`), which
+    /// never start a line.
+    pub fn in_header(self) -> bool {
+        matches!(self, Kw::Then | Kw::Do | Kw::To | Kw::Step)
     }
 }
 

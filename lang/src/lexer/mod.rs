@@ -1,10 +1,11 @@
 //! The lexer: text to tokens with byte spans (docs/language.md, 'Lexical rules').
 //!
-//! logos finds the raw tokens; a second pass here turns names into keywords (case-insensitively),
-//! drops line breaks inside parentheses, enforces the nesting limit and reports the lexical
-//! errors E100, E102 and E103. A bad token becomes [`Tok::Error`], which the parser accepts as
-//! an expression, so one lexical mistake yields one diagnostic and the statement around it is
-//! still checked.
+//! logos finds the raw tokens (`raw.rs`); the lexer here turns names into keywords
+//! (case-insensitively), drops line breaks inside parentheses, enforces the nesting and
+//! statement-length limits, keeps the comments in a side table and reports the lexical errors
+//! E100, E102, E103 and E104. A bad token becomes [`Tok::Error`], which the parser accepts as an
+//! expression, so one lexical mistake yields one diagnostic and the statement around it is still
+//! checked.
 
 use crate::diag::{Code, Diagnostic};
 use crate::span::Span;
@@ -13,382 +14,294 @@ use logos::Logos;
 
 mod keywords;
 mod literals;
+mod raw;
+mod tok;
 
 pub use keywords::{Kw, KEYWORDS};
+pub use tok::Tok;
 
 use literals::{lex_string, number_value, read_unit};
+use raw::Raw;
 
 /// Parentheses (and prefix operators) nest at most this deep.
 pub const MAX_NESTING: usize = 256;
 /// A statement (a logical line) holds at most this many tokens; longer ones are E100.
 pub const MAX_STATEMENT_TOKENS: usize = 10_000;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Tok {
-    /// End of a statement: a line break outside parentheses, or the end of the file.
-    Newline,
-    Number(f64, Unit),
-    /// A string literal; the index of its decoded text in [`Lexed::strings`].
-    Str(u32),
-    /// A name; its text is the token's span (compare case-insensitively).
-    Ident,
-    Kw(Kw),
-    LParen,
-    RParen,
-    LBracket,
-    RBracket,
-    Comma,
-    Colon,
-    Dot,
-    Plus,
-    Minus,
-    Star,
-    Slash,
-    Eq,
-    Ne,
-    Lt,
-    Le,
-    Gt,
-    Ge,
-    /// A `%` that does not follow a number.
-    Percent,
-    /// A token that was already reported as a lexical error.
-    Error,
-}
-
-impl Tok {
-    /// How the token is named in "expected …, found …" messages.
-    pub fn describe(&self) -> String {
-        match self {
-            Tok::Newline => "end of line".into(),
-            Tok::Number(..) => "a number".into(),
-            Tok::Str(_) => "a string".into(),
-            Tok::Ident => "a name".into(),
-            Tok::Kw(k) => format!("`{}`", k.as_str()),
-            Tok::LParen => "`(`".into(),
-            Tok::RParen => "`)`".into(),
-            Tok::LBracket => "`[`".into(),
-            Tok::RBracket => "`]`".into(),
-            Tok::Comma => "`,`".into(),
-            Tok::Colon => "`:`".into(),
-            Tok::Dot => "`.`".into(),
-            Tok::Plus => "`+`".into(),
-            Tok::Minus => "`-`".into(),
-            Tok::Star => "`*`".into(),
-            Tok::Slash => "`/`".into(),
-            Tok::Eq => "`=`".into(),
-            Tok::Ne => "`<>`".into(),
-            Tok::Lt => "`<`".into(),
-            Tok::Le => "`<=`".into(),
-            Tok::Gt => "`>`".into(),
-            Tok::Ge => "`>=`".into(),
-            Tok::Percent => "`%`".into(),
-            Tok::Error => "an invalid token".into(),
-        }
-    }
-}
-
-/// What logos finds; the second pass turns it into [`Tok`].
-#[derive(Logos, Clone, Copy, Debug, PartialEq)]
-#[logos(skip r"[ \t\r\f]+")]
-enum Raw {
-    #[regex(r"//[^\n]*", logos::skip, allow_greedy = true)]
-    Comment,
-    #[token("\n")]
-    Newline,
-    #[regex(r"[0-9]+(\.[0-9]*)?([eE][+-]?[0-9]+)?")]
-    #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?")]
-    Number,
-    #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
-    Ident,
-    #[token("\"")]
-    Quote,
-    #[token("(")]
-    LParen,
-    #[token(")")]
-    RParen,
-    #[token("[")]
-    LBracket,
-    #[token("]")]
-    RBracket,
-    #[token(",")]
-    Comma,
-    #[token(":")]
-    Colon,
-    #[token(".")]
-    Dot,
-    #[token("+")]
-    Plus,
-    #[token("-")]
-    Minus,
-    #[token("*")]
-    Star,
-    #[token("/")]
-    Slash,
-    #[token("=")]
-    Eq,
-    #[token("<>")]
-    Ne,
-    #[token("<")]
-    Lt,
-    #[token("<=")]
-    Le,
-    #[token(">")]
-    Gt,
-    #[token(">=")]
-    Ge,
-    #[token("%")]
-    Percent,
-}
-
-/// The lexer's result: tokens (always ending in [`Tok::Newline`]), string texts and diagnostics.
+/// The lexer's result: tokens (always ending in [`Tok::Newline`]), string texts, comments and
+/// diagnostics.
 #[derive(Debug, Default)]
 pub struct Lexed {
     pub tokens: Vec<(Tok, Span)>,
     pub strings: Vec<String>,
+    /// Every `//` comment, from its `//` to the end of its line (a line's `\r` not included), in
+    /// source order. The parser does not see them; the formatter and the editor do.
+    pub comments: Vec<Span>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
 pub fn lex(src: &str) -> Lexed {
-    let mut out = Lexed { tokens: Vec::with_capacity(src.len() / 4 + 1), ..Lexed::default() };
-    let mut lx = Raw::lexer(src);
-    // A UTF-8 byte order mark (as some editors on Windows write) is not part of the program.
-    if src.starts_with('\u{FEFF}') {
-        lx.bump('\u{FEFF}'.len_utf8());
+    Lexer::new(src).run()
+}
+
+/// The lexer's state between tokens.
+struct Lexer<'s> {
+    src: &'s str,
+    raw: logos::Lexer<'s, Raw>,
+    out: Lexed,
+    /// Parentheses and brackets open.
+    depth: usize,
+    /// Consecutive prefix operators (`-`, NOT).
+    prefix_run: usize,
+    /// Dropping tokens nested deeper than [`MAX_NESTING`] (one E104 was reported).
+    skipping_deep: bool,
+    /// The index in `out.tokens` where the current statement began.
+    line_start: usize,
+    /// The current statement reached [`MAX_STATEMENT_TOKENS`] (one E100 was reported).
+    line_too_long: bool,
+    /// A line break inside parentheses, dropped unless a statement keyword follows it.
+    pending_break: Option<Span>,
+}
+
+impl<'s> Lexer<'s> {
+    fn new(src: &'s str) -> Self {
+        let mut raw = Raw::lexer(src);
+        // A UTF-8 byte order mark (as some editors on Windows write) is not part of the program.
+        if src.starts_with('\u{FEFF}') {
+            raw.bump('\u{FEFF}'.len_utf8());
+        }
+        Lexer {
+            src,
+            raw,
+            out: Lexed { tokens: Vec::with_capacity(src.len() / 4 + 1), ..Lexed::default() },
+            depth: 0,
+            prefix_run: 0,
+            skipping_deep: false,
+            line_start: 0,
+            line_too_long: false,
+            pending_break: None,
+        }
     }
-    let mut depth = 0usize; // parentheses open
-    let mut prefix_run = 0usize; // consecutive `-` / NOT
-    let mut skipping_deep = false; // dropping tokens nested too deep
-    let mut line_start = 0usize; // index in out.tokens where the current statement began
-    let mut line_too_long = false;
-    // A statement keyword after a break inside parentheses means a `)` is missing: the break ends
-    // the statement after all, so one unclosed parenthesis does not swallow the rest of the file.
-    let mut pending_break: Option<Span> = None;
 
-    let bytes = src.as_bytes();
-    while let Some(raw) = lx.next() {
-        let span: Span = lx.span().into();
-        let tok = match raw {
-            Err(()) => {
-                let bad = &src[span.start..];
-                let c = bad.chars().next().unwrap_or('?');
-                let end = span.start + c.len_utf8();
-                lx.bump(end - span.end);
-                // Merge a run of unexpected characters into one diagnostic.
-                if out.tokens.last().is_some_and(|(t, s)| *t == Tok::Error && s.end == span.start) {
-                    if let Some(last) = out.tokens.last_mut() {
-                        last.1.end = end;
-                    }
-                    continue;
-                }
-                let shown = if c.is_control() { format!("{:?}", c) } else { format!("`{c}`") };
-                let mut d =
-                    Diagnostic::new(Code::E100, Span::new(span.start, end), format!("unexpected character {shown}"));
-                d.help = match c {
-                    ';' => Some("armc ends a statement at the end of its line: remove the `;`".into()),
-                    '!' => Some("armc's comments start with `//`".into()),
-                    _ => None,
-                };
-                out.diagnostics.push(d);
-                (Tok::Error, Span::new(span.start, end))
+    fn run(mut self) -> Lexed {
+        while let Some(raw) = self.raw.next() {
+            let span: Span = self.raw.span().into();
+            if let Some(tok) = self.token(raw, span) {
+                self.push(tok);
             }
-            Ok(Raw::Comment) => continue,
+        }
+        if self.out.tokens.last().is_none_or(|(t, _)| *t != Tok::Newline) {
+            self.out.tokens.push((Tok::Newline, Span::new(self.src.len(), self.src.len())));
+        }
+        self.out
+    }
+
+    /// The token a raw token makes, if any (a comment or a line break makes none; an error may
+    /// extend the token before it).
+    fn token(&mut self, raw: Result<Raw, ()>, span: Span) -> Option<(Tok, Span)> {
+        match raw {
+            Err(()) => self.unexpected_char(span),
+            Ok(Raw::Comment) => {
+                let text = &self.src[span.start..span.end];
+                self.out.comments.push(Span::new(span.start, span.start + text.trim_end_matches('\r').len()));
+                None
+            }
             Ok(Raw::Newline) => {
-                if depth > 0 {
-                    pending_break = Some(span);
-                    continue;
-                }
-                if out.tokens.last().is_some_and(|(t, _)| *t != Tok::Newline) {
-                    out.tokens.push((Tok::Newline, span));
-                }
-                line_start = out.tokens.len();
-                line_too_long = false;
-                prefix_run = 0;
-                continue;
+                self.newline(span);
+                None
             }
-            Ok(Raw::Number) => {
-                let digits = &src[span.start..span.end];
-                match read_unit(lx.remainder()) {
-                    Ok((unit, n)) => {
-                        lx.bump(n);
-                        let full = Span::new(span.start, span.end + n);
-                        let v = number_value(digits, unit);
-                        if v.is_finite() {
-                            (Tok::Number(v, unit.unwrap_or(Unit::None)), full)
-                        } else {
-                            out.diagnostics.push(
-                                Diagnostic::new(Code::E102, full, "number is too large")
-                                    .with_help("the largest value is about 1.8e308 in the unit's base (mm, deg, s)"),
-                            );
-                            (Tok::Error, full)
-                        }
-                    }
-                    Err((n, msg, help)) => {
-                        lx.bump(n);
-                        let full = Span::new(span.start, span.end + n);
-                        out.diagnostics.push(
-                            Diagnostic::new(Code::E102, full, msg)
-                                .with_label(Span::new(span.end, span.end + n), "not a unit")
-                                .with_help(help),
-                        );
-                        (Tok::Error, full)
-                    }
-                }
+            Ok(Raw::Number) => Some(self.number(span)),
+            Ok(Raw::Ident) => self.word(span),
+            Ok(Raw::Quote) => Some(self.string(span)),
+            Ok(Raw::Punct(tok)) => Some((tok, span)),
+        }
+    }
+
+    /// A character no token starts with; a run of them is one diagnostic.
+    fn unexpected_char(&mut self, span: Span) -> Option<(Tok, Span)> {
+        let c = self.src[span.start..].chars().next().unwrap_or('?');
+        let end = span.start + c.len_utf8();
+        self.raw.bump(end - span.end);
+        if let Some((Tok::Error, last)) = self.out.tokens.last_mut() {
+            if last.end == span.start {
+                last.end = end;
+                return None;
             }
-            Ok(Raw::Ident) => {
-                let word = &src[span.start..span.end];
-                if let Some(kw) = Kw::lookup(word) {
-                    (Tok::Kw(kw), span)
-                } else {
-                    // `90 deg`: a unit name written apart from its number.
-                    if let Some(&(Tok::Number(_, Unit::None), nspan)) = out.tokens.last() {
-                        if nspan.end < span.start
-                            && bytes[nspan.end..span.start].iter().all(|c| *c == b' ' || *c == b'\t')
-                            && Unit::from_suffix(word).is_some()
-                        {
-                            let num = &src[nspan.start..nspan.end];
-                            let whole = Span::new(nspan.start, span.end);
-                            out.diagnostics.push(
-                                Diagnostic::new(
-                                    Code::E102,
-                                    whole,
-                                    format!("unit `{word}` is separated from its number"),
-                                )
-                                .with_primary("no space between a number and its unit")
-                                .with_help(format!("write {num}{word}")),
-                            );
-                            out.tokens.pop();
-                            out.tokens.push((Tok::Error, whole));
-                            continue;
-                        }
-                    }
-                    (Tok::Ident, span)
-                }
-            }
-            Ok(Raw::Quote) => {
-                let (n, res) = lex_string(lx.remainder());
-                lx.bump(n);
-                let full = Span::new(span.start, span.end + n);
-                match res {
-                    Ok(s) => {
-                        out.strings.push(s);
-                        (Tok::Str(out.strings.len() as u32 - 1), full)
-                    }
-                    Err((rel, msg)) => {
-                        let at = Span::new(span.end + rel.start, span.end + rel.end);
-                        let at = if rel.start == 0 { full } else { at };
-                        let mut d = Diagnostic::new(Code::E103, at, msg);
-                        if rel.start == 0 {
-                            d = d.with_help("close the string with `\"` on the same line");
-                        } else {
-                            d = d.with_help("the escapes are \\\" \\\\ and \\n");
-                        }
-                        out.diagnostics.push(d);
-                        (Tok::Error, full)
-                    }
-                }
-            }
-            Ok(Raw::LParen) => (Tok::LParen, span),
-            Ok(Raw::RParen) => (Tok::RParen, span),
-            Ok(Raw::LBracket) => (Tok::LBracket, span),
-            Ok(Raw::RBracket) => (Tok::RBracket, span),
-            Ok(Raw::Comma) => (Tok::Comma, span),
-            Ok(Raw::Colon) => (Tok::Colon, span),
-            Ok(Raw::Dot) => (Tok::Dot, span),
-            Ok(Raw::Plus) => (Tok::Plus, span),
-            Ok(Raw::Minus) => (Tok::Minus, span),
-            Ok(Raw::Star) => (Tok::Star, span),
-            Ok(Raw::Slash) => (Tok::Slash, span),
-            Ok(Raw::Eq) => (Tok::Eq, span),
-            Ok(Raw::Ne) => (Tok::Ne, span),
-            Ok(Raw::Lt) => (Tok::Lt, span),
-            Ok(Raw::Le) => (Tok::Le, span),
-            Ok(Raw::Gt) => (Tok::Gt, span),
-            Ok(Raw::Ge) => (Tok::Ge, span),
-            Ok(Raw::Percent) => (Tok::Percent, span),
+        }
+        let shown = if c.is_control() { format!("{c:?}") } else { format!("`{c}`") };
+        let mut d = Diagnostic::new(Code::E100, Span::new(span.start, end), format!("unexpected character {shown}"));
+        d.help = match c {
+            ';' => Some("armc ends a statement at the end of its line: remove the `;`".into()),
+            '!' => Some("armc's comments start with `//`".into()),
+            _ => None,
         };
+        self.out.diagnostics.push(d);
+        Some((Tok::Error, Span::new(span.start, end)))
+    }
 
-        if let Some(brk) = pending_break.take() {
-            if matches!(tok.0, Tok::Kw(k) if !k.in_expression()) {
-                // The statement before the break is missing a `)`: end it there.
-                depth = 0;
-                skipping_deep = false;
-                out.tokens.push((Tok::Newline, brk));
-                line_start = out.tokens.len();
-                line_too_long = false;
-                prefix_run = 0;
+    /// A line break ends the statement, unless it is inside parentheses.
+    fn newline(&mut self, span: Span) {
+        if self.depth > 0 {
+            self.pending_break = Some(span);
+            return;
+        }
+        if self.out.tokens.last().is_some_and(|(t, _)| *t != Tok::Newline) {
+            self.out.tokens.push((Tok::Newline, span));
+        }
+        self.new_statement();
+    }
+
+    fn new_statement(&mut self) {
+        self.line_start = self.out.tokens.len();
+        self.line_too_long = false;
+        self.prefix_run = 0;
+    }
+
+    /// A number and the unit written right after it (E102 for a bad unit or a value too large).
+    fn number(&mut self, span: Span) -> (Tok, Span) {
+        let digits = &self.src[span.start..span.end];
+        let (unit, n) = match read_unit(self.raw.remainder()) {
+            Ok(found) => found,
+            Err((n, msg, help)) => {
+                self.raw.bump(n);
+                let full = Span::new(span.start, span.end + n);
+                self.out.diagnostics.push(
+                    Diagnostic::new(Code::E102, full, msg)
+                        .with_label(Span::new(span.end, span.end + n), "not a unit")
+                        .with_help(help),
+                );
+                return (Tok::Error, full);
+            }
+        };
+        self.raw.bump(n);
+        let full = Span::new(span.start, span.end + n);
+        let v = number_value(digits, unit);
+        if v.is_finite() {
+            return (Tok::Number(v, unit.unwrap_or(Unit::None)), full);
+        }
+        self.out.diagnostics.push(
+            Diagnostic::new(Code::E102, full, "number is too large")
+                .with_help("the largest value is about 1.8e308 in the unit's base (mm, deg, s)"),
+        );
+        (Tok::Error, full)
+    }
+
+    /// A keyword or a name; `90 deg` (a unit written apart from its number) is E102 and turns the
+    /// number before it into an error.
+    fn word(&mut self, span: Span) -> Option<(Tok, Span)> {
+        let word = &self.src[span.start..span.end];
+        if let Some(kw) = Kw::lookup(word) {
+            return Some((Tok::Kw(kw), span));
+        }
+        if let Some(&(Tok::Number(_, Unit::None), nspan)) = self.out.tokens.last() {
+            let blank = |gap: &[u8]| !gap.is_empty() && gap.iter().all(|c| *c == b' ' || *c == b'\t');
+            if self.src.as_bytes().get(nspan.end..span.start).is_some_and(blank) && Unit::from_suffix(word).is_some() {
+                let num = &self.src[nspan.start..nspan.end];
+                let whole = Span::new(nspan.start, span.end);
+                self.out.diagnostics.push(
+                    Diagnostic::new(Code::E102, whole, format!("unit `{word}` is separated from its number"))
+                        .with_primary("no space between a number and its unit")
+                        .with_help(format!("write {num}{word}")),
+                );
+                self.out.tokens.pop();
+                self.out.tokens.push((Tok::Error, whole));
+                return None;
             }
         }
+        Some((Tok::Ident, span))
+    }
 
-        // Nesting: parentheses and brackets plus runs of prefix operators.
-        match tok.0 {
-            Tok::LParen | Tok::LBracket => depth += 1,
-            Tok::RParen | Tok::RBracket => depth = depth.saturating_sub(1),
-            Tok::Newline
-            | Tok::Number(..)
-            | Tok::Str(_)
-            | Tok::Ident
-            | Tok::Kw(_)
-            | Tok::Comma
-            | Tok::Colon
-            | Tok::Dot
-            | Tok::Plus
-            | Tok::Minus
-            | Tok::Star
-            | Tok::Slash
-            | Tok::Eq
-            | Tok::Ne
-            | Tok::Lt
-            | Tok::Le
-            | Tok::Gt
-            | Tok::Ge
-            | Tok::Percent
-            | Tok::Error => {}
-        }
-        if matches!(tok.0, Tok::Minus | Tok::Kw(Kw::Not)) {
-            prefix_run += 1;
-        } else {
-            prefix_run = 0;
-        }
-        let nesting = depth + prefix_run;
-        if skipping_deep {
-            if nesting <= MAX_NESTING && !matches!(tok.0, Tok::LParen | Tok::LBracket | Tok::Minus | Tok::Kw(Kw::Not)) {
-                skipping_deep = false;
-            } else {
-                if let Some(last) = out.tokens.last_mut() {
-                    last.1.end = tok.1.end;
-                }
-                continue;
+    /// A string literal from its opening quote (E103 for one not closed or a bad escape).
+    fn string(&mut self, span: Span) -> (Tok, Span) {
+        let (n, res) = lex_string(self.raw.remainder());
+        self.raw.bump(n);
+        let full = Span::new(span.start, span.end + n);
+        match res {
+            Ok(s) => {
+                self.out.strings.push(s);
+                (Tok::Str(self.out.strings.len() as u32 - 1), full)
             }
-        } else if nesting > MAX_NESTING {
-            out.diagnostics.push(
+            Err((rel, msg)) => {
+                let d = if rel.start == 0 {
+                    Diagnostic::new(Code::E103, full, msg).with_help("close the string with `\"` on the same line")
+                } else {
+                    let at = Span::new(span.end + rel.start, span.end + rel.end);
+                    Diagnostic::new(Code::E103, at, msg).with_help("the escapes are \\\" \\\\ and \\n")
+                };
+                self.out.diagnostics.push(d);
+                (Tok::Error, full)
+            }
+        }
+    }
+
+    /// Adds a token to the statement, within the limits of nesting and statement length.
+    fn push(&mut self, tok: (Tok, Span)) {
+        if let Some(brk) = self.pending_break.take() {
+            if tok.0.starts_statement() {
+                // The statement before the break is missing a `)`: end it there, so one unclosed
+                // parenthesis does not swallow the rest of the file.
+                self.depth = 0;
+                self.skipping_deep = false;
+                self.out.tokens.push((Tok::Newline, brk));
+                self.new_statement();
+            }
+        }
+        if !self.within_nesting(tok) || !self.within_length(tok) {
+            return;
+        }
+        self.out.tokens.push(tok);
+    }
+
+    /// Counts parentheses, brackets and runs of prefix operators; beyond [`MAX_NESTING`], one
+    /// E104 and the tokens nested deeper are dropped (merged into one error token).
+    fn within_nesting(&mut self, tok: (Tok, Span)) -> bool {
+        if tok.0.opens_group() {
+            self.depth += 1;
+        } else if tok.0.closes_group() {
+            self.depth = self.depth.saturating_sub(1);
+        }
+        self.prefix_run = if tok.0.is_prefix() { self.prefix_run + 1 } else { 0 };
+        let nesting = self.depth + self.prefix_run;
+        if self.skipping_deep {
+            if nesting <= MAX_NESTING && !tok.0.opens_group() && !tok.0.is_prefix() {
+                self.skipping_deep = false;
+                return true;
+            }
+            if let Some(last) = self.out.tokens.last_mut() {
+                last.1.end = tok.1.end;
+            }
+            return false;
+        }
+        if nesting > MAX_NESTING {
+            self.out.diagnostics.push(
                 Diagnostic::new(Code::E104, tok.1, format!("expression nested deeper than {MAX_NESTING} levels"))
                     .with_help("split the expression with CONST or VAR declarations"),
             );
-            out.tokens.push((Tok::Error, tok.1));
-            skipping_deep = true;
-            continue;
+            self.out.tokens.push((Tok::Error, tok.1));
+            self.skipping_deep = true;
+            return false;
         }
+        true
+    }
 
-        if out.tokens.len() - line_start >= MAX_STATEMENT_TOKENS {
-            if !line_too_long {
-                line_too_long = true;
-                out.diagnostics.push(
-                    Diagnostic::new(Code::E100, tok.1, format!("statement longer than {MAX_STATEMENT_TOKENS} tokens"))
-                        .with_help("split it into several statements"),
-                );
-                out.tokens.push((Tok::Error, tok.1));
-            } else if let Some(last) = out.tokens.last_mut() {
-                last.1.end = tok.1.end;
-            }
-            continue;
+    /// A statement holds at most [`MAX_STATEMENT_TOKENS`]: one E100, and the rest of it merged
+    /// into one error token.
+    fn within_length(&mut self, tok: (Tok, Span)) -> bool {
+        if self.out.tokens.len() - self.line_start < MAX_STATEMENT_TOKENS {
+            return true;
         }
-        out.tokens.push(tok);
+        if !self.line_too_long {
+            self.line_too_long = true;
+            self.out.diagnostics.push(
+                Diagnostic::new(Code::E100, tok.1, format!("statement longer than {MAX_STATEMENT_TOKENS} tokens"))
+                    .with_help("split it into several statements"),
+            );
+            self.out.tokens.push((Tok::Error, tok.1));
+        } else if let Some(last) = self.out.tokens.last_mut() {
+            last.1.end = tok.1.end;
+        }
+        false
     }
-    if out.tokens.last().is_none_or(|(t, _)| *t != Tok::Newline) {
-        out.tokens.push((Tok::Newline, Span::new(src.len(), src.len())));
-    }
-    out
 }
 
 #[cfg(test)]
@@ -498,7 +411,25 @@ mod tests {
     }
 
     #[test]
-    fn comments_are_skipped() {
-        assert_eq!(kinds("// hello\nMOVJ HOME // there"), vec![Tok::Kw(Kw::Movj), Tok::Ident, Tok::Newline]);
+    fn comments_are_not_tokens_but_are_kept() {
+        let src = "// hello\r\nMOVJ HOME // there";
+        assert_eq!(kinds(src), vec![Tok::Kw(Kw::Movj), Tok::Ident, Tok::Newline]);
+        let l = lex(src);
+        let texts: Vec<&str> = l.comments.iter().map(|c| &src[c.start..c.end]).collect();
+        assert_eq!(texts, ["// hello", "// there"]);
+    }
+
+    #[test]
+    fn token_classes() {
+        assert!(Tok::Kw(Kw::Mod).is_infix() && Tok::Minus.is_infix() && !Tok::Dot.is_infix());
+        assert!(Tok::Dot.follows_operand() && Tok::LBracket.follows_operand());
+        assert!(Tok::Minus.starts_expr() && Tok::Kw(Kw::Not).starts_expr() && !Tok::Kw(Kw::And).starts_expr());
+        assert!(Tok::Kw(Kw::Movj).starts_statement() && !Tok::Kw(Kw::True).starts_statement());
+        for (_, k) in KEYWORDS {
+            // A keyword either stands inside expressions or starts lines; header words do neither.
+            let starts = Tok::Kw(*k).starts_statement();
+            assert!(starts != k.in_expression(), "{k:?}");
+            assert!(!(k.opens_block() && k.in_header()), "{k:?}");
+        }
     }
 }
