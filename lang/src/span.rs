@@ -29,15 +29,20 @@ impl From<std::ops::Range<usize>> for Span {
     }
 }
 
-impl From<Span> for chumsky::span::SimpleSpan {
-    fn from(s: Span) -> Self {
-        chumsky::span::SimpleSpan::from(s.start..s.end)
-    }
-}
+/// chumsky parses the lexer's tokens as they are, with this span: no copy into its own type.
+impl chumsky::span::Span for Span {
+    type Context = ();
+    type Offset = usize;
 
-impl From<chumsky::span::SimpleSpan> for Span {
-    fn from(s: chumsky::span::SimpleSpan) -> Self {
-        Span::new(s.start, s.end)
+    fn new((): (), range: std::ops::Range<usize>) -> Self {
+        Span::new(range.start, range.end)
+    }
+    fn context(&self) {}
+    fn start(&self) -> usize {
+        self.start
+    }
+    fn end(&self) -> usize {
+        self.end
     }
 }
 

@@ -113,7 +113,8 @@ pub enum Unit {
     RadPerS2,
 }
 
-const SUFFIXES: [(&str, Unit); 17] = [
+/// Every unit suffix with its unit.
+pub const SUFFIXES: [(&str, Unit); 17] = [
     ("mm", Unit::Mm),
     ("cm", Unit::Cm),
     ("m", Unit::M),

@@ -1,105 +1,12 @@
-//! Step 2 of parsing: lines assembled into blocks with an explicit stack (E100, E101), and what
-//! a line that did not parse still tells about the block structure.
+//! Step 2 of parsing: lines assembled into blocks with an explicit stack (E100, E101).
 
-use super::line::{ident_of, Line};
+use super::line::Line;
 use crate::ast::*;
 use crate::diag::{Code, Diagnostic};
-use crate::lexer::{Kw, Tok};
 use crate::span::Span;
-use chumsky::span::SimpleSpan;
 
 /// Blocks nest at most this deep (E100 beyond), like parentheses.
 pub const MAX_BLOCK_DEPTH: usize = 256;
-
-/// What a line that did not parse still tells about the block structure, from its first token.
-pub(super) fn recover_line(src: &str, line: &[(Tok, SimpleSpan)]) -> Line {
-    let first = line[0].0;
-    let err = || Expr::new(ExprKind::Error, Span::default());
-    match first {
-        Tok::Kw(Kw::If) => Line::If(err()),
-        Tok::Kw(Kw::Elseif) => Line::ElseIf(err()),
-        Tok::Kw(Kw::Else) => Line::Else,
-        Tok::Kw(Kw::While) => Line::While(err()),
-        Tok::Kw(Kw::For) => Line::For(Box::new((Ident::new(String::new(), Span::default()), err(), err(), None))),
-        Tok::Kw(Kw::Loop) => Line::Loop,
-        Tok::Kw(Kw::End) => Line::End,
-        Tok::Kw(Kw::Proc | Kw::Func) => Line::Routine {
-            kind: if first == Tok::Kw(Kw::Proc) { RoutineKind::Proc } else { RoutineKind::Func },
-            name: match line.get(1) {
-                Some((Tok::Ident, span)) => ident_of(src, *span),
-                _ => Ident::new(String::new(), Span::default()),
-            },
-            params: Vec::new(),
-            ret: None,
-            ok: false,
-        },
-        // A declaration keeps its name, so that its uses are not reported as unknown too.
-        Tok::Kw(kw @ (Kw::Var | Kw::Const)) => match line.get(1) {
-            Some((Tok::Ident, span)) => {
-                let name = ident_of(src, *span);
-                let value = Box::new(err());
-                Line::Stmt(if kw == Kw::Var {
-                    StmtKind::Var { name, ty: None, value }
-                } else {
-                    StmtKind::Const(Box::new(ConstDecl { name, ty: None, value: *value, span: (*span).into() }))
-                })
-            }
-            _ => Line::Stmt(StmtKind::Broken),
-        },
-        // Any other line is one statement, and opens or closes no block.
-        Tok::Kw(
-            Kw::Program
-            | Kw::Robot
-            | Kw::Scene
-            | Kw::Then
-            | Kw::Do
-            | Kw::To
-            | Kw::Step
-            | Kw::Break
-            | Kw::Continue
-            | Kw::Return
-            | Kw::And
-            | Kw::Or
-            | Kw::Not
-            | Kw::Mod
-            | Kw::Div
-            | Kw::True
-            | Kw::False
-            | Kw::Movj
-            | Kw::Movl
-            | Kw::Movc
-            | Kw::Speed
-            | Kw::Accel
-            | Kw::Magnet
-            | Kw::Wait
-            | Kw::Print
-            | Kw::Assert,
-        )
-        | Tok::Newline
-        | Tok::Number(..)
-        | Tok::Str(_)
-        | Tok::Ident
-        | Tok::LParen
-        | Tok::RParen
-        | Tok::LBracket
-        | Tok::RBracket
-        | Tok::Comma
-        | Tok::Colon
-        | Tok::Dot
-        | Tok::Plus
-        | Tok::Minus
-        | Tok::Star
-        | Tok::Slash
-        | Tok::Eq
-        | Tok::Ne
-        | Tok::Lt
-        | Tok::Le
-        | Tok::Gt
-        | Tok::Ge
-        | Tok::Percent
-        | Tok::Error => Line::Stmt(StmtKind::Broken),
-    }
-}
 
 /// A block being filled: what opened it and the statements so far.
 enum Open {

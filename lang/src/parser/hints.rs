@@ -6,7 +6,6 @@ use crate::check::suggest::suggest;
 use crate::diag::{Code, Diagnostic};
 use crate::lexer::{Kw, Tok, KEYWORDS};
 use crate::span::Span;
-use chumsky::span::SimpleSpan;
 
 /// A habit from another robot language: the word (any case) and the armc way, in one line.
 pub const HABITS: &[(&str, &str)] = &[
@@ -42,7 +41,7 @@ pub fn habit(word: &str) -> Option<&'static str> {
 
 /// Whether a line's first word is another language's block end (`ENDIF`, `ENDPROC`, …): the line
 /// then closes a block like `END`, so that nothing after it cascades.
-pub(super) fn is_foreign_end(src: &str, line: &[(Tok, SimpleSpan)]) -> bool {
+pub(super) fn is_foreign_end(src: &str, line: &[(Tok, Span)]) -> bool {
     match line.first() {
         Some((Tok::Ident, sp)) => {
             let w = &src[sp.start..sp.end];
@@ -54,31 +53,13 @@ pub(super) fn is_foreign_end(src: &str, line: &[(Tok, SimpleSpan)]) -> bool {
 
 /// Keywords that start a statement or a block: the candidates for a misspelled first word.
 fn statement_keywords() -> impl Iterator<Item = &'static str> {
-    KEYWORDS
-        .iter()
-        .filter(|(_, k)| {
-            !matches!(
-                k,
-                Kw::And
-                    | Kw::Or
-                    | Kw::Not
-                    | Kw::Mod
-                    | Kw::Div
-                    | Kw::True
-                    | Kw::False
-                    | Kw::Then
-                    | Kw::Do
-                    | Kw::To
-                    | Kw::Step
-            )
-        })
-        .map(|(t, _)| *t)
+    KEYWORDS.iter().filter(|(_, k)| Tok::Kw(*k).starts_statement() && !k.in_header()).map(|(t, _)| *t)
 }
 
 /// A better diagnostic than "unexpected …" for a line that did not parse, when its shape says
 /// what was meant. `found` is where the parser stopped, with what it expected there.
-pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Span, bool)>) -> Option<Diagnostic> {
-    let text = |sp: &SimpleSpan| &src[sp.start..sp.end];
+pub(super) fn line_hint(src: &str, line: &[(Tok, Span)], found: Option<(Span, bool)>) -> Option<Diagnostic> {
+    let text = |sp: &Span| &src[sp.start..sp.end];
     let (first, fsp) = line.first()?;
     // 1. The first word: a habit of another language, or a keyword misspelled.
     if *first == Tok::Ident {
@@ -86,7 +67,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
         let next = line.get(1).map(|t| t.0);
         if let Some(h) = habit(word) {
             return Some(
-                Diagnostic::new(Code::E100, (*fsp).into(), format!("`{word}` is not an armc statement"))
+                Diagnostic::new(Code::E100, *fsp, format!("`{word}` is not an armc statement"))
                     .with_primary("written as in another robot language")
                     .with_help(h),
             );
@@ -95,7 +76,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
         if !matches!(next, Some(Tok::Eq | Tok::LParen | Tok::LBracket | Tok::Colon)) {
             if let Some(kw) = suggest(word, statement_keywords()) {
                 return Some(
-                    Diagnostic::new(Code::E100, (*fsp).into(), format!("unknown statement `{word}`"))
+                    Diagnostic::new(Code::E100, *fsp, format!("unknown statement `{word}`"))
                         .with_primary("not a keyword")
                         .with_help(format!("did you mean `{kw}`?")),
                 );
@@ -118,7 +99,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
     // 3. A reserved word where a name was expected.
     if let Some((at, wanted_name)) = found {
         if wanted_name {
-            if let Some((Tok::Kw(kw), sp)) = line.iter().find(|(_, sp)| Span::from(*sp) == at) {
+            if let Some((Tok::Kw(kw), sp)) = line.iter().find(|(_, sp)| *sp == at) {
                 return Some(
                     Diagnostic::new(Code::E100, at, format!("`{}` is a reserved word, not a name", text(sp)))
                         .with_primary(format!("{} is a keyword", kw.as_str()))
@@ -131,7 +112,7 @@ pub(super) fn line_hint(src: &str, line: &[(Tok, SimpleSpan)], found: Option<(Sp
     if let [(Tok::Kw(Kw::Var | Kw::Const), _), (Tok::Ident, name), (Tok::LBracket, at), ..] = line {
         let name = text(name);
         return Some(
-            Diagnostic::new(Code::E100, (*at).into(), "a list is declared by its value, not its size")
+            Diagnostic::new(Code::E100, *at, "a list is declared by its value, not its size")
                 .with_primary("no size here")
                 .with_help(format!(
                     "write `VAR {name} = REPEAT(value, 3)`, or `VAR {name}: LIST OF POSE = []` and APPEND to it"

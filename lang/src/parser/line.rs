@@ -2,7 +2,6 @@
 
 use crate::ast::*;
 use crate::span::Span;
-use chumsky::span::SimpleSpan;
 
 /// One logical line.
 #[derive(Clone, Debug)]
@@ -33,6 +32,6 @@ pub(super) enum Line {
 pub(super) type MotionLine = (MoveKind, Option<Expr>, Expr, Vec<(Ident, Option<Expr>)>);
 
 /// A name as written at a token: lower-cased, with the span of what was written.
-pub(super) fn ident_of(src: &str, span: SimpleSpan) -> Ident {
-    Ident::new(src[span.start..span.end].to_ascii_lowercase(), span.into())
+pub(super) fn ident_of(src: &str, span: Span) -> Ident {
+    Ident::new(src[span.start..span.end].to_ascii_lowercase(), span)
 }

@@ -2,9 +2,12 @@
 //! 'Statements').
 //!
 //! The language has one statement per line, so parsing goes in two small steps:
-//! 1. chumsky parses each logical line on its own into a `Line` (a statement, a declaration
-//!    or a block header such as `IF c THEN` or `END`). A line that fails reports one E100 at
-//!    its first error and the rest of the file is unaffected.
+//! 1. chumsky parses the file as a sequence of logical lines, each into a `Line` (a statement, a
+//!    declaration or a block header such as `IF c THEN` or `END`), in one call over the lexer's
+//!    tokens as they are, with errors that cost nothing. A line that does not parse is skipped to
+//!    its end and parsed again on its own with rich errors: it reports one E100 at its first
+//!    error, and the rest of the file is unaffected. This grammar is the only description of a
+//!    line's syntax.
 //! 2. `blocks::build` assembles the lines into blocks with an explicit stack — no recursion however
 //!    deep the nesting — and reports every block still open (E101) at its opening keyword.
 
@@ -18,23 +21,20 @@ use chumsky::pratt::{infix, left, none, prefix};
 use chumsky::prelude::*;
 
 mod blocks;
-mod fast;
 mod hints;
 mod line;
 mod motion;
+mod recover;
 
 pub use blocks::MAX_BLOCK_DEPTH;
 pub use hints::{habit, HABITS};
 
-use blocks::{build, recover_line};
+use blocks::build;
 use line::{ident_of, Line};
 use motion::motion;
+use recover::recover_line;
 
-type In<'s> = MappedInput<'s, Tok, SimpleSpan, &'s [(Tok, SimpleSpan)]>;
-
-fn to_span(s: SimpleSpan) -> Span {
-    s.into()
-}
+pub(super) type In<'s> = MappedInput<'s, Tok, Span, &'s [(Tok, Span)]>;
 
 /// The parser of one line, generic over its error type: parsing runs first with errors that
 /// cost nothing, and again with [`Rich`] errors only for a line that fails.
@@ -44,8 +44,8 @@ where
 {
     let ident = select! { Tok::Ident = e => ident_of(src, e.span()) }.labelled("a name");
     let word = move |w: &'static str| {
-        select! { Tok::Ident = e => { let sp: SimpleSpan = e.span(); sp } }
-            .filter(move |sp: &SimpleSpan| src[sp.start..sp.end].eq_ignore_ascii_case(w))
+        select! { Tok::Ident = e => { let sp: Span = e.span(); sp } }
+            .filter(move |sp: &Span| src[sp.start..sp.end].eq_ignore_ascii_case(w))
             .labelled(w)
     };
     let kw = |k: Kw| just(Tok::Kw(k));
@@ -77,14 +77,14 @@ where
             .delimited_by(just(Tok::LBracket), just(Tok::RBracket))
             .map(|items| ExprKind::List(items.into_boxed_slice()));
         let atom = choice((literal, name_or_call, paren, list))
-            .map_with(|kind, e| Expr::new(kind, to_span(e.span())))
+            .map_with(|kind, e| Expr::new(kind, e.span()))
             .labelled("an expression");
         // Postfix parts: `.field` and `[index]`, left to right.
         let postfix = choice((
             just(Tok::Dot).ignore_then(ident).map(Postfix::Field),
             expr.clone()
                 .delimited_by(just(Tok::LBracket), just(Tok::RBracket))
-                .map_with(|i: Expr, e| Postfix::Index(i, to_span(e.span()))),
+                .map_with(|i: Expr, e| Postfix::Index(i, e.span())),
         ));
         let field = atom.foldl(postfix.repeated(), |base, part| match part {
             Postfix::Field(field) => {
@@ -118,14 +118,14 @@ where
         }
         .labelled("an operator");
         field.pratt((
-            prefix(7, just(Tok::Minus).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| {
+            prefix(7, just(Tok::Minus).map_with(|_, e| e.span()), |op: Span, rhs: Expr, _| {
                 let span = op.to(rhs.span);
                 Expr::new(ExprKind::Neg(Box::new(rhs)), span)
             }),
             infix(left(6), mul_op, bin!()),
             infix(left(5), add_op, bin!()),
             infix(none(4), cmp_op, bin!()),
-            prefix(3, kw(Kw::Not).map_with(|_, e| to_span(e.span())), |op: Span, rhs: Expr, _| {
+            prefix(3, kw(Kw::Not).map_with(|_, e| e.span()), |op: Span, rhs: Expr, _| {
                 let span = op.to(rhs.span);
                 Expr::new(ExprKind::Not(Box::new(rhs)), span)
             }),
@@ -136,8 +136,8 @@ where
 
     let base_type = choice((
         ident.map(|i| TypeName { name: i.name.to_ascii_uppercase(), span: i.span }),
-        select! { Tok::Kw(Kw::Speed) = e => TypeName { name: "SPEED".into(), span: to_span(e.span()) } },
-        select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: to_span(e.span()) } },
+        select! { Tok::Kw(Kw::Speed) = e => TypeName { name: "SPEED".into(), span: e.span() } },
+        select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: e.span() } },
     ))
     .labelled("a type");
     // `LIST OF T` (LIST and OF are not reserved); a list of lists parses, and the checker refuses it.
@@ -148,16 +148,15 @@ where
         .then(base_type)
         .map_with(|(lists, t), e| match lists {
             0 => t,
-            n => TypeName { name: format!("{}{}", "LIST OF ".repeat(n), t.name), span: to_span(e.span()) },
+            n => TypeName { name: format!("{}{}", "LIST OF ".repeat(n), t.name), span: e.span() },
         })
         .labelled("a type");
     let annotation = just(Tok::Colon).ignore_then(type_name).or_not();
-    let string =
-        select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), to_span(e.span())) };
+    let string = select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), e.span()) };
 
     let const_decl =
         kw(Kw::Const).ignore_then(ident).then(annotation).then_ignore(just(Tok::Eq)).then(expr.clone()).map_with(
-            |((name, ty), value), e| StmtKind::Const(Box::new(ConstDecl { name, ty, value, span: to_span(e.span()) })),
+            |((name, ty), value), e| StmtKind::Const(Box::new(ConstDecl { name, ty, value, span: e.span() })),
         );
     let var_decl = kw(Kw::Var)
         .ignore_then(ident)
@@ -251,7 +250,7 @@ where
         .then_ignore(kw(Kw::Do))
         .map(|(((var, from), to), step)| Line::For(Box::new((var, from, to, step))));
 
-    let line = choice((
+    choice((
         motion,
         stmt,
         kw(Kw::End).to(Line::End),
@@ -266,8 +265,7 @@ where
         kw(Kw::Program).ignore_then(ident).map(Line::Program),
         kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
         kw(Kw::Scene).ignore_then(string).map(|(s, sp)| Line::Scene(s, sp)),
-    ));
-    line.then_ignore(just(Tok::Newline)).then_ignore(end())
+    ))
 }
 
 /// A postfix part of an expression.
@@ -297,14 +295,8 @@ fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
     }
 }
 
-/// What may follow a complete operand, named together as "an operator" (`.` and `[` included).
-const OPERATORS: [&str; 16] = [
-    "`*`", "`+`", "`-`", "`.`", "`/`", "`<=`", "`<>`", "`<`", "`=`", "`>=`", "`>`", "`AND`", "`DIV`", "`MOD`", "`OR`",
-    "`[`",
-];
-
-fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
-    let span: Span = (*err.span()).into();
+fn syntax_error(src: &str, err: &Rich<'_, Tok, Span>) -> Diagnostic {
+    let span: Span = *err.span();
     match err.reason() {
         RichReason::Custom(msg) => Diagnostic::new(Code::E100, span, msg.clone()),
         RichReason::ExpectedFound { expected, found } => {
@@ -313,18 +305,23 @@ fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
                 Some(Tok::Str(_)) => "a string".to_string(),
                 Some(_) => format!("`{}`", src.get(span.start..span.end).unwrap_or("?")),
             };
-            let mut names: Vec<String> = expected.iter().map(describe_pattern).collect();
-            names.sort();
-            names.dedup();
-            if names.iter().any(|n| n == "an expression") {
-                // An expression may start with `-` or NOT; saying so adds nothing.
-                names.retain(|n| n != "`-`" && n != "`NOT`");
-            }
-            for n in names.iter_mut() {
-                if OPERATORS.contains(&n.as_str()) {
-                    *n = "an operator".into();
-                }
-            }
+            // An expression may start with `-` or NOT: where one is expected, saying so adds
+            // nothing. What may follow an operand is named together as "an operator".
+            let wants_expr = expected.iter().any(|p| matches!(p, RichPattern::Label(l) if *l == "an expression"));
+            let mut names: Vec<String> = expected
+                .iter()
+                .filter_map(|p| {
+                    if let RichPattern::Token(t) = p {
+                        if wants_expr && t.is_prefix() {
+                            return None;
+                        }
+                        if t.follows_operand() {
+                            return Some("an operator".to_string());
+                        }
+                    }
+                    Some(describe_pattern(p))
+                })
+                .collect();
             names.sort();
             names.dedup();
             let expected_text = match names.len() {
@@ -341,9 +338,32 @@ fn syntax_error(src: &str, err: &Rich<'_, Tok, SimpleSpan>) -> Diagnostic {
 }
 
 /// Where a syntax error is, and whether a name was one of the things expected there.
-fn expects_name(err: &Rich<'_, Tok, SimpleSpan>) -> (Span, bool) {
+fn expects_name(err: &Rich<'_, Tok, Span>) -> (Span, bool) {
     let name = err.expected().any(|p| matches!(p, RichPattern::Label(l) if *l == "a name"));
-    ((*err.span()).into(), name)
+    (*err.span(), name)
+}
+
+/// What the file parser makes of one logical line: the line and its span (from its first token to
+/// its line break), or the span of a line it could not parse.
+enum Parsed1 {
+    Line(Line, Span),
+    Failed(Span),
+}
+
+/// The whole file as logical lines, in one pass with errors that cost nothing: a line that does
+/// not parse is skipped to its line break and left for [`parse`] to parse again on its own.
+fn file_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Vec<Parsed1>, extra::Err<EmptyErr>> {
+    let newline = just(Tok::Newline).map_with(|_, e| -> Span { e.span() });
+    let line_span = |e: Span, nl: Span| Span::new(e.start, nl.start.max(e.start));
+    let line = line_parser::<EmptyErr>(src, strings)
+        .then(newline)
+        .map_with(move |(line, nl), e| Parsed1::Line(line, line_span(e.span(), nl)));
+    let skipped = any()
+        .filter(|t: &Tok| *t != Tok::Newline)
+        .repeated()
+        .then(newline)
+        .map_with(move |((), nl), e| Parsed1::Failed(line_span(e.span(), nl)));
+    choice((line, skipped)).repeated().collect()
 }
 
 /// The parser's result: the tree, and the diagnostics of lexing and parsing in source order.
@@ -352,118 +372,71 @@ pub struct Parsed {
     pub diagnostics: Vec<Diagnostic>,
 }
 
-/// Gives a line's expressions and names their ids: every node of the tree comes from exactly one
-/// line, so numbering the lines in order numbers the whole program (as [`Program::number`] would).
-fn number_line(ids: &mut Numbering, line: &mut Line) {
-    match line {
-        Line::Program(name) => ids.name(name),
-        Line::Routine { name, params, .. } => {
-            ids.name(name);
-            params.iter_mut().for_each(|p| ids.name(&mut p.name));
-        }
-        Line::If(e) | Line::ElseIf(e) | Line::While(e) => ids.expr(e),
-        Line::For(f) => {
-            let (var, from, to, step) = &mut **f;
-            ids.name(var);
-            ids.expr(from);
-            ids.expr(to);
-            if let Some(st) = step {
-                ids.expr(st);
-            }
-        }
-        Line::Stmt(kind) => ids.stmt_kind(kind),
-        // Moves become statements before they are numbered; their parts get ids all the same.
-        Line::Motion(m) => {
-            let (_, via, target, opts) = &mut **m;
-            via.iter_mut().for_each(|e| ids.expr(e));
-            ids.expr(target);
-            for (name, value) in opts {
-                ids.name(name);
-                value.iter_mut().for_each(|e| ids.expr(e));
-            }
-        }
-        Line::Robot(..) | Line::Scene(..) | Line::Else | Line::Loop | Line::End => {}
-    }
-}
-
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
-    let toks = &lexed.tokens;
-    let line_count = toks.iter().filter(|(t, _)| *t == Tok::Newline).count();
+    let toks = lexed.tokens.as_slice();
     let mut diags = lexed.diagnostics.clone();
-    let mut lines = Vec::with_capacity(line_count);
-    let mut start = 0;
+    let eoi = toks.last().map_or(Span::new(src.len(), src.len()), |(_, s)| Span::new(s.end, s.end));
+    let parsed = file_parser(src, &lexed.strings).parse(toks.split_token_span(eoi)).into_output().unwrap_or_default();
+    let mut rich = None;
     let mut lexical = lexed.diagnostics.iter().filter_map(|d| d.span).peekable();
-    for (i, (t, _)) in toks.iter().enumerate() {
-        if *t != Tok::Newline {
-            continue;
-        }
-        let line_toks = &toks[start..=i];
-        start = i + 1;
-        if line_toks.len() == 1 {
-            continue; // an empty line (only at the start of a file)
-        }
-        let (first, last) = (line_toks[0].1, line_toks[line_toks.len() - 1].1);
-        let line_span = Span::new(first.start, last.start.max(first.end));
-        // The hand-written parser first; chumsky where it is unsure, and for every diagnostic.
-        if let Some(line) = fast::line(src, &lexed.strings, line_toks) {
-            lines.push((line, line_span));
-            continue;
-        }
-        let owned: Vec<(Tok, SimpleSpan)> = line_toks.iter().map(|(t, s)| (*t, (*s).into())).collect();
-        let slice = owned.as_slice();
-        // Built per line that needs them (few do): their input borrows this line's tokens.
-        let fast = line_parser::<EmptyErr>(src, &lexed.strings);
-        let rich = line_parser::<Rich<'_, Tok, SimpleSpan>>(src, &lexed.strings);
-        let eoi: SimpleSpan = (last.end..last.end).into();
-        if let Ok(line) = fast.parse(slice.split_token_span(eoi)).into_result() {
-            lines.push((line, line_span));
-            continue;
-        }
-        let errs = rich.parse(slice.split_token_span(eoi)).into_errors();
-        // A lexical error on this line was already reported: do not pile a syntax error on it.
-        while lexical.peek().is_some_and(|s| s.end <= line_span.start) {
-            lexical.next();
-        }
-        let had_lexical = lexical.peek().is_some_and(|s| s.start <= line_span.end);
-        if !had_lexical {
-            if let Some(e) = errs.first() {
-                let hint = hints::line_hint(src, slice, Some(expects_name(e)));
-                diags.push(hint.unwrap_or_else(|| syntax_error(src, e)));
-            }
-        }
-        let recovered = if hints::is_foreign_end(src, slice) { Line::End } else { recover_line(src, slice) };
-        lines.push((recovered, line_span));
-    }
-    let mut ids = Numbering::default();
-    let lines: Vec<(Line, Span)> = lines
-        .into_iter()
-        .map(|(line, span)| {
-            let mut line = match line {
-                Line::Motion(m) => {
-                    let (kind, via, target, opts) = *m;
-                    Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
+    let mut lines = Vec::with_capacity(parsed.len());
+    for p in parsed {
+        let (line, span) = match p {
+            Parsed1::Line(line, span) => (line, span),
+            Parsed1::Failed(span) => {
+                // The line's tokens, its line break included.
+                let first = toks.partition_point(|(_, s)| s.start < span.start);
+                let Some(len) = toks[first..].iter().position(|(t, _)| *t == Tok::Newline) else { continue };
+                let line_toks = &toks[first..=first + len];
+                if len == 0 {
+                    continue; // an empty line (only at the start of a file)
                 }
-                other @ (Line::Program(_)
-                | Line::Robot(..)
-                | Line::Scene(..)
-                | Line::Routine { .. }
-                | Line::If(_)
-                | Line::ElseIf(_)
-                | Line::Else
-                | Line::While(_)
-                | Line::For(_)
-                | Line::Loop
-                | Line::End
-                | Line::Stmt(_)) => other,
-            };
-            number_line(&mut ids, &mut line);
-            (line, span)
-        })
-        .collect();
+                let rich = rich.get_or_insert_with(|| {
+                    line_parser::<Rich<'_, Tok, Span>>(src, &lexed.strings)
+                        .then_ignore(just(Tok::Newline))
+                        .then_ignore(end())
+                });
+                let last = line_toks[len].1;
+                let errs = rich.parse(line_toks.split_token_span(Span::new(last.end, last.end))).into_errors();
+                // A lexical error on this line was already reported: do not pile a syntax error on it.
+                while lexical.peek().is_some_and(|s| s.end <= span.start) {
+                    lexical.next();
+                }
+                let had_lexical = lexical.peek().is_some_and(|s| s.start <= span.end);
+                if !had_lexical {
+                    if let Some(e) = errs.first() {
+                        let hint = hints::line_hint(src, line_toks, Some(expects_name(e)));
+                        diags.push(hint.unwrap_or_else(|| syntax_error(src, e)));
+                    }
+                }
+                let recovered =
+                    if hints::is_foreign_end(src, line_toks) { Line::End } else { recover_line(src, line_toks) };
+                (recovered, span)
+            }
+        };
+        let line = match line {
+            Line::Motion(m) => {
+                let (kind, via, target, opts) = *m;
+                Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
+            }
+            other @ (Line::Program(_)
+            | Line::Robot(..)
+            | Line::Scene(..)
+            | Line::Routine { .. }
+            | Line::If(_)
+            | Line::ElseIf(_)
+            | Line::Else
+            | Line::While(_)
+            | Line::For(_)
+            | Line::Loop
+            | Line::End
+            | Line::Stmt(_)) => other,
+        };
+        lines.push((line, span));
+    }
     let mut program = build(src, lines, &mut diags);
-    program.expr_count = ids.exprs;
-    program.name_count = ids.names;
+    program.number();
     crate::diag::sort(&mut diags);
     Parsed { program, diagnostics: diags }
 }
