@@ -969,3 +969,51 @@ fn every_unit_suffix_lexes_as_its_unit() {
         assert_ne!(unit, Unit::None);
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Corners of the expression grammar that generated trees do not reach (a prefix operator where
+// its binding power is lower than the operator before it), pinned as s-expressions.
+
+fn sexp(e: &Expr) -> String {
+    match &e.kind {
+        ExprKind::Number(v, _) => format!("{v}"),
+        ExprKind::Name(n) => n.name.clone(),
+        ExprKind::Paren(x) => sexp(x),
+        ExprKind::Neg(x) => format!("(- {})", sexp(x)),
+        ExprKind::Not(x) => format!("(NOT {})", sexp(x)),
+        ExprKind::Binary { op, lhs, rhs } => format!("({} {} {})", op.symbol(), sexp(lhs), sexp(rhs)),
+        ExprKind::Field { base, field } => format!("(. {} {})", sexp(base), field.name),
+        ExprKind::Index { base, index } => format!("([] {} {})", sexp(base), sexp(index)),
+        ExprKind::Call { name, args } => {
+            format!("({}{})", name.name, args.iter().map(|a| format!(" {}", sexp(a))).collect::<String>())
+        }
+        other @ (ExprKind::Bool(_) | ExprKind::Str(_) | ExprKind::List(_) | ExprKind::Error) => format!("{other:?}"),
+    }
+}
+
+#[test]
+fn prefix_operators_after_tighter_operators() {
+    for (text, want) in [
+        ("a * NOT b + c", "(* a (NOT (+ b c)))"),
+        ("a = NOT b = c", "(= a (NOT (= b c)))"),
+        ("a + NOT b AND c", "(AND (+ a (NOT b)) c)"),
+        ("- NOT a = b", "(- (NOT (= a b)))"),
+        ("NOT a = b AND c", "(AND (NOT (= a b)) c)"),
+        ("- -a.b[1] * c", "(* (- (- ([] (. a b) 1))) c)"),
+        ("a - -b - c", "(- (- a (- b)) c)"),
+        ("NOT NOT a OR b", "(OR (NOT (NOT a)) b)"),
+        ("a < b + c * d", "(< a (+ b (* c d)))"),
+        ("f(a)[2].x", "(. ([] (f a) 2) x)"),
+    ] {
+        let src = format!("PROC main()\n  x = {text}\nEND\n");
+        let parsed = parse_src(&src);
+        assert!(parsed.diagnostics.is_empty(), "{text}: {:?}", parsed.diagnostics);
+        let Some(Item::Routine(r)) = parsed.program.items.first() else { panic!("{src}") };
+        let StmtKind::Assign { value, .. } = &r.body[0].kind else { panic!("{src}") };
+        assert_eq!(sexp(value), want, "{text}");
+    }
+    for text in ["a < b < c", "a = b <> c", "NOT a < b > c"] {
+        let parsed = parse_src(&format!("PROC main()\n  x = {text}\nEND\n"));
+        assert!(parsed.diagnostics.iter().any(|d| d.code == Code::E100), "{text} chains comparisons");
+    }
+}

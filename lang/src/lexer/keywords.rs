@@ -61,33 +61,39 @@ keywords! {
     Assert = "ASSERT",
 }
 
-/// For each letter A–Z, the entries of `table` (bits: their indices) whose word starts with it.
-const fn first_letter_index(table: &[(&str, Kw)]) -> [u64; 26] {
+/// The longest keyword's length: longer words are never keywords.
+const MAX_LEN: usize = 16;
+
+/// For each letter A–Z and each length up to [`MAX_LEN`], the entries of `table` (bits: their
+/// indices) whose word starts with that letter and has that length.
+const fn index(table: &[(&str, Kw)]) -> [[u64; MAX_LEN + 1]; 26] {
     assert!(table.len() <= 64, "one bit per keyword");
-    let mut t = [0u64; 26];
+    let mut t = [[0u64; MAX_LEN + 1]; 26];
     let mut i = 0;
     while i < table.len() {
-        let first = table[i].0.as_bytes()[0];
+        let word = table[i].0.as_bytes();
+        assert!(word.len() <= MAX_LEN, "keywords are short");
+        let first = word[0];
         assert!(first.is_ascii_uppercase(), "keywords are spelled in upper case");
-        t[(first - b'A') as usize] |= 1 << i;
+        t[(first - b'A') as usize][word.len()] |= 1 << i;
         i += 1;
     }
     t
 }
 
-const BY_FIRST_LETTER: [u64; 26] = first_letter_index(KEYWORDS);
+const INDEX: [[u64; MAX_LEN + 1]; 26] = index(KEYWORDS);
 
-/// The entry of `table` that `word` spells in any case, whatever its length: the candidates are
-/// the entries with its first letter, compared by length first.
-fn find_keyword(table: &[(&str, Kw)], index: &[u64; 26], word: &str) -> Option<Kw> {
+/// The entry of `table` that `word` spells in any case: the candidates are the entries of its
+/// first letter and its length.
+fn find_keyword(table: &[(&str, Kw)], index: &[[u64; MAX_LEN + 1]; 26], word: &str) -> Option<Kw> {
     let first = *word.as_bytes().first()?;
-    if !first.is_ascii_alphabetic() {
+    if !first.is_ascii_alphabetic() || word.len() > MAX_LEN {
         return None;
     }
-    let mut bits = index[(first.to_ascii_uppercase() - b'A') as usize];
+    let mut bits = index[(first.to_ascii_uppercase() - b'A') as usize][word.len()];
     while bits != 0 {
         let (text, kw) = table[bits.trailing_zeros() as usize];
-        if text.len() == word.len() && text.eq_ignore_ascii_case(word) {
+        if text.eq_ignore_ascii_case(word) {
             return Some(kw);
         }
         bits &= bits - 1;
@@ -98,7 +104,7 @@ fn find_keyword(table: &[(&str, Kw)], index: &[u64; 26], word: &str) -> Option<K
 impl Kw {
     /// The keyword a word spells, in any case.
     pub(super) fn lookup(word: &str) -> Option<Kw> {
-        find_keyword(KEYWORDS, &BY_FIRST_LETTER, word)
+        find_keyword(KEYWORDS, &INDEX, word)
     }
 
     /// Keywords that can stand inside an expression; any other keyword starts a statement.
@@ -123,13 +129,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn keyword_lookup_has_no_length_limit() {
+    fn keyword_lookup_by_first_letter_and_length() {
         const TABLE: &[(&str, Kw)] = &[("ENDPROGRAMME", Kw::End), ("E", Kw::Else), ("ENDPROGRAMMES", Kw::Program)];
-        let index = first_letter_index(TABLE);
+        let index = index(TABLE);
         assert_eq!(find_keyword(TABLE, &index, "endProgramme"), Some(Kw::End));
         assert_eq!(find_keyword(TABLE, &index, "e"), Some(Kw::Else));
         assert_eq!(find_keyword(TABLE, &index, "ENDPROGRAMMES"), Some(Kw::Program));
         assert_eq!(find_keyword(TABLE, &index, "endprogramm"), None);
         assert_eq!(find_keyword(TABLE, &index, "x"), None);
+        assert_eq!(find_keyword(TABLE, &index, &"e".repeat(40)), None);
     }
 }

@@ -93,8 +93,40 @@ pub(super) fn number_value(digits: &str, unit: Option<Unit>) -> f64 {
     };
     let (pow10, factor) = unit.map(|u| u.scale()).unwrap_or((0, 1.0));
     let exp = exp.saturating_add(pow10 as i64).clamp(-100_000, 100_000);
-    let exact: f64 = format!("{mantissa}e{exp}").parse().unwrap_or(f64::INFINITY);
+    let exact = exact_fast(mantissa, exp).unwrap_or_else(|| exact_slow(mantissa, exp));
     exact * factor
+}
+
+/// `mantissa × 10^exp` rounded once, when the digits make a whole number below 2^53 and the power
+/// of ten is at most 10^22: both are then exact doubles, and one multiplication or division rounds
+/// correctly (Clinger's fast path), giving what parsing the decimal text gives.
+fn exact_fast(mantissa: &str, exp: i64) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19,
+        1e20, 1e21, 1e22,
+    ];
+    let (mut m, mut fraction, mut after_point) = (0u64, 0i64, false);
+    for b in mantissa.bytes() {
+        match b {
+            b'.' => after_point = true,
+            b'0'..=b'9' => {
+                m = m.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
+                fraction += i64::from(after_point);
+            }
+            _ => return None,
+        }
+    }
+    if m >= 1 << 53 {
+        return None;
+    }
+    let k = exp - fraction;
+    let p = *POW10.get(usize::try_from(k.unsigned_abs()).ok()?)?;
+    Some(if k >= 0 { m as f64 * p } else { m as f64 / p })
+}
+
+/// `mantissa × 10^exp` rounded once, by parsing it as decimal text.
+fn exact_slow(mantissa: &str, exp: i64) -> f64 {
+    format!("{mantissa}e{exp}").parse().unwrap_or(f64::INFINITY)
 }
 
 pub(super) fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) {
@@ -125,4 +157,38 @@ pub(super) fn lex_string(rest: &str) -> (usize, Result<String, (Span, String)>) 
         }
     }
     (rest.len(), Err((Span::new(0, rest.len()), "string is not closed before the end of the file".into())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast path gives exactly what parsing the text gives, on literals of every shape.
+    #[test]
+    fn the_fast_path_rounds_as_parsing_does() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut fast = 0;
+        for _ in 0..200_000 {
+            let digits = next() % 10u64.pow((next() % 18) as u32 + 1);
+            let text = digits.to_string();
+            let point = (next() % (text.len() as u64 + 1)) as usize;
+            let mantissa = format!("{}.{}", &text[..point], &text[point..]);
+            let exp = (next() % 61) as i64 - 30;
+            if let Some(v) = exact_fast(&mantissa, exp) {
+                fast += 1;
+                assert_eq!(v.to_bits(), exact_slow(&mantissa, exp).to_bits(), "{mantissa}e{exp}");
+            }
+        }
+        assert!(fast > 50_000, "{fast} took the fast path");
+        for (m, e) in [("0", 0), ("12.5", 0), (".5", -3), ("12.", 3), ("9007199254740993", 0), ("1", 23)] {
+            let slow = exact_slow(m, e);
+            assert_eq!(exact_fast(m, e).unwrap_or(slow).to_bits(), slow.to_bits(), "{m}e{e}");
+        }
+    }
 }

@@ -73,7 +73,8 @@ impl<'s> Lexer<'s> {
         Lexer {
             src,
             raw,
-            out: Lexed { tokens: Vec::with_capacity(src.len() / 4 + 1), ..Lexed::default() },
+            // Programs run about three bytes a token (names, units and spaces): one allocation.
+            out: Lexed { tokens: Vec::with_capacity(src.len() / 3 + 1), ..Lexed::default() },
             depth: 0,
             prefix_run: 0,
             skipping_deep: false,

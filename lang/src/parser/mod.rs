@@ -17,7 +17,7 @@ use crate::lexer::{Kw, Lexed, Tok};
 use crate::span::Span;
 use chumsky::error::{Rich, RichPattern, RichReason};
 use chumsky::input::{Input, MappedInput};
-use chumsky::pratt::{infix, left, none, prefix};
+use chumsky::label::LabelError;
 use chumsky::prelude::*;
 
 mod blocks;
@@ -36,20 +36,129 @@ use recover::recover_line;
 
 pub(super) type In<'s> = MappedInput<'s, Tok, Span, &'s [(Tok, Span)]>;
 
+/// The errors a grammar is built for. Rich errors carry labels — what a failure expected — and
+/// the errors that cost nothing skip them: a label changes no parse, only what an error says,
+/// and wrapping every small parser in one cost a tenth of parsing.
+pub(super) trait Errors<'s>:
+    chumsky::error::Error<'s, In<'s>> + LabelError<'s, In<'s>, &'static str> + 's
+{
+    /// A parser with a label, for the parser types that are `Copy` (most small ones are).
+    type Labelled<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy>: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy;
+    fn label<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy>(p: P, label: &'static str) -> Self::Labelled<O, P>;
+    /// A parser with a label, for the ones that are only `Clone` (those holding the recursive
+    /// expression parser).
+    type LabelledClone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone>: Parser<'s, In<'s>, O, extra::Err<Self>>
+        + Clone;
+    fn label_clone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone>(
+        p: P,
+        label: &'static str,
+    ) -> Self::LabelledClone<O, P>;
+    /// `full`, tried after `shortcut` where errors cost nothing: a shortcut accepts part of what
+    /// `full` accepts, with the same result, and fails as soon as it is not the right way (so
+    /// rich errors, which name everything `full` expected, are made by `full` alone).
+    type Shortcut<O, A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone, B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone>: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone;
+    fn shortcut<
+        O,
+        A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+        B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+    >(
+        shortcut: A,
+        full: B,
+    ) -> Self::Shortcut<O, A, B>;
+}
+
+impl<'s> Errors<'s> for EmptyErr {
+    type Labelled<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy> = P;
+    fn label<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy>(p: P, _: &'static str) -> P {
+        p
+    }
+    type LabelledClone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone> = P;
+    fn label_clone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone>(p: P, _: &'static str) -> P {
+        p
+    }
+    type Shortcut<
+        O,
+        A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+        B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+    > = chumsky::primitive::Choice<(A, B)>;
+    fn shortcut<
+        O,
+        A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+        B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+    >(
+        shortcut: A,
+        full: B,
+    ) -> Self::Shortcut<O, A, B> {
+        choice((shortcut, full))
+    }
+}
+
+impl<'s> Errors<'s> for Rich<'s, Tok, Span> {
+    type Labelled<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy> = chumsky::label::Labelled<P, &'static str>;
+    fn label<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Copy>(p: P, label: &'static str) -> Self::Labelled<O, P> {
+        p.labelled(label)
+    }
+    type LabelledClone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone> =
+        chumsky::label::Labelled<P, &'static str>;
+    fn label_clone<O, P: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone>(
+        p: P,
+        label: &'static str,
+    ) -> Self::LabelledClone<O, P> {
+        p.labelled(label)
+    }
+    type Shortcut<
+        O,
+        A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+        B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+    > = B;
+    fn shortcut<
+        O,
+        A: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+        B: Parser<'s, In<'s>, O, extra::Err<Self>> + Clone,
+    >(
+        _: A,
+        full: B,
+    ) -> B {
+        full
+    }
+}
+
+/// `.label::<Err>("a name")`: [`Errors::label`] as a method.
+trait Label<'s, O>: Sized {
+    fn label<Err: Errors<'s>>(self, label: &'static str) -> Err::Labelled<O, Self>
+    where
+        Self: Parser<'s, In<'s>, O, extra::Err<Err>> + Copy,
+    {
+        Err::label(self, label)
+    }
+
+    fn label_clone<Err: Errors<'s>>(self, label: &'static str) -> Err::LabelledClone<O, Self>
+    where
+        Self: Parser<'s, In<'s>, O, extra::Err<Err>> + Clone,
+    {
+        Err::label_clone(self, label)
+    }
+}
+
+impl<'s, O, P> Label<'s, O> for P {}
+
 /// The parser of one line, generic over its error type: parsing runs first with errors that
 /// cost nothing, and again with [`Rich`] errors only for a line that fails.
-fn line_parser<'s, Err>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Line, extra::Err<Err>> + Clone
-where
-    Err: chumsky::error::Error<'s, In<'s>> + chumsky::label::LabelError<'s, In<'s>, &'static str> + 's,
-{
-    let ident = select! { Tok::Ident = e => ident_of(src, e.span()) }.labelled("a name");
+fn line_parser<'s, Err: Errors<'s>>(
+    src: &'s str,
+    strings: &'s [String],
+) -> impl Parser<'s, In<'s>, Line, extra::Err<Err>> + Clone {
+    let ident = select! { Tok::Ident = e => ident_of(src, e.span()) }.label::<Err>("a name");
     let word = move |w: &'static str| {
         select! { Tok::Ident = e => { let sp: Span = e.span(); sp } }
             .filter(move |sp: &Span| src[sp.start..sp.end].eq_ignore_ascii_case(w))
-            .labelled(w)
+            .label::<Err>(w)
     };
     let kw = |k: Kw| just(Tok::Kw(k));
 
+    // The expression parser gives boxed expressions: an expression is moved through several
+    // combinators (and into and out of every operator the Pratt loop tries), and a box moves in
+    // one word; most places keep it boxed anyway (operands, statement parts).
     let expr = recursive(|expr| {
         let args = expr
             .clone()
@@ -68,7 +177,7 @@ where
             None => ExprKind::Name(name),
         });
         let paren =
-            expr.clone().delimited_by(just(Tok::LParen), just(Tok::RParen)).map(|e: Expr| ExprKind::Paren(Box::new(e)));
+            expr.clone().delimited_by(just(Tok::LParen), just(Tok::RParen)).map(|e| ExprKind::Paren(Box::new(e)));
         let list = expr
             .clone()
             .separated_by(just(Tok::Comma))
@@ -78,13 +187,13 @@ where
             .map(|items| ExprKind::List(items.into_boxed_slice()));
         let atom = choice((literal, name_or_call, paren, list))
             .map_with(|kind, e| Expr::new(kind, e.span()))
-            .labelled("an expression");
+            .label_clone::<Err>("an expression");
         // Postfix parts: `.field` and `[index]`, left to right.
         let postfix = choice((
             just(Tok::Dot).ignore_then(ident).map(Postfix::Field),
             expr.clone()
                 .delimited_by(just(Tok::LBracket), just(Tok::RBracket))
-                .map_with(|i: Expr, e| Postfix::Index(i, e.span())),
+                .map_with(|i: Expr, e| Postfix::Index(Box::new(i), e.span())),
         ));
         let field = atom.foldl(postfix.repeated(), |base, part| match part {
             Postfix::Field(field) => {
@@ -93,53 +202,79 @@ where
             }
             Postfix::Index(index, at) => {
                 let span = base.span.to(at);
-                Expr::new(ExprKind::Index { base: Box::new(base), index: Box::new(index) }, span)
+                Expr::new(ExprKind::Index { base: Box::new(base), index }, span)
             }
         });
         macro_rules! bin {
             () => {
-                |l: Expr, op: BinOp, r: Expr, _| {
-                    let span = l.span.to(r.span);
-                    Expr::new(ExprKind::Binary { op, lhs: Box::new(l), rhs: Box::new(r) }, span)
+                |lhs: Expr, (op, rhs): (BinOp, Expr)| {
+                    let span = lhs.span.to(rhs.span);
+                    Expr::new(ExprKind::Binary { op, lhs: Box::new(lhs), rhs: Box::new(rhs) }, span)
                 }
             };
         }
         // One operator parser per precedence level: a single token match instead of one try
-        // per operator keeps the Pratt loop short.
+        // per operator.
         let mul_op = select! {
             Tok::Star => BinOp::Mul, Tok::Slash => BinOp::Div,
             Tok::Kw(Kw::Mod) => BinOp::Mod, Tok::Kw(Kw::Div) => BinOp::IntDiv,
         }
-        .labelled("an operator");
-        let add_op = select! { Tok::Plus => BinOp::Add, Tok::Minus => BinOp::Sub }.labelled("an operator");
+        .label::<Err>("an operator");
+        let add_op = select! { Tok::Plus => BinOp::Add, Tok::Minus => BinOp::Sub }.label::<Err>("an operator");
         let cmp_op = select! {
             Tok::Eq => BinOp::Eq, Tok::Ne => BinOp::Ne, Tok::Lt => BinOp::Lt,
             Tok::Le => BinOp::Le, Tok::Gt => BinOp::Gt, Tok::Ge => BinOp::Ge,
         }
-        .labelled("an operator");
-        field.pratt((
-            prefix(7, just(Tok::Minus).map_with(|_, e| e.span()), |op: Span, rhs: Expr, _| {
-                let span = op.to(rhs.span);
-                Expr::new(ExprKind::Neg(Box::new(rhs)), span)
-            }),
-            infix(left(6), mul_op, bin!()),
-            infix(left(5), add_op, bin!()),
-            infix(none(4), cmp_op, bin!()),
-            prefix(3, kw(Kw::Not).map_with(|_, e| e.span()), |op: Span, rhs: Expr, _| {
-                let span = op.to(rhs.span);
-                Expr::new(ExprKind::Not(Box::new(rhs)), span)
-            }),
-            infix(left(2), kw(Kw::And).to(BinOp::And), bin!()),
-            infix(left(1), kw(Kw::Or).to(BinOp::Or), bin!()),
-        ))
+        .label::<Err>("an operator");
+        // Most expressions are one literal or name with nothing after it that could continue
+        // the expression: the shortcut takes those without trying every level's operator.
+        // Only leaves (no sub-expression) take it, so what it leaves to the full parser is
+        // parsed again by one token.
+        let ends = any().filter(|t: &Tok| !t.follows_operand() && *t != Tok::LParen).rewind();
+        let leaf = choice((literal, ident.map(ExprKind::Name))).map_with(|kind, e| Expr::new(kind, e.span()));
+        // Look first, then build: a leaf not followed by an end is not built to be dropped.
+        let shortcut = any().then(ends).rewind().ignore_then(leaf);
+        // The precedence levels, loosest last: unary `-` and NOT, `* / MOD DIV`, `+ -`, one
+        // comparison (they do not chain), AND, OR. NOT takes everything down to a comparison,
+        // wherever it stands (`a * NOT b + c` is `a * (NOT (b + c))`).
+        let full = recursive(|comparison| {
+            let unary = recursive(|unary| {
+                choice((
+                    field.clone(),
+                    just(Tok::Minus).map_with(|_, e| -> Span { e.span() }).then(unary).map(
+                        |(op, rhs): (Span, Expr)| {
+                            let span = op.to(rhs.span);
+                            Expr::new(ExprKind::Neg(Box::new(rhs)), span)
+                        },
+                    ),
+                    kw(Kw::Not).map_with(|_, e| -> Span { e.span() }).then(comparison).map(
+                        |(op, rhs): (Span, Expr)| {
+                            let span = op.to(rhs.span);
+                            Expr::new(ExprKind::Not(Box::new(rhs)), span)
+                        },
+                    ),
+                ))
+            });
+            let product = unary.clone().foldl(mul_op.then(unary).repeated(), bin!());
+            let sum = product.clone().foldl(add_op.then(product).repeated(), bin!());
+            // One comparison: a second right after it (`a < b < c`) is left unparsed, an error.
+            sum.clone().then(cmp_op.then(sum).then_ignore(cmp_op.not()).or_not()).map(|(lhs, rest)| match rest {
+                None => lhs,
+                Some((op, rhs)) => bin!()(lhs, (op, rhs)),
+            })
+        });
+        let conjunction = full.clone().foldl(kw(Kw::And).to(BinOp::And).then(full).repeated(), bin!());
+        let full = conjunction.clone().foldl(kw(Kw::Or).to(BinOp::Or).then(conjunction).repeated(), bin!());
+        Err::shortcut(shortcut, full)
     });
+    let boxed = expr.clone().map(Box::new);
 
     let base_type = choice((
         ident.map(|i| TypeName { name: i.name.to_ascii_uppercase(), span: i.span }),
         select! { Tok::Kw(Kw::Speed) = e => TypeName { name: "SPEED".into(), span: e.span() } },
         select! { Tok::Kw(Kw::Accel) = e => TypeName { name: "ACCEL".into(), span: e.span() } },
     ))
-    .labelled("a type");
+    .label::<Err>("a type");
     // `LIST OF T` (LIST and OF are not reserved); a list of lists parses, and the checker refuses it.
     let type_name = word("list")
         .then_ignore(word("of"))
@@ -150,7 +285,7 @@ where
             0 => t,
             n => TypeName { name: format!("{}{}", "LIST OF ".repeat(n), t.name), span: e.span() },
         })
-        .labelled("a type");
+        .label::<Err>("a type");
     let annotation = just(Tok::Colon).ignore_then(type_name).or_not();
     let string = select! { Tok::Str(i) = e => (strings.get(i as usize).cloned().unwrap_or_default(), e.span()) };
 
@@ -162,8 +297,8 @@ where
         .ignore_then(ident)
         .then(annotation)
         .then_ignore(just(Tok::Eq))
-        .then(expr.clone())
-        .map(|((name, ty), value)| StmtKind::Var { name, ty, value: Box::new(value) });
+        .then(boxed.clone())
+        .map(|((name, ty), value)| StmtKind::Var { name, ty, value });
 
     let param = ident.then_ignore(just(Tok::Colon)).then(type_name).map(|(name, ty)| Param { name, ty });
     let params =
@@ -186,12 +321,12 @@ where
         just(Tok::Eq).ignore_then(expr.clone()).map(Some).or(any().filter(|t: &Tok| *t != Tok::Eq).rewind().to(None)),
     );
     let options = option.repeated().collect::<Vec<(Ident, Option<Expr>)>>();
-    let movj = kw(Kw::Movj).to(MoveKind::Joint).then(expr.clone().map(|t| (None, t)));
-    let movl = kw(Kw::Movl).to(MoveKind::Linear).then(expr.clone().map(|t| (None, t)));
+    let movj_movl = select! { Tok::Kw(Kw::Movj) => MoveKind::Joint, Tok::Kw(Kw::Movl) => MoveKind::Linear }
+        .then(expr.clone().map(|t| (None, t)));
     let movc = kw(Kw::Movc)
         .to(MoveKind::Circular)
         .then(expr.clone().then_ignore(just(Tok::Comma)).then(expr.clone()).map(|(v, t)| (Some(v), t)));
-    let motion = choice((movj, movl, movc))
+    let motion = choice((movj_movl, movc))
         .then(options)
         .map(|((kind, (via, target)), opts)| Line::Motion(Box::new((kind, via, target, opts))));
 
@@ -200,45 +335,26 @@ where
         .ignore_then(expr.clone().separated_by(just(Tok::Comma)).at_least(1).collect::<Vec<_>>())
         .map(StmtKind::Print);
     let assert = kw(Kw::Assert)
-        .ignore_then(expr.clone())
-        .then(just(Tok::Comma).ignore_then(expr.clone()).or_not())
-        .map(|(cond, message)| StmtKind::Assert { cond: Box::new(cond), message: message.map(Box::new) });
+        .ignore_then(boxed.clone())
+        .then(just(Tok::Comma).ignore_then(boxed.clone()).or_not())
+        .map(|(cond, message)| StmtKind::Assert { cond, message });
     let call_args = expr
         .clone()
         .separated_by(just(Tok::Comma))
         .collect::<Vec<Expr>>()
         .delimited_by(just(Tok::LParen), just(Tok::RParen));
-    let index = expr.clone().delimited_by(just(Tok::LBracket), just(Tok::RBracket));
+    let index = boxed.clone().delimited_by(just(Tok::LBracket), just(Tok::RBracket));
     let assign_or_call = ident
         .then(choice((
-            just(Tok::Eq).ignore_then(expr.clone()).map(Target::Assign),
+            just(Tok::Eq).ignore_then(boxed.clone()).map(Target::Assign),
             call_args.map(Target::Call),
-            index.then_ignore(just(Tok::Eq)).then(expr.clone()).map(|(i, v)| Target::Index(i, v)),
+            index.then_ignore(just(Tok::Eq)).then(boxed.clone()).map(|(i, v)| Target::Index(i, v)),
         )))
         .map(|(name, rest)| match rest {
-            Target::Assign(value) => StmtKind::Assign { target: name, value: Box::new(value) },
+            Target::Assign(value) => StmtKind::Assign { target: name, value },
             Target::Call(args) => StmtKind::Call { name, args },
-            Target::Index(index, value) => {
-                StmtKind::AssignIndex { target: name, index: Box::new(index), value: Box::new(value) }
-            }
+            Target::Index(index, value) => StmtKind::AssignIndex { target: name, index, value },
         });
-
-    // Alternatives in order of how often lines start with them: each miss costs a token match.
-    let stmt = choice((
-        assign_or_call,
-        var_decl,
-        const_decl,
-        kw(Kw::Wait).ignore_then(expr.clone()).map(|e| StmtKind::Wait(Box::new(e))),
-        kw(Kw::Speed).ignore_then(expr.clone()).map(|e| StmtKind::Speed(Box::new(e))),
-        kw(Kw::Accel).ignore_then(expr.clone()).map(|e| StmtKind::Accel(Box::new(e))),
-        magnet,
-        print,
-        assert,
-        kw(Kw::Return).ignore_then(expr.clone().or_not()).map(|e| StmtKind::Return(e.map(Box::new))),
-        kw(Kw::Break).to(StmtKind::Break),
-        kw(Kw::Continue).to(StmtKind::Continue),
-    ))
-    .map(Line::Stmt);
 
     let for_header = kw(Kw::For)
         .ignore_then(ident)
@@ -250,37 +366,54 @@ where
         .then_ignore(kw(Kw::Do))
         .map(|(((var, from), to), step)| Line::For(Box::new((var, from, to, step))));
 
-    choice((
+    // Alternatives in order of how often lines start with them: each miss costs a token match.
+    // A line starts with a name (an assignment or a call) or with a keyword.
+    let one_word = select! {
+        Tok::Kw(Kw::End) => Line::End,
+        Tok::Kw(Kw::Else) => Line::Else,
+        Tok::Kw(Kw::Loop) => Line::Loop,
+        Tok::Kw(Kw::Break) => Line::Stmt(StmtKind::Break),
+        Tok::Kw(Kw::Continue) => Line::Stmt(StmtKind::Continue),
+    };
+    let keyword_line = choice((
         motion,
-        stmt,
-        kw(Kw::End).to(Line::End),
+        one_word,
         kw(Kw::If).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::If),
+        kw(Kw::Wait).ignore_then(boxed.clone()).map(|e| Line::Stmt(StmtKind::Wait(e))),
+        magnet.map(Line::Stmt),
         for_header,
+        var_decl.map(Line::Stmt),
+        const_decl.map(Line::Stmt),
+        print.map(Line::Stmt),
+        kw(Kw::Speed).ignore_then(boxed.clone()).map(|e| Line::Stmt(StmtKind::Speed(e))),
+        kw(Kw::Accel).ignore_then(boxed.clone()).map(|e| Line::Stmt(StmtKind::Accel(e))),
         kw(Kw::While).ignore_then(expr.clone()).then_ignore(kw(Kw::Do)).map(Line::While),
-        kw(Kw::Loop).to(Line::Loop),
         kw(Kw::Elseif).ignore_then(expr.clone()).then_ignore(kw(Kw::Then)).map(Line::ElseIf),
-        kw(Kw::Else).to(Line::Else),
+        kw(Kw::Return).ignore_then(boxed.clone().or_not()).map(|e| Line::Stmt(StmtKind::Return(e))),
+        assert.map(Line::Stmt),
         proc_header,
         func_header,
         kw(Kw::Program).ignore_then(ident).map(Line::Program),
         kw(Kw::Robot).ignore_then(string).map(|(s, sp)| Line::Robot(s, sp)),
         kw(Kw::Scene).ignore_then(string).map(|(s, sp)| Line::Scene(s, sp)),
     ))
+    .label_clone::<Err>("a statement");
+    choice((assign_or_call.map(Line::Stmt), keyword_line))
 }
 
 /// A postfix part of an expression.
 #[derive(Clone)]
 enum Postfix {
     Field(Ident),
-    Index(Expr, Span),
+    Index(Box<Expr>, Span),
 }
 
 /// What follows the name at the start of a statement.
 #[derive(Clone)]
 enum Target {
-    Assign(Expr),
+    Assign(Box<Expr>),
     Call(Vec<Expr>),
-    Index(Expr, Expr),
+    Index(Box<Expr>, Box<Expr>),
 }
 
 fn describe_pattern(p: &RichPattern<'_, Tok>) -> String {
@@ -352,7 +485,11 @@ enum Parsed1 {
 
 /// The whole file as logical lines, in one pass with errors that cost nothing: a line that does
 /// not parse is skipped to its line break and left for [`parse`] to parse again on its own.
-fn file_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s>, Vec<Parsed1>, extra::Err<EmptyErr>> {
+fn file_parser<'s>(
+    src: &'s str,
+    strings: &'s [String],
+    lines: usize,
+) -> impl Parser<'s, In<'s>, Vec<Parsed1>, extra::Err<EmptyErr>> {
     let newline = just(Tok::Newline).map_with(|_, e| -> Span { e.span() });
     let line_span = |e: Span, nl: Span| Span::new(e.start, nl.start.max(e.start));
     let line = line_parser::<EmptyErr>(src, strings)
@@ -363,7 +500,12 @@ fn file_parser<'s>(src: &'s str, strings: &'s [String]) -> impl Parser<'s, In<'s
         .repeated()
         .then(newline)
         .map_with(move |((), nl), e| Parsed1::Failed(line_span(e.span(), nl)));
-    choice((line, skipped)).repeated().collect()
+    // Into a vector of the right size from the start: lines are large, and growing would move
+    // them all several times.
+    empty().map(move |()| Vec::with_capacity(lines)).foldl(choice((line, skipped)).repeated(), |mut v, p| {
+        v.push(p);
+        v
+    })
 }
 
 /// The parser's result: the tree, and the diagnostics of lexing and parsing in source order.
@@ -372,69 +514,86 @@ pub struct Parsed {
     pub diagnostics: Vec<Diagnostic>,
 }
 
+/// Lines the file parser skipped, parsed again one by one with rich errors (E100 and the hints)
+/// and read for what they still say about blocks.
+struct Reparse<'s, L: Iterator<Item = Span>> {
+    src: &'s str,
+    toks: &'s [(Tok, Span)],
+    strings: &'s [String],
+    /// The spans of the lexical errors, in order: a line with one gets no syntax error too.
+    lexical: std::iter::Peekable<L>,
+}
+
+impl<'s, L: Iterator<Item = Span>> Reparse<'s, L> {
+    fn line(&mut self, span: Span, diags: &mut Vec<Diagnostic>) -> Option<Line> {
+        let (src, toks) = (self.src, self.toks);
+        // The line's tokens, its line break included.
+        let first = toks.partition_point(|(_, s)| s.start < span.start);
+        let len = toks[first..].iter().position(|(t, _)| *t == Tok::Newline)?;
+        if len == 0 {
+            return None; // an empty line (only at the start of a file)
+        }
+        let line_toks = &toks[first..=first + len];
+        let last = line_toks[len].1;
+        let rich =
+            line_parser::<Rich<'_, Tok, Span>>(src, self.strings).then_ignore(just(Tok::Newline)).then_ignore(end());
+        let errs = rich.parse(line_toks.split_token_span(Span::new(last.end, last.end))).into_errors();
+        while self.lexical.peek().is_some_and(|s| s.end <= span.start) {
+            self.lexical.next();
+        }
+        let had_lexical = self.lexical.peek().is_some_and(|s| s.start <= span.end);
+        if !had_lexical {
+            if let Some(e) = errs.first() {
+                let hint = hints::line_hint(src, line_toks, Some(expects_name(e)));
+                diags.push(hint.unwrap_or_else(|| syntax_error(src, e)));
+            }
+        }
+        Some(if hints::is_foreign_end(src, line_toks) { Line::End } else { recover_line(src, line_toks) })
+    }
+}
+
 /// Parses a whole file. Never fails: a broken line becomes [`StmtKind::Broken`] and a diagnostic.
 pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
     let toks = lexed.tokens.as_slice();
     let mut diags = lexed.diagnostics.clone();
     let eoi = toks.last().map_or(Span::new(src.len(), src.len()), |(_, s)| Span::new(s.end, s.end));
-    let parsed = file_parser(src, &lexed.strings).parse(toks.split_token_span(eoi)).into_output().unwrap_or_default();
-    let mut rich = None;
-    let mut lexical = lexed.diagnostics.iter().filter_map(|d| d.span).peekable();
-    let mut lines = Vec::with_capacity(parsed.len());
-    for p in parsed {
-        let (line, span) = match p {
-            Parsed1::Line(line, span) => (line, span),
-            Parsed1::Failed(span) => {
-                // The line's tokens, its line break included.
-                let first = toks.partition_point(|(_, s)| s.start < span.start);
-                let Some(len) = toks[first..].iter().position(|(t, _)| *t == Tok::Newline) else { continue };
-                let line_toks = &toks[first..=first + len];
-                if len == 0 {
-                    continue; // an empty line (only at the start of a file)
+    let count = toks.iter().filter(|(t, _)| *t == Tok::Newline).count();
+    let parsed =
+        file_parser(src, &lexed.strings, count).parse(toks.split_token_span(eoi)).into_output().unwrap_or_default();
+    let mut reparse = Reparse {
+        src,
+        toks,
+        strings: &lexed.strings,
+        lexical: lexed.diagnostics.iter().filter_map(|d| d.span).peekable(),
+    };
+    let lines: Vec<(Line, Span)> = parsed
+        .into_iter()
+        .filter_map(|p| {
+            let (line, span) = match p {
+                Parsed1::Line(line, span) => (line, span),
+                Parsed1::Failed(span) => (reparse.line(span, &mut diags)?, span),
+            };
+            let line = match line {
+                Line::Motion(m) => {
+                    let (kind, via, target, opts) = *m;
+                    Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
                 }
-                let rich = rich.get_or_insert_with(|| {
-                    line_parser::<Rich<'_, Tok, Span>>(src, &lexed.strings)
-                        .then_ignore(just(Tok::Newline))
-                        .then_ignore(end())
-                });
-                let last = line_toks[len].1;
-                let errs = rich.parse(line_toks.split_token_span(Span::new(last.end, last.end))).into_errors();
-                // A lexical error on this line was already reported: do not pile a syntax error on it.
-                while lexical.peek().is_some_and(|s| s.end <= span.start) {
-                    lexical.next();
-                }
-                let had_lexical = lexical.peek().is_some_and(|s| s.start <= span.end);
-                if !had_lexical {
-                    if let Some(e) = errs.first() {
-                        let hint = hints::line_hint(src, line_toks, Some(expects_name(e)));
-                        diags.push(hint.unwrap_or_else(|| syntax_error(src, e)));
-                    }
-                }
-                let recovered =
-                    if hints::is_foreign_end(src, line_toks) { Line::End } else { recover_line(src, line_toks) };
-                (recovered, span)
-            }
-        };
-        let line = match line {
-            Line::Motion(m) => {
-                let (kind, via, target, opts) = *m;
-                Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
-            }
-            other @ (Line::Program(_)
-            | Line::Robot(..)
-            | Line::Scene(..)
-            | Line::Routine { .. }
-            | Line::If(_)
-            | Line::ElseIf(_)
-            | Line::Else
-            | Line::While(_)
-            | Line::For(_)
-            | Line::Loop
-            | Line::End
-            | Line::Stmt(_)) => other,
-        };
-        lines.push((line, span));
-    }
+                other @ (Line::Program(_)
+                | Line::Robot(..)
+                | Line::Scene(..)
+                | Line::Routine { .. }
+                | Line::If(_)
+                | Line::ElseIf(_)
+                | Line::Else
+                | Line::While(_)
+                | Line::For(_)
+                | Line::Loop
+                | Line::End
+                | Line::Stmt(_)) => other,
+            };
+            Some((line, span))
+        })
+        .collect();
     let mut program = build(src, lines, &mut diags);
     program.number();
     crate::diag::sort(&mut diags);
