@@ -216,6 +216,9 @@ fn play(
     let mut prints = plan.prints().map(|(t, text)| (program_first + (t / TICK_S).round() as usize, text)).peekable();
     let mut credit = 0usize;
     let mut last_heard = Instant::now();
+    // When the robot was last heard, on the run's clock, for the message of a lost link (whose
+    // own time, the fault's, is when it was declared lost): how long the host took to notice.
+    let heard = |at: Instant| format!("last heard at t = {:.2} s", at.duration_since(t0).as_secs_f64());
     let mut last_sent = Instant::now();
     let mut final_deg = stream.at(0).joints.to_array();
     let total = stream.total() as usize;
@@ -241,7 +244,10 @@ fn play(
                 };
                 match link.send(&message.command) {
                     Ok(seq) => outbox.sent(seq, &message),
-                    Err(e) => break 'run Some((FaultKind::LinkLost, format!("{e} {}", watch.where_text()))),
+                    Err(e) => {
+                        let m = format!("{e} ({}) {}", heard(last_heard), watch.where_text());
+                        break 'run Some((FaultKind::LinkLost, m));
+                    }
                 }
                 last_sent = Instant::now();
             }
@@ -254,7 +260,8 @@ fn play(
             }
             if last_sent.elapsed() > Duration::from_millis(HEARTBEAT_MS) {
                 if let Err(e) = link.send(&Command::Heartbeat) {
-                    break 'run Some((FaultKind::LinkLost, format!("{e} {}", watch.where_text())));
+                    let m = format!("{e} ({}) {}", heard(last_heard), watch.where_text());
+                    break 'run Some((FaultKind::LinkLost, m));
                 }
                 last_sent = Instant::now();
             }
@@ -326,7 +333,12 @@ fn play(
             if last_heard.elapsed() > Duration::from_millis(SILENCE_MS) {
                 break 'run Some((
                     FaultKind::LinkLost,
-                    format!("the robot at {} has been silent for {SILENCE_MS} ms {}", link.path, watch.where_text()),
+                    format!(
+                        "the robot at {} has been silent for {SILENCE_MS} ms ({}) {}",
+                        link.path,
+                        heard(last_heard),
+                        watch.where_text()
+                    ),
                 ));
             }
         }
