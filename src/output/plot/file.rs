@@ -1,4 +1,6 @@
 //! Which picture a file name asks for, and writing it: the SVG as drawn, or rasterised to PNG.
+//! PNG needs the cargo feature `png` (on by default: resvg and its fonts); a build without it
+//! refuses a `.png` name up front, saying so, as it refuses any other name it cannot write.
 
 use std::path::Path;
 
@@ -10,16 +12,21 @@ pub enum Format {
 }
 
 /// What the refusal of a name says the choices are.
+#[cfg(feature = "png")]
 pub const SUPPORTED: &str = "FILE.svg (SVG) or FILE.png (PNG)";
+#[cfg(not(feature = "png"))]
+pub const SUPPORTED: &str = "FILE.svg (SVG; this build has no PNG)";
 
 /// The format a plot's file name asks for: `.svg` or `.png`, in any case (`x.PNG` is a PNG).
 /// Any other name is refused with a message naming the formats, so that nothing is lost to a
 /// picture written in a format the name does not say.
+/// Without the feature `png`, a `.png` name is refused so, naming the feature.
 pub fn format_of(path: &Path) -> Result<Format, String> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") => Ok(Format::Svg),
-        Some("png") => Ok(Format::Png),
+        Some("png") if cfg!(feature = "png") => Ok(Format::Png),
+        Some("png") => Err(no_png(path)),
         Some(other) => Err(format!(
             "--plot {}: armc draws plots as {SUPPORTED}, not .{other}; the format follows the file name",
             path.display()
@@ -31,17 +38,30 @@ pub fn format_of(path: &Path) -> Result<Format, String> {
     }
 }
 
+/// The refusal of a `.png` name by a build without the feature `png`.
+fn no_png(path: &Path) -> String {
+    format!(
+        "--plot {}: this build of armc has no PNG support (it was built without the cargo feature `png`, \
+         which is on by default); write FILE.svg, or build armc with `--features png`",
+        path.display()
+    )
+}
+
 /// Writes an SVG document to `path` in the format its name asks for.
 pub fn write(svg: &str, path: &Path) -> Result<(), String> {
     let bytes = match format_of(path)? {
         Format::Svg => svg.as_bytes().to_vec(),
+        #[cfg(feature = "png")]
         Format::Png => rasterise(svg)?,
+        #[cfg(not(feature = "png"))]
+        Format::Png => return Err(no_png(path)),
     };
     std::fs::write(path, bytes).map_err(|e| e.to_string())
 }
 
 /// The SVG as a PNG of the same size in pixels, its text set in a sans-serif font of the system
 /// (read from the font folders directly: no fontconfig). Without any font the text is left out.
+#[cfg(feature = "png")]
 pub fn rasterise(svg: &str) -> Result<Vec<u8>, String> {
     use resvg::{tiny_skia, usvg};
     let mut fonts = usvg::fontdb::Database::new();
@@ -74,13 +94,30 @@ mod tests {
     #[test]
     fn the_extension_chooses_the_format_in_any_case() {
         assert_eq!(format_of(Path::new("a/b.svg")), Ok(Format::Svg));
+        assert_eq!(format_of(Path::new("a/b.SVG")), Ok(Format::Svg));
+        #[cfg(feature = "png")]
         assert_eq!(format_of(Path::new("b.PNG")), Ok(Format::Png));
         for bad in ["x.pdf", "x", "x.svg.gz", ".png"] {
             let e = format_of(Path::new(bad)).unwrap_err();
-            assert!(e.contains(".svg") && e.contains(".png"), "{bad}: {e}");
+            assert!(e.contains(".svg") && e.contains(bad), "{bad}: {e}");
+            #[cfg(feature = "png")]
+            assert!(e.contains(".png"), "{bad}: {e}");
         }
     }
 
+    /// Without the feature, a `.png` name is refused before anything is drawn, naming the feature.
+    #[cfg(not(feature = "png"))]
+    #[test]
+    fn a_build_without_png_refuses_a_png_name_naming_the_feature() {
+        for name in ["plot.png", "b.PNG"] {
+            let e = format_of(Path::new(name)).unwrap_err();
+            assert!(e.contains(name) && e.contains("no PNG support") && e.contains("feature `png`"), "{e}");
+            assert_eq!(write("<svg/>", Path::new(name)), Err(e));
+        }
+        assert!(!Path::new("plot.png").exists());
+    }
+
+    #[cfg(feature = "png")]
     #[test]
     fn a_small_svg_rasterises_to_a_png_of_its_size() {
         let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="30"><rect x="5" y="5" width="10" height="10" fill="black"/></svg>"#;

@@ -14,7 +14,9 @@ mod path;
 mod svg;
 mod time;
 
-pub use file::{format_of, rasterise, Format, SUPPORTED};
+#[cfg(feature = "png")]
+pub use file::rasterise;
+pub use file::{format_of, Format, SUPPORTED};
 
 use armc_cell::scene::Scene;
 use armc_planner::plan::{Plan, SegmentKind};
