@@ -1,7 +1,7 @@
 //! `--plot` end to end: what the path views draw (read back from the SVG's ids and classes),
 //! PNG, the refusal of other names, the time window, and the size of a long plan's picture.
 
-mod common;
+use crate::common;
 use common::*;
 use std::path::{Path, PathBuf};
 

@@ -6,8 +6,7 @@
 //! v3 frames), so the test does not depend on `armc run --port`.
 #![cfg(unix)]
 
-#[allow(dead_code)] // the helpers this file does not use
-mod common;
+use crate::common;
 use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
 use armc_fw_core::machine::{to_mdeg, Config};
 use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
@@ -15,7 +14,7 @@ use armc_planner::plan::Plan;
 use armc_robot::{Joints, Robot};
 use armc_runtime::mirror::Mirror;
 use armc_runtime::report::MirrorGap;
-use common::{root, Emulator};
+use common::{root, Cores, Emulator};
 use serialport::TTYPort;
 use std::io::{Read, Write};
 use std::process::Command as Process;
@@ -90,6 +89,7 @@ impl Host {
 
 #[test]
 fn the_weak_motor_fixture_differs_from_the_default_only_physically() {
+    let _cores = Cores::RealTime.take();
     let (weak, default) = (load(WEAK), Robot::default_robot());
     assert_ne!(weak.motor, default.motor, "the fixture's motors are weaker");
     // Everything the firmware enforces or the planner uses is the default's.
@@ -109,6 +109,7 @@ fn the_weak_motor_fixture_differs_from_the_default_only_physically() {
 
 #[test]
 fn the_weak_motor_emulator_answers_with_the_default_descriptions_name_and_digest() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin", "--robot", WEAK]);
     let mut host = Host::open(&emu.port);
     let (name, digest) = host.handshake(0x3A7);
@@ -181,6 +182,7 @@ fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
 
 #[test]
 fn the_mirror_shows_a_weak_arm_far_from_the_twin_and_the_nominal_one_close() {
+    let _cores = Cores::RealTime.take();
     let plan = planned(SWING);
     let nominal = mirror_against(&["--twin"], &plan);
     let weak = mirror_against(&["--twin", "--robot", WEAK], &plan);
@@ -231,6 +233,7 @@ fn run_on(emulator_args: &[&str], extra: &[&str], name: &str) -> (Option<i32>, S
 
 #[test]
 fn a_weak_motor_arm_trips_the_following_error_check_with_exit_3() {
+    let _cores = Cores::RealTime.take();
     let (code, text, summary) = run_on(&["--twin", "--robot", WEAK], &[], "weak");
     assert_eq!(code, Some(3), "{text}");
     // Either the host sees the measured joints lag the plan, or the firmware (which measures on
@@ -242,6 +245,7 @@ fn a_weak_motor_arm_trips_the_following_error_check_with_exit_3() {
 
 #[test]
 fn run_port_mirror_reports_a_larger_gap_against_a_weak_arm_than_against_the_nominal_twin() {
+    let _cores = Cores::RealTime.take();
     let (code, text, nominal) = run_on(&["--twin"], &["--mirror"], "nominal-mirror");
     assert_eq!(code, Some(0), "{text}");
     assert!(text.contains("mirror") && text.contains("twin gap j1"), "{text}");
@@ -256,6 +260,7 @@ fn run_port_mirror_reports_a_larger_gap_against_a_weak_arm_than_against_the_nomi
 
 #[test]
 fn a_mirrored_trace_has_the_twin_and_gap_columns() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let trace = common::tmp("mirror", "mirrored.csv");
     let file = swing_file();

@@ -1,7 +1,7 @@
 //! The cell as part of the proof, end to end: `armc check` with a scene (E305), `run --sim` in
 //! it (a collision is a fault), `run --port` refusing a program that collides.
 
-mod common;
+use crate::common;
 use common::*;
 
 /// The examples that name their cell.

@@ -2,7 +2,7 @@
 //! `goals met N of M` (JSON `goals: {met, total}`) and exits 3 when one is unmet. Every example
 //! scene, run with its program, ends `ok` with every goal met.
 
-mod common;
+use crate::common;
 use common::*;
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -1,6 +1,6 @@
 //! `armc run --sim` end to end: summary, trace, plot, faults and usage errors.
 
-mod common;
+use crate::common;
 use common::*;
 
 fn tmp(name: &str) -> std::path::PathBuf {

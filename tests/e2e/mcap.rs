@@ -3,7 +3,7 @@
 //! `mcap` crate's reader reads back, with the documented topics, one message per CSV row, and the
 //! CSV's values.
 
-mod common;
+use crate::common;
 use common::*;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -237,6 +237,7 @@ fn a_trace_named_other_than_mcap_stays_csv() {
 #[cfg(unix)]
 #[test]
 fn a_serial_run_in_mcap_holds_what_the_robot_reports() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
     let file = "examples/units_demo.arm";
     let (csv, mcap, summary) = (tmp("serial.csv"), tmp("serial.mcap"), tmp("serial.json"));
@@ -281,6 +282,7 @@ fn a_serial_run_in_mcap_holds_what_the_robot_reports() {
 #[cfg(unix)]
 #[test]
 fn a_mirrored_serial_run_has_the_twin_and_the_gap() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let mcap = tmp("mirror.mcap");
     let o =
@@ -303,19 +305,16 @@ fn a_mirrored_serial_run_has_the_twin_and_the_gap() {
 #[cfg(unix)]
 #[test]
 fn a_serial_run_stopped_by_ctrl_c_leaves_a_complete_file_with_its_fault() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
     let mcap = tmp("stopped.mcap");
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_armc"))
-        .args(["run", "--port", &emu.port, "examples/palletize.arm", "--trace", mcap.to_str().unwrap()])
-        .current_dir(root())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1200));
-    assert!(std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let program = away_and_moving("mcap");
+    let mut run =
+        Background::start(&["run", "--port", &emu.port, program.to_str().unwrap(), "--trace", mcap.to_str().unwrap()]);
+    assert!(run.wait_for(AWAY, std::time::Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
+    run.interrupt();
+    let (status, err) = run.finish(std::time::Duration::from_secs(30));
+    assert_eq!(status.code(), Some(3), "{err}");
     let m = read_mcap(&mcap);
     assert!(m.of("/joint_states").len() > 5);
     let incidents = m.of("/incidents");

@@ -1,6 +1,6 @@
 //! `armc check` end to end: examples, deliberate errors, JSON form, exit status, snapshots.
 
-mod common;
+use crate::common;
 use common::*;
 use std::collections::BTreeSet;
 

@@ -1,7 +1,7 @@
 //! Inputs are read once and guarded: a FIFO, a directory or a device is refused quickly with a
 //! message naming it, and no output may be written over an input.
 
-mod common;
+use crate::common;
 use common::*;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};

@@ -1,6 +1,6 @@
 //! `armc plan` end to end: CSV, JSON and SVG on every example, and errors.
 
-mod common;
+use crate::common;
 use common::*;
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -160,7 +160,7 @@ fn malformed_inputs_a_user_would_type() {
     assert_eq!(fe.diagnostics[0].code.as_str(), "E100");
 }
 
-mod common;
+use crate::common;
 
 fn codes_of(src: &str) -> Vec<&'static str> {
     front_end(&SourceFile::new("t.arm", src)).diagnostics.iter().map(|d| d.code.as_str()).collect()

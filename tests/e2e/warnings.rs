@@ -1,7 +1,7 @@
 //! Repeated warnings end to end: the terminal shows the first three of a code and counts the
 //! rest in one line, unless --all-warnings; JSON keeps every one; errors are never counted away.
 
-mod common;
+use crate::common;
 use common::*;
 
 /// A program with `unused` unused variables (W100) and `unknown` unknown names (E200).

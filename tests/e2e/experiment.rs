@@ -2,8 +2,8 @@
 //! pseudo-terminal on `armc emulate --twin` (an arm that measures) and plain `armc emulate` (hobby
 //! servos: refused).
 
-mod common;
-use common::{armc, stderr, stdout, Emulator};
+use crate::common;
+use common::{armc, stderr, stdout, Cores, Emulator};
 
 fn json(args: &[&str]) -> serde_json::Value {
     let o = armc(args);
@@ -83,6 +83,7 @@ fn run_json(args: &[&str]) -> (Option<i32>, serde_json::Value, String) {
 
 #[test]
 fn on_an_emulated_arm_that_measures_the_experiments_land_near_the_twins() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let step = ["experiment", "step", "--joint", "1", "--volts", "3", "--format", "json"];
     let (code, arm, err) = run_json(&[&step[..], &["--port", &emu.port]].concat());
@@ -116,6 +117,7 @@ fn on_an_emulated_arm_that_measures_the_experiments_land_near_the_twins() {
 
 #[test]
 fn the_firmware_caps_a_step_that_would_pass_the_speed_limit_and_says_so() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let (code, v, err) =
         run_json(&["experiment", "step", "--joint", "1", "--volts", "5", "--port", &emu.port, "--format", "json"]);
@@ -133,6 +135,7 @@ fn the_firmware_caps_a_step_that_would_pass_the_speed_limit_and_says_so() {
 
 #[test]
 fn a_hobby_servo_build_is_refused_before_anything_moves() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
     let o = armc(&["experiment", "step", "--joint", "1", "--volts", "3", "--port", &emu.port]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));

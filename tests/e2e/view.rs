@@ -1,65 +1,37 @@
 //! The page of `armc view` in a real browser: Debian's Chromium, headless with software WebGL,
-//! driven over the DevTools protocol (`headless_chrome`). Each example's page loads from disk with
+//! driven over the DevTools protocol (`devtools.rs`). Each example's page loads from disk with
 //! no console error and no network request; the scene holds every piece of the arm and every
 //! part; the page's planned TCP follows the plan (`armc plan` CSV) and its twin's TCP the run's
 //! trace (`run --sim --trace`) within 1 mm; its posed pieces are Rust's `ArmShapes::pose_of`;
 //! a click on a source line moves the cursor to that line's first motion (`plan --format json`);
 //! the screenshot is not blank where the arm stands. A page with `--trace` shows the real arm.
-//! Without `/usr/bin/chromium` these tests fail (`scripts/test` installs it).
+//! A page that logs an error and makes a request shows that both are caught. Without
+//! `/usr/bin/chromium` these tests fail (`scripts/test` installs it).
 
-mod common;
-
+use crate::common;
+use crate::devtools::Browser;
 use armc_cell::arm::ArmShapes;
 use armc_robot::{Joints, Robot};
-use common::{armc, root, stderr, stdout, tmp};
-use headless_chrome::protocol::cdp::types::Event;
-use headless_chrome::protocol::cdp::{Network, Page};
-use headless_chrome::{Browser, LaunchOptions, Tab};
+use common::{armc, root, stderr, stdout, tmp, Cores, Turn};
 use serde_json::Value;
-use std::ffi::OsStr;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-const CHROMIUM: &str = "/usr/bin/chromium";
 /// One browser at a time: the machine is small.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-/// What the page did while loaded: the URLs it requested, the errors it reported.
-#[derive(Default)]
-struct Seen {
-    requests: Vec<String>,
-    errors: Vec<String>,
+/// The turn of a test that opens a browser: one browser at a time, and the cores' busy turn.
+fn one_browser() -> (Turn, MutexGuard<'static, ()>) {
+    let turn = Cores::Busy.take();
+    (turn, ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner()))
 }
 
+/// A page open in its own browser.
 struct Page_ {
-    _browser: Browser,
-    tab: Arc<Tab>,
-    seen: Arc<Mutex<Seen>>,
+    browser: RefCell<Browser>,
     url: String,
-}
-
-fn launch() -> Browser {
-    assert!(
-        Path::new(CHROMIUM).exists(),
-        "the browser tests need Debian's chromium at {CHROMIUM} (scripts/test installs it: apt-get install chromium)"
-    );
-    let args: Vec<&OsStr> =
-        ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--enable-webgl", "--ignore-gpu-blocklist"]
-            .iter()
-            .map(OsStr::new)
-            .collect();
-    let options = LaunchOptions::default_builder()
-        .path(Some(PathBuf::from(CHROMIUM)))
-        .headless(true)
-        .sandbox(false)
-        .enable_gpu(true)
-        .window_size(Some((1280, 800)))
-        .idle_browser_timeout(Duration::from_secs(120))
-        .args(args)
-        .build()
-        .expect("launch options");
-    Browser::new(options).expect("chromium starts")
 }
 
 /// Opens a page file in a fresh browser and waits for its hook to be ready.
@@ -69,57 +41,31 @@ fn open(html: &Path) -> Page_ {
 
 /// Opens a page file with a URL query (`?aa=1`, …).
 fn open_with(html: &Path, query: &str) -> Page_ {
-    let browser = launch();
-    let tab = browser.new_tab().expect("a tab");
-    let seen = Arc::new(Mutex::new(Seen::default()));
-    let s = seen.clone();
-    tab.add_event_listener(Arc::new(move |event: &Event| {
-        let mut s = s.lock().unwrap();
-        match event {
-            Event::NetworkRequestWillBeSent(e) => s.requests.push(e.params.request.url.clone()),
-            Event::RuntimeExceptionThrown(e) => s.errors.push(format!("exception: {:?}", e.params.exception_details)),
-            Event::RuntimeConsoleAPICalled(e) if format!("{:?}", e.params.Type) == "Error" => {
-                s.errors.push(format!("console.error: {:?}", e.params.args))
-            }
-            Event::LogEntryAdded(e) if format!("{:?}", e.params.entry.level) == "Error" => {
-                s.errors.push(format!("log: {}", e.params.entry.text))
-            }
-            _ => {}
-        }
-    }))
-    .unwrap();
-    tab.enable_log().unwrap().enable_runtime().unwrap();
-    tab.call_method(Network::Enable {
-        max_total_buffer_size: None,
-        max_resource_buffer_size: None,
-        max_post_data_size: None,
-        report_direct_socket_traffic: None,
-        enable_durable_messages: None,
-    })
-    .unwrap();
     let url = format!("file://{}{query}", html.canonicalize().unwrap().display());
-    tab.navigate_to(&url).unwrap().wait_until_navigated().unwrap();
-    let page = Page_ { _browser: browser, tab, seen, url };
+    let page = open_url(&url);
     let start = Instant::now();
     while page.eval("!!(window.armcView && window.armcView.ready)") != Value::Bool(true) {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "the page's hook is not ready: {:?}",
-            page.seen.lock().unwrap().errors
+            page.browser.borrow().seen.errors
         );
         std::thread::sleep(Duration::from_millis(100));
     }
     page
 }
 
+/// Opens a URL in a fresh browser, once it has loaded.
+fn open_url(url: &str) -> Page_ {
+    let mut browser = Browser::start();
+    browser.navigate(url).unwrap_or_else(|e| panic!("{e}"));
+    Page_ { browser: RefCell::new(browser), url: url.to_string() }
+}
+
 impl Page_ {
-    /// Evaluates an expression in the page; its value as JSON.
+    /// Evaluates an expression in the page (a promise is awaited); its value as JSON.
     fn eval(&self, js: &str) -> Value {
-        let r = self.tab.evaluate(&format!("JSON.stringify(({js}))"), true).unwrap_or_else(|e| panic!("{js}: {e}"));
-        match r.value {
-            Some(Value::String(s)) => serde_json::from_str(&s).unwrap(),
-            other => panic!("{js}: {other:?} ({:?})", r.description),
-        }
+        self.browser.borrow_mut().eval(js).unwrap_or_else(|e| panic!("{e}"))
     }
 
     fn state(&self) -> Value {
@@ -131,13 +77,21 @@ impl Page_ {
         self.state()
     }
 
+    /// What is wrong with what the page did: its errors, and requests but for the page itself.
+    fn problems(&self) -> Vec<String> {
+        let b = self.browser.borrow();
+        let mut problems: Vec<String> = b.seen.errors.clone();
+        problems.extend(b.seen.requests.iter().filter(|u| **u != self.url).map(|u| format!("request: {u}")));
+        if b.seen.requests.len() > 1 {
+            problems.push(format!("{} requests: {:?}", b.seen.requests.len(), b.seen.requests));
+        }
+        problems
+    }
+
     /// No console error, and no request but the page itself.
     fn assert_clean(&self) {
-        let s = self.seen.lock().unwrap();
-        assert!(s.errors.is_empty(), "console errors: {:#?}", s.errors);
-        let others: Vec<_> = s.requests.iter().filter(|u| **u != self.url).collect();
-        assert!(others.is_empty(), "network requests besides the page: {others:?}");
-        assert!(s.requests.len() <= 1, "requests: {:?}", s.requests);
+        let problems = self.problems();
+        assert!(problems.is_empty(), "console errors or requests besides the page: {problems:#?}");
     }
 }
 
@@ -197,7 +151,7 @@ fn the_arm() -> (Robot, ArmShapes) {
 
 /// Everything the brief asks of one example's page.
 fn check_example(example: &str, scene: Option<&str>) {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = one_browser();
     let file = format!("examples/{example}.arm");
     let plan_csv = tmp("view", &format!("{example}.plan.csv"));
     let plan_json = tmp("view", &format!("{example}.plan.json"));
@@ -310,7 +264,7 @@ fn assert_not_blank_at_base(page: &Page_, _shapes: &ArmShapes, example: &str) {
     let base = page.eval("armcView.project([0, 0, armcView.data.arm.d_mm[0] / 2])");
     let dpr = page.eval("window.devicePixelRatio").as_f64().unwrap();
     let (x, y) = (base[0].as_f64().unwrap() * dpr, base[1].as_f64().unwrap() * dpr);
-    let png = page.tab.capture_screenshot(Page::CaptureScreenshotFormatOption::Png, None, None, true).unwrap();
+    let png = page.browser.borrow_mut().screenshot_png().unwrap_or_else(|e| panic!("{e}"));
     let decoder = png::Decoder::new(std::io::Cursor::new(png));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
@@ -389,12 +343,46 @@ fn every_example_has_its_page_tested() {
     assert!(missing.is_empty(), "examples whose page no test opens: {missing:?}");
 }
 
+/// The checks of the pages above cannot pass for want of looking: a page that logs an error,
+/// throws an exception and asks a server (the test's own, on loopback) for a URL has all three
+/// caught: `problems`, which `assert_clean` asserts empty, names them.
+#[test]
+fn a_page_that_logs_an_error_and_makes_a_request_is_caught() {
+    let _one = one_browser();
+    let server = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let asked = format!("http://127.0.0.1:{}/a-deliberate-request", server.local_addr().unwrap().port());
+    let html = tmp("view", "deliberate.html");
+    let text = format!(
+        "<!doctype html><meta charset=\"utf-8\"><title>deliberate</title>\n<script>\n\
+         console.error(\"a deliberate error\");\n\
+         fetch(\"{asked}\").catch(() => {{}});\n\
+         setTimeout(() => {{ throw new Error(\"a deliberate exception\"); }}, 0);\n</script>\n"
+    );
+    std::fs::write(&html, text).unwrap();
+    let url = format!("file://{}", html.canonicalize().unwrap().display());
+    let page = open_url(&url);
+    let all = page
+        .browser
+        .borrow_mut()
+        .wait_until(Duration::from_secs(30), |s| {
+            s.errors.iter().any(|e| e == "console.error: a deliberate error")
+                && s.errors.iter().any(|e| e.starts_with("exception: Error: a deliberate exception"))
+                && s.requests.contains(&asked)
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    let problems = page.problems();
+    assert!(all, "the deliberate error, exception and request are not all caught: {problems:#?}");
+    assert_eq!(page.browser.borrow().seen.requests.first(), Some(&url), "the page itself first");
+    assert!(problems.contains(&format!("request: {asked}")), "{problems:#?}");
+    assert!(problems.iter().any(|p| p == "console.error: a deliberate error"), "{problems:#?}");
+}
+
 /// A page with a real trace (here the twin's own trace, written by `run --sim --trace`, in the
 /// format `run --port --trace` writes): the translucent real arm is there, its TCP where the
 /// trace has it.
 #[test]
 fn real_arm_from_a_trace() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = one_browser();
     let trace = tmp("view", "real.trace.csv");
     run_ok(&["run", "--sim", "examples/pick_and_place.arm", "--trace", trace.to_str().unwrap()]);
     let html = make_page("pick_and_place", &["--trace", trace.to_str().unwrap()]);
@@ -418,11 +406,11 @@ fn real_arm_from_a_trace() {
 /// pick-and-place example for comparison, played in the page: prints the frames per second the
 /// page measured (`armcView.fps()`) and the page's size. A
 /// measurement for the README's Performance table, not an assertion on speed: run it with
-/// `scripts/view-fps` (`cargo test --test view -- --ignored --nocapture ten_minute`).
+/// `scripts/view-fps` (`cargo test --test e2e -- --ignored --nocapture view::ten_minute`).
 #[test]
 #[ignore]
 fn ten_minute_program_fps() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = one_browser();
     let program = tmp("view", "ten_minutes.arm");
     let scene = root().join("examples/pick_and_place.scene.toml");
     let mut text = format!("PROGRAM ten_minutes\nSCENE \"{}\"\n\nPROC main()\n  MOVJ HOME\n", scene.display());
@@ -457,7 +445,7 @@ fn ten_minute_program_fps() {
 /// cursor to its time.
 #[test]
 fn incidents_on_the_timeline_and_in_the_scene() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = one_browser();
     let html = tmp("view", "sweep_through_cubes.view.html");
     let o = armc(&["view", "tests/fixtures/sweep_through_cubes.arm", "-o", html.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));

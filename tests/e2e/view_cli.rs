@@ -3,7 +3,7 @@
 //! page against the plan, the twin's trace and the arm's own shapes, its size, a recorded real
 //! arm (`--trace`) and a bad one, and `--serve`.
 
-mod common;
+use crate::common;
 use common::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -216,6 +216,7 @@ fn the_data_holds_every_piece_part_and_line_and_the_plan_and_twin_as_they_are() 
 #[cfg(unix)]
 #[test]
 fn a_real_trace_is_the_real_arm_aligned_to_the_plan_and_a_bad_one_is_named() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--start-joints", "20", "70", "-100"]);
     let trace = tmp("view-real", "real.csv");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--trace", trace.to_str().unwrap()]);
@@ -397,6 +398,7 @@ fn a_following_error_is_an_incident_on_the_page() {
 #[cfg(unix)]
 #[test]
 fn a_mirrored_trace_gives_the_mirrors_gap() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let trace = tmp("view-mirror", "mirror.csv");
     let o =

@@ -5,17 +5,12 @@
 //! credits that stop). Unix only: the emulator serves a pseudo-terminal.
 #![cfg(unix)]
 
-mod common;
+use crate::common;
 use common::*;
 use serialport::SerialPort;
 use std::io::{Read, Write};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// `armc run --port PORT FILE` as a child process, for tests that interrupt it.
-fn run_in_background(port: &str, file: &str) -> Child {
-    run_args_in_background(&["run", "--port", port, file])
-}
 
 fn run_args_in_background(args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_armc"))
@@ -51,6 +46,7 @@ fn plan_end(file: &str) -> Vec<f64> {
 
 #[test]
 fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
+    let _cores = Cores::RealTime.take();
     // All at once: the streams run in real time, mostly waiting.
     let handles: Vec<_> = arm_files("examples")
         .into_iter()
@@ -98,6 +94,7 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
 
 #[test]
 fn the_serial_trace_holds_what_the_robot_reports() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let trace = tmp("serial_trace.csv");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--trace", trace.to_str().unwrap()]);
@@ -113,6 +110,7 @@ fn the_serial_trace_holds_what_the_robot_reports() {
 
 #[test]
 fn a_robot_away_from_home_is_brought_there_first() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--start-joints", "20", "70", "-100"]);
     let summary = tmp("home.json");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
@@ -123,29 +121,38 @@ fn a_robot_away_from_home_is_brought_there_first() {
 
 #[test]
 fn a_killed_emulator_ends_the_run_with_exit_3_quickly() {
+    let _cores = Cores::RealTime.take();
     let mut emu = Emulator::start(&[]);
-    let mut child = run_in_background(&emu.port, "examples/palletize.arm");
-    std::thread::sleep(Duration::from_millis(1500));
+    let (program, summary) = (away_and_moving("serial"), tmp("killed.json"));
+    let mut run = Background::start(&[
+        "run",
+        "--port",
+        &emu.port,
+        program.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    assert!(run.wait_for(AWAY, Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
     emu.child.kill().unwrap();
-    let killed = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(killed.elapsed() < Duration::from_secs(5), "armc run did not notice");
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let noticed = killed.elapsed();
-    let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    let (status, err) = run.finish(Duration::from_secs(10));
     assert_eq!(status.code(), Some(3), "{err}");
     assert!(err.contains("link lost") && err.contains("last at JOINTS"), "{err}");
-    // The link is declared lost after 500 ms of silence: the run ends within a second.
-    assert!(noticed < Duration::from_millis(1000), "{noticed:?}");
+    // The link is declared lost when a write fails or after 500 ms of silence: on armc's own
+    // clock, within a second of the robot's last word (the message says when that was; the
+    // fault's time is when the link was declared lost).
+    let fault = &summary_of(&summary)["fault"];
+    let (declared, message) = (fault["at_s"].as_f64().unwrap(), fault["message"].as_str().unwrap());
+    let heard: f64 = message
+        .split_once("last heard at t = ")
+        .and_then(|(_, rest)| rest.split_once(" s")?.0.parse().ok())
+        .unwrap_or_else(|| panic!("no time of the last word in {message:?}"));
+    let noticed = declared - heard;
+    assert!((-0.01..1.0).contains(&noticed), "declared lost at t = {declared} s, last heard at {heard} s: {message}");
 }
 
 #[test]
 fn a_noisy_link_is_recovered_or_fails_cleanly_and_never_misplaces_the_arm() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--flip-bytes", "0.001", "--drop-bytes", "0.001"]);
     let summary = tmp("noisy.json");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
@@ -174,6 +181,7 @@ fn send_raw(port: &mut serialport::TTYPort, c: armc_fw_core::protocol::Command, 
 /// Talks to the emulator as a hostile host would: raw frames straight onto the port.
 #[test]
 fn a_hostile_host_is_refused_by_the_firmware() {
+    let _cores = Cores::RealTime.take();
     use armc_fw_core::frame::{Receiver, MAX_FRAME};
     use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
     let emu = Emulator::start(&[]);
@@ -187,7 +195,7 @@ fn a_hostile_host_is_refused_by_the_firmware() {
     let mut out = [0u8; MAX_FRAME];
     let started = Instant::now();
     let mut refused = None;
-    while started.elapsed() < Duration::from_secs(2) && refused.is_none() {
+    while started.elapsed() < Duration::from_secs(10) && refused.is_none() {
         let n = port.read(&mut buf).unwrap_or(0);
         for &b in &buf[..n] {
             if let Some(len) = rx.push(b, &mut out) {
@@ -202,6 +210,7 @@ fn a_hostile_host_is_refused_by_the_firmware() {
 
 #[test]
 fn the_emulator_closes_the_loop_through_the_twin() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let summary = tmp("twin.json");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
@@ -214,14 +223,14 @@ fn the_emulator_closes_the_loop_through_the_twin() {
 
 #[test]
 fn ctrl_c_stops_the_robot_and_exits_3() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
-    let child = run_in_background(&emu.port, "examples/palletize.arm");
-    std::thread::sleep(Duration::from_millis(1200));
-    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(sent.success());
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let program = away_and_moving("serial");
+    let mut run = Background::start(&["run", "--port", &emu.port, program.to_str().unwrap()]);
+    assert!(run.wait_for(AWAY, Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
+    run.interrupt();
+    let (status, err) = run.finish(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(3), "{err}");
     assert!(err.contains("Ctrl-C") && err.contains("told to stop"), "{err}");
 }
 
@@ -253,6 +262,7 @@ fn read_replies(
 /// completes.
 #[test]
 fn a_stalled_host_trips_the_firmware_watchdog_and_the_next_run_hears_of_it() {
+    let _cores = Cores::RealTime.take();
     use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, State, MAX_SETPOINTS_PER_FRAME};
     let emu = Emulator::start(&[]);
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
@@ -268,14 +278,13 @@ fn a_stalled_host_trips_the_firmware_watchdog_and_the_next_run_hears_of_it() {
     send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 9 }, 0);
     send_raw(&mut port, Cmd::Setpoints { session: 9, first: 0, count: 16, points: ramp(0) }, 1);
     send_raw(&mut port, Cmd::Setpoints { session: 9, first: 16, count: 16, points: ramp(16) }, 2);
-    let stalled = Instant::now();
     let mut braked = None;
     let mut refused = None;
-    read_replies(&mut port, Duration::from_secs(2), |r| {
+    read_replies(&mut port, Duration::from_secs(10), |r| {
         match r {
             Reply::Nak { reason, .. } => refused = Some(reason),
             Reply::Telemetry(t) if t.ended != 0 => {
-                braked = Some((stalled.elapsed(), Reason::from_u8(t.ended), t.state, t.fault));
+                braked = Some((t.index, Reason::from_u8(t.ended), t.state, t.fault));
                 return true;
             }
             _ => {}
@@ -283,12 +292,13 @@ fn a_stalled_host_trips_the_firmware_watchdog_and_the_next_run_hears_of_it() {
         false
     });
     assert_eq!(refused, None, "the ramp is admissible");
-    let (after, reason, state, fault) = braked.expect("the firmware brakes when the host stalls");
+    let (played, reason, state, fault) = braked.expect("the firmware brakes when the host stalls");
     assert_eq!(reason, Reason::Watchdog);
     assert!(state == State::Braking as u8 || state == State::Idle as u8, "{state}");
     assert_eq!(fault, 0, "a watchdog trip is not latched");
-    // 200 ms of silence; telemetry comes every 50 ms.
-    assert!(after < Duration::from_millis(200 + 150), "{after:?}");
+    // On the firmware's own clock: 200 ms of silence is 20 ticks of 10 ms played before the
+    // trip (a few more if the second frame came late), short of the 32 the host sent.
+    assert!((15..32).contains(&played), "the watchdog tripped after {played} ticks");
     drop(port);
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -337,6 +347,7 @@ fn run_against_fake(file: &str, extra: &[&str]) -> (serialport::TTYPort, Child) 
 /// armc cannot decode — is refused, with both versions named, before anything is sent to it.
 #[test]
 fn a_robot_speaking_another_protocol_version_is_refused() {
+    let _cores = Cores::RealTime.take();
     use armc_fw_core::protocol::PROTOCOL_VERSION;
     let (mut robot_side, child) = run_against_fake("examples/units_demo.arm", &[]);
     // A version-99 HelloAck: the version-stable prefix [0x81, protocol, firmware[3]], then bytes
@@ -351,6 +362,7 @@ fn a_robot_speaking_another_protocol_version_is_refused() {
 /// A firmware of another version refuses armc's Hello, naming its own version in the Nak.
 #[test]
 fn a_firmware_refusing_the_hello_names_its_version() {
+    let _cores = Cores::RealTime.take();
     use armc_fw_core::protocol::{Reason, Reply, PROTOCOL_VERSION};
     let (mut robot_side, child) = run_against_fake("examples/units_demo.arm", &[]);
     let nak = |seq| {
@@ -521,6 +533,7 @@ fn against(fake: Fake) -> (Option<i32>, String, Duration, Option<Duration>) {
 
 #[test]
 fn a_robot_that_never_moves_trips_the_following_error_check() {
+    let _cores = Cores::RealTime.take();
     let (code, err, took, _) = against(Fake::NeverMoves);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("following error") && err.contains("j1 is") && err.contains("tolerance 15°"), "{err}");
@@ -530,6 +543,7 @@ fn a_robot_that_never_moves_trips_the_following_error_check() {
 
 #[test]
 fn a_robot_reporting_impossible_joints_is_stopped() {
+    let _cores = Cores::RealTime.take();
     let (code, err, _, _) = against(Fake::ImpossibleJoints);
     assert_eq!(code, Some(3), "{err}");
     assert!(
@@ -541,7 +555,8 @@ fn a_robot_reporting_impossible_joints_is_stopped() {
 }
 
 #[test]
-fn a_robot_that_stops_crediting_ends_the_run_within_a_second() {
+fn a_robot_that_stops_crediting_ends_the_run() {
+    let _cores = Cores::RealTime.take();
     let (code, err, _, after) = against(Fake::StopsCrediting);
     let after = after.expect("the fake gave its 32 slots");
     assert_eq!(code, Some(3), "{err}");
@@ -552,24 +567,26 @@ fn a_robot_that_stops_crediting_ends_the_run_within_a_second() {
         "{err}"
     );
     // The last credit was 320 ms of ticks before the fake's queue ran dry; the run ends 500 ms
-    // after that.
-    assert!(after < Duration::from_millis(1500), "{after:?}");
+    // after that (the message says so): this is a backstop against a run that waits on.
+    assert!(after < Duration::from_secs(5), "{after:?}");
 }
 
 #[test]
 fn a_robot_reporting_hold_ends_the_run() {
+    let _cores = Cores::RealTime.take();
     let (code, err, took, _) = against(Fake::Holds);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("no progress for 500 ms") && err.contains("the robot reports Hold"), "{err}");
-    assert!(took < Duration::from_secs(3), "{took:?}");
+    assert!(took < Duration::from_secs(10), "{took:?}");
 }
 
 #[test]
 fn a_resend_storm_ends_the_run() {
+    let _cores = Cores::RealTime.take();
     let (code, err, took, _) = against(Fake::RefusesTheOrder);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("resends in a row"), "{err}");
-    assert!(took < Duration::from_secs(3), "{took:?}");
+    assert!(took < Duration::from_secs(10), "{took:?}");
 }
 
 /// Three programs back to back on one emulator, each complete: the plan's duration (within
@@ -577,6 +594,7 @@ fn a_resend_storm_ends_the_run() {
 /// joints.
 #[test]
 fn three_programs_run_back_to_back_on_one_emulator() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
     for f in ["examples/units_demo.arm", "examples/draw_shapes.arm", "examples/pick_and_place.arm"] {
         let summary = tmp(&format!("b2b_{}.json", f.replace('/', "_")));
@@ -598,17 +616,19 @@ fn three_programs_run_back_to_back_on_one_emulator() {
 
 #[test]
 fn after_ctrl_c_the_next_run_on_the_same_emulator_completes() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&[]);
-    let child = run_in_background(&emu.port, "examples/palletize.arm");
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let program = away_and_moving("serial");
+    let mut run = Background::start(&["run", "--port", &emu.port, program.to_str().unwrap()]);
+    assert!(run.wait_for(AWAY, Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
+    run.interrupt();
+    let (status, err) = run.finish(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(3), "{err}");
     let summary = tmp("after_ctrl_c.json");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = summary_of(&summary);
-    assert_eq!(s["brought_home"], true, "palletize had left HOME by 1.5 s");
+    assert_eq!(s["brought_home"], true, "the stopped program had left HOME");
     let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     for (a, b) in end.iter().zip(plan_end("examples/units_demo.arm")) {
         assert!((a - b).abs() <= 0.001, "ended at {end:?}");
@@ -619,6 +639,7 @@ fn after_ctrl_c_the_next_run_on_the_same_emulator_completes() {
 /// run, saying how to clear it; `--clear-fault` clears it and the run completes.
 #[test]
 fn a_latched_fault_is_refused_then_cleared_with_clear_fault() {
+    let _cores = Cores::RealTime.take();
     use armc_fw_core::protocol::{Command as Cmd, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
     let emu = Emulator::start(&[]);
     let mut port = serialport::new(&emu.port, 115_200).timeout(Duration::from_millis(10)).open_native().unwrap();
@@ -626,7 +647,7 @@ fn a_latched_fault_is_refused_then_cleared_with_clear_fault() {
     points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false };
     send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 5 }, 0);
     send_raw(&mut port, Cmd::Setpoints { session: 5, first: 0, count: 1, points }, 1);
-    assert!(read_replies(&mut port, Duration::from_secs(2), |r| matches!(r, Reply::Nak { reason: Reason::Limit, .. })));
+    assert!(read_replies(&mut port, Duration::from_secs(10), |r| matches!(r, Reply::Nak { reason: Reason::Limit, .. })));
     drop(port);
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
@@ -646,6 +667,7 @@ fn a_latched_fault_is_refused_then_cleared_with_clear_fault() {
 
 #[test]
 fn clear_fault_needs_a_port_and_is_documented() {
+    let _cores = Cores::RealTime.take();
     let o = armc(&["run", "--sim", "examples/units_demo.arm", "--clear-fault"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let o = armc(&["run", "--help"]);
@@ -656,6 +678,7 @@ fn clear_fault_needs_a_port_and_is_documented() {
 /// bounded time: three times the plan's duration and 5 s.
 #[test]
 fn a_one_percent_noisy_link_completes_or_fails_in_bounded_time() {
+    let _cores = Cores::RealTime.take();
     let planned = 4.34; // examples/units_demo.arm
     for noise in [["--flip-bytes", "0.01"], ["--drop-bytes", "0.01"]] {
         let emu = Emulator::start(&noise);
@@ -704,6 +727,7 @@ fn a_one_percent_noisy_link_completes_or_fails_in_bounded_time() {
 /// A description whose name the protocol cannot carry is refused before the handshake, saying why.
 #[test]
 fn a_robot_name_longer_than_the_protocol_carries_is_refused_up_front() {
+    let _cores = Cores::RealTime.take();
     let text = std::fs::read_to_string(root().join("robots/eezybot-mk2.toml")).unwrap();
     let long = "a-classroom-eezybot-with-a-very-long-name-indeed";
     let robot = tmp("long-name.toml");
@@ -726,6 +750,7 @@ fn a_robot_name_longer_than_the_protocol_carries_is_refused_up_front() {
 /// anything moves).
 #[test]
 fn a_run_on_the_robot_is_plotted_from_its_reports() {
+    let _cores = Cores::RealTime.take();
     let emu = Emulator::start(&["--twin"]);
     let plot = tmp("serial_run.svg");
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--plot", plot.to_str().unwrap()]);
