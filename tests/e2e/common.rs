@@ -7,7 +7,13 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Runs `armc` to its end. A command that runs the twin (`--sim`, `view`, an experiment not on a
+/// port) takes the busy cores' turn while it runs, unless its test holds a turn already.
 pub fn armc(args: &[&str]) -> Output {
+    let twin = args.contains(&"--sim")
+        || args.first() == Some(&"view")
+        || (args.first() == Some(&"experiment") && !args.contains(&"--port"));
+    let _turn = twin.then(|| Cores::Busy.take());
     Command::new(env!("CARGO_BIN_EXE_armc"))
         .args(args)
         .current_dir(root())
@@ -81,16 +87,23 @@ impl Drop for Emulator {
 /// Which tests share the cores. Those that stream to an emulated robot in real time (their
 /// timing is the robot's: a 500 ms silence is a lost link, 200 ms the firmware's watchdog) take
 /// turns with those that keep both cores busy (the twin, the browser); the tests of one group run
-/// together, and a group waits while the other has tests running or waiting. Tests in neither
-/// group (a check, a plan) run beside either.
+/// together, and a group waits while the other has tests running or waiting. A real-time test
+/// takes its turn first thing; `armc` takes the busy turn for a command that runs the twin, and
+/// the browser tests for their whole test. Tests in neither group (a check, a plan) run beside
+/// either.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Cores {
     RealTime,
     Busy,
 }
 
-/// A test's turn on the cores, held until dropped.
-pub struct Turn(Cores);
+/// A test's turn on the cores, held until dropped (a turn taken again on the thread that holds
+/// one is that same turn: nothing to wait for).
+pub struct Turn(Option<Cores>);
+
+thread_local! {
+    static HELD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
 
 struct Turns {
     running: Option<Cores>,
@@ -100,14 +113,17 @@ struct Turns {
     waiting: [usize; 2],
 }
 
-static TURNS: std::sync::Mutex<Turns> =
-    std::sync::Mutex::new(Turns { running: None, holders: 0, waiting: [0, 0] });
+static TURNS: std::sync::Mutex<Turns> = std::sync::Mutex::new(Turns { running: None, holders: 0, waiting: [0, 0] });
 static TURN_CHANGED: std::sync::Condvar = std::sync::Condvar::new();
 
 impl Cores {
-    /// Waits for this group's turn. Take it once per test, first thing: a test that waited for
-    /// a second turn of its own group while the other group waits would wait forever.
+    /// Waits for this group's turn. A test takes it on its own thread (a second take there is
+    /// the same turn); a real-time test takes it first thing, before anything that could take
+    /// the busy turn.
     pub fn take(self) -> Turn {
+        if HELD.with(|h| h.get()) {
+            return Turn(None);
+        }
         let (me, other) = match self {
             Cores::RealTime => (0, 1),
             Cores::Busy => (1, 0),
@@ -123,14 +139,17 @@ impl Cores {
         t.waiting[me] -= 1;
         t.running = Some(self);
         t.holders += 1;
-        Turn(self)
+        HELD.with(|h| h.set(true));
+        Turn(Some(self))
     }
 }
 
 impl Drop for Turn {
     fn drop(&mut self) {
+        let Some(group) = self.0 else { return };
+        HELD.with(|h| h.set(false));
         let mut t = TURNS.lock().unwrap_or_else(|e| e.into_inner());
-        debug_assert_eq!(t.running, Some(self.0));
+        debug_assert_eq!(t.running, Some(group));
         t.holders -= 1;
         if t.holders == 0 {
             t.running = None;

@@ -250,7 +250,9 @@ impl Browser {
             "Runtime.consoleAPICalled" if p["type"] == "error" => {
                 let args: Vec<String> = p["args"]
                     .as_array()
-                    .map(|a| a.iter().map(|v| v["value"].as_str().map_or_else(|| v.to_string(), str::to_string)).collect())
+                    .map(|a| {
+                        a.iter().map(|v| v["value"].as_str().map_or_else(|| v.to_string(), str::to_string)).collect()
+                    })
                     .unwrap_or_default();
                 self.seen.errors.push(format!("console.error: {}", args.join(" ")));
             }
@@ -331,10 +333,8 @@ impl Drop for Browser {
         }
         // The whole group: the browser, its renderers and its GPU process.
         #[cfg(unix)]
-        let _ = Command::new("kill")
-            .args(["-KILL", "--", &format!("-{}", self.child.id())])
-            .stderr(Stdio::null())
-            .status();
+        let _ =
+            Command::new("kill").args(["-KILL", "--", &format!("-{}", self.child.id())]).stderr(Stdio::null()).status();
         let _ = self.child.kill();
         let _ = self.child.wait();
         // A process of the group may still be closing its files there: try for a while.

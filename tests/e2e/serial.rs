@@ -647,7 +647,10 @@ fn a_latched_fault_is_refused_then_cleared_with_clear_fault() {
     points[0] = Setpoint { joints_mdeg: [80_000, 90_000, -90_000], magnet: false };
     send_raw(&mut port, Cmd::Hello { protocol: armc_fw_core::protocol::PROTOCOL_VERSION, session: 5 }, 0);
     send_raw(&mut port, Cmd::Setpoints { session: 5, first: 0, count: 1, points }, 1);
-    assert!(read_replies(&mut port, Duration::from_secs(10), |r| matches!(r, Reply::Nak { reason: Reason::Limit, .. })));
+    assert!(read_replies(&mut port, Duration::from_secs(10), |r| matches!(
+        r,
+        Reply::Nak { reason: Reason::Limit, .. }
+    )));
     drop(port);
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));

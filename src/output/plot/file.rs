@@ -22,10 +22,15 @@ pub const SUPPORTED: &str = "FILE.svg (SVG; this build has no PNG)";
 /// picture written in a format the name does not say.
 /// Without the feature `png`, a `.png` name is refused so, naming the feature.
 pub fn format_of(path: &Path) -> Result<Format, String> {
+    format_for(path, cfg!(feature = "png"))
+}
+
+/// `format_of` for a build with or without PNG support (`png`), so that both are tested.
+fn format_for(path: &Path, png: bool) -> Result<Format, String> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") => Ok(Format::Svg),
-        Some("png") if cfg!(feature = "png") => Ok(Format::Png),
+        Some("png") if png => Ok(Format::Png),
         Some("png") => Err(no_png(path)),
         Some(other) => Err(format!(
             "--plot {}: armc draws plots as {SUPPORTED}, not .{other}; the format follows the file name",
@@ -106,15 +111,17 @@ mod tests {
     }
 
     /// Without the feature, a `.png` name is refused before anything is drawn, naming the feature.
-    #[cfg(not(feature = "png"))]
     #[test]
     fn a_build_without_png_refuses_a_png_name_naming_the_feature() {
         for name in ["plot.png", "b.PNG"] {
-            let e = format_of(Path::new(name)).unwrap_err();
+            let e = format_for(Path::new(name), false).unwrap_err();
             assert!(e.contains(name) && e.contains("no PNG support") && e.contains("feature `png`"), "{e}");
+            assert_eq!(format_for(Path::new(name), true), Ok(Format::Png));
+            #[cfg(not(feature = "png"))]
             assert_eq!(write("<svg/>", Path::new(name)), Err(e));
         }
-        assert!(!Path::new("plot.png").exists());
+        assert_eq!(format_for(Path::new("a.svg"), false), Ok(Format::Svg));
+        assert!(format_for(Path::new("a.pdf"), false).is_err());
     }
 
     #[cfg(feature = "png")]
