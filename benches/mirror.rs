@@ -4,7 +4,7 @@
 //! `cargo bench --bench mirror`.
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::plan;
+use armc_planner::build::plan;
 use armc_runtime::mirror::Mirror;
 
 // The same allocator as the armc binary.

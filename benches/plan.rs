@@ -3,7 +3,8 @@
 //! time per move stays flat if planning is linear). Run with `cargo bench --bench plan`.
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{plan, Plan};
+use armc_planner::build::plan;
+use armc_planner::plan::Plan;
 
 // The same allocator as the armc binary, counted (divan reports each benchmark's allocations and
 // the most bytes alive at once, so memory that grows with the moves shows).

@@ -79,7 +79,7 @@ fn peak_while_streaming(port: &str, wait_s: u32, streaming: Duration) -> (usize,
     let src = format!("PROC main()\n  MOVJ JOINTS(10deg, 90deg, -90deg)\n  WAIT {wait_s}s\n  MOVJ HOME\nEND\n");
     let file = SourceFile::new("wait.arm", src.as_str());
     let compiled = compile(&file, &RobotChoice::default(), &eval::Options::default());
-    let plan = armc_planner::plan::plan(compiled.motion_program().expect("the program checks"));
+    let plan = armc_planner::build::plan(compiled.motion_program().expect("the program checks"));
     let stop = AtomicBool::new(false);
     let base = IN_USE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);

@@ -4,7 +4,7 @@
 
 use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::plan;
+use armc_planner::build::plan;
 use armc_runtime::twin::sim::{run, Options};
 
 // The same allocator as the armc binary.

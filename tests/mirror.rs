@@ -31,7 +31,7 @@ fn planned(src: &str) -> Plan {
     let file = armc_lang::SourceFile::new("swing.arm", src);
     let c = armc_lang::compile(&file, &armc_lang::RobotChoice::default(), &armc_lang::eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    armc_planner::plan::plan(c.motion_program().unwrap())
+    armc_planner::build::plan(c.motion_program().unwrap())
 }
 
 /// Fast base swings: the weak motors fall behind on j1.

@@ -41,7 +41,7 @@ fn plan_of(program: &str) -> armc_planner::plan::Plan {
         read: armc::files::description_reader(),
     };
     let c = armc_lang::compile(&source, &choice, &armc_lang::eval::Options::default());
-    armc_planner::plan::plan(c.motion_program().expect("the example compiles"))
+    armc_planner::build::plan(c.motion_program().expect("the example compiles"))
 }
 
 #[test]

@@ -7,7 +7,7 @@ fn main() {
     let src = std::fs::read_to_string(&path).unwrap();
     let file = SourceFile::new("p.arm", &src);
     let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
-    let p = armc_planner::plan::plan(c.motion_program().unwrap());
+    let p = armc_planner::build::plan(c.motion_program().unwrap());
     for s in &p.segments {
         println!("{:?} line {} t {:.3}-{:.3} zone {:?}", s.kind, s.line, s.t_start, s.t_end, s.zone_mm);
         for pc in &s.pieces {

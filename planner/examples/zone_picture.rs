@@ -16,7 +16,7 @@ END
 fn main() {
     let file = SourceFile::new("corner.arm", SRC);
     let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
-    let plan = armc_planner::plan::plan(c.motion_program().expect("the corner program checks"));
+    let plan = armc_planner::build::plan(c.motion_program().expect("the corner program checks"));
     let (corner, zone) = ([260.0, -40.0, 100.0], 20.0);
     // Picture coordinates: x to the right, y up, 6 px per mm, the target low on the right.
     let k = 6.0;

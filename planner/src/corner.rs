@@ -24,7 +24,7 @@ const SHAPES: [f64; 8] = [0.7, 0.9, 0.95, 1.0, 1.1, 1.3, 1.5, 1.7];
 const CHECK_STEP_MM: f64 = 0.5;
 
 /// Where a corner begins and ends when not on the sphere: σ on the curve and the curvature
-/// vector to meet there (the middle of a stub line, see `chain`).
+/// vector to meet there (the middle of a stub line, see `zones`).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Ends {
     pub entry: Option<(f64, [f64; 3])>,

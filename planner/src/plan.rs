@@ -1,21 +1,12 @@
-//! From a motion program to a time-parameterised plan that can be sampled at any time.
-//!
-//! Each move is a curve with its own path parameter ([`crate::curve`]): MOVJ a straight line in
-//! joint space, MOVL a TCP line, MOVC a TCP arc. Each curve has constant limits along its
-//! parameter that keep the joints (and, on TCP curves, the TCP) within theirs ([`crate::bounds`]);
-//! a MOVL or MOVC the joints would make too fast is played slower (W303).
-//!
-//! A zone replaces the corner at a fly-by target by a corner path ([`crate::corner`]) from where
-//! the path enters the zone's sphere to where the next one leaves it. Moves joined by corners form
-//! a chain, and one speed profile runs along the whole chain ([`crate::chain`]): speed stays
-//! continuous through every corner, as fast as each piece's limits allow, and the acceleration is
-//! zero where pieces join, so it stays continuous too. FINE, WAIT and MAGNET stop the chain.
+//! The plan: the program's statements as segments placed in time, each move a chain of pieces
+//! (a curve, its limits, the speed profile it runs on), and its sampling — joints, speeds,
+//! accelerations, TCP and magnet at any time, from the pieces themselves: a plan is never held
+//! as samples. The builder (`build.rs`) makes one from a motion program.
 
 use crate::curve::Curve;
 use crate::jet::Jet;
 use crate::profile::{Limits, Profile};
 use armc_lang::diag::Diagnostic;
-use armc_lang::motion::MotionProgram;
 use armc_lang::span::Span;
 use armc_robot::kinematics::Point;
 use armc_robot::{Actuated, Joints, Robot};
@@ -42,8 +33,40 @@ impl SegmentKind {
         }
     }
 
+    /// A MOVJ, MOVL or MOVC: the arm follows a path.
     pub fn is_move(self) -> bool {
-        matches!(self, SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc)
+        match self {
+            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc => true,
+            SegmentKind::Wait | SegmentKind::Magnet | SegmentKind::Print => false,
+        }
+    }
+
+    /// One of the program's motions as runs count them and the plan's outputs show them: every
+    /// kind but a PRINT (a text said on the way, which moves nothing and takes no time). A WAIT
+    /// and a MAGNET are shown: they execute for their time, and their line is the one running.
+    pub fn is_shown(self) -> bool {
+        match self {
+            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Wait | SegmentKind::Magnet => true,
+            SegmentKind::Print => false,
+        }
+    }
+
+    /// A MAGNET: the segment that switches the magnet (on or off, as its `magnet` says).
+    pub fn switches_magnet(self) -> bool {
+        match self {
+            SegmentKind::Magnet => true,
+            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Wait | SegmentKind::Print => false,
+        }
+    }
+
+    /// A WAIT: the arm dwells at rest for the segment's time.
+    pub fn is_dwell(self) -> bool {
+        match self {
+            SegmentKind::Wait => true,
+            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Magnet | SegmentKind::Print => {
+                false
+            }
+        }
     }
 }
 
@@ -142,14 +165,6 @@ impl Piece {
         let profile = Profile::new(len, 0.0, 0.0, lim);
         Piece { curve, len, lim, profile, s0: 0.0, profile_t0: 0.0, t0: 0.0, t1: profile.duration, corner, rho }
     }
-}
-
-/// Plans a motion program (one that evaluated without errors).
-pub fn plan(program: &MotionProgram) -> Plan {
-    let (segments, mut diagnostics) = crate::chain::build(program);
-    let duration = segments.iter().map(|s| s.t_end).fold(0.0, f64::max);
-    armc_lang::diag::sort(&mut diagnostics);
-    Plan { robot: program.robot.clone(), segments, duration, diagnostics }
 }
 
 impl Plan {

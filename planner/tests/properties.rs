@@ -3,7 +3,8 @@
 //! line and under its speed, and rest-to-rest MOVJ is time-optimal.
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{plan, Plan, SegmentKind};
+use armc_planner::build::plan;
+use armc_planner::plan::{Plan, SegmentKind};
 use armc_planner::profile::{Limits, Profile};
 use armc_robot::{Joints, Robot};
 use nalgebra::Vector3;

@@ -4,7 +4,8 @@
 
 use armc_lang::diag::Code;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{plan, Plan};
+use armc_planner::build::plan;
+use armc_planner::plan::Plan;
 use armc_robot::geometry::dist;
 use armc_robot::kinematics::Point;
 use proptest::prelude::*;

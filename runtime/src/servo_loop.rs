@@ -174,7 +174,7 @@ mod tests {
         let src = "PROC main()\n  MOVJ JOINTS(30deg, 70deg, -100deg)\n  MOVJ HOME\nEND\n";
         let c = compile(&SourceFile::new("t.arm", src), &RobotChoice::default(), &eval::Options::default());
         let run = |seed: u64| {
-            let mut plan = armc_planner::plan::plan(c.motion_program().unwrap());
+            let mut plan = armc_planner::build::plan(c.motion_program().unwrap());
             plan.robot = with_potentiometers(seed);
             let mut rows: Vec<TraceRow> = Vec::new();
             let scene = armc_cell::scene::Scene::default();

@@ -4,7 +4,8 @@
 
 use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{plan, Plan};
+use armc_planner::build::plan;
+use armc_planner::plan::Plan;
 use armc_runtime::report::{IncidentKind, RunReport};
 use armc_runtime::twin::sim::{run, Options};
 

@@ -3,7 +3,8 @@
 
 use armc_cell::scene::Scene;
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
-use armc_planner::plan::{plan, Plan};
+use armc_planner::build::plan;
+use armc_planner::plan::Plan;
 use armc_runtime::report::{RunReport, TraceRow};
 use armc_runtime::twin::sim::{run, Options};
 

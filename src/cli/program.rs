@@ -51,7 +51,7 @@ pub fn compile_and_plan(source: &SourceFile, path: &Path, program: &ProgramOpts)
     };
     let c = compile(source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
-    let plan = c.motion_program().map(armc_planner::plan::plan);
+    let plan = c.motion_program().map(armc_planner::build::plan);
     if let Some(p) = &plan {
         diagnostics.extend(p.diagnostics.iter().cloned());
         armc_lang::diag::sort(&mut diagnostics);

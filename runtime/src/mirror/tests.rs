@@ -8,7 +8,7 @@ fn planned(src: &str) -> Plan {
     let file = SourceFile::new("t.arm", src);
     let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    armc_planner::plan::plan(c.motion_program().unwrap())
+    armc_planner::build::plan(c.motion_program().unwrap())
 }
 
 /// A short program that moves every joint, waits, and returns.

@@ -108,7 +108,7 @@ mod tests {
     fn plan_of(src: &str) -> Plan {
         let file = armc_lang::SourceFile::new("t.arm", src);
         let c = armc_lang::compile(&file, &armc_lang::RobotChoice::default(), &armc_lang::eval::Options::default());
-        armc_planner::plan::plan(c.motion_program().unwrap())
+        armc_planner::build::plan(c.motion_program().unwrap())
     }
 
     /// The arm at HOME and two free cubes far from it, as `sim::run` builds them (bodies only).

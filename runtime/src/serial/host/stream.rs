@@ -332,7 +332,7 @@ mod tests {
     fn planned(src: &str) -> Plan {
         let file = SourceFile::new("t.arm", src);
         let c = compile(&file, &RobotChoice::default(), &eval::Options::default());
-        armc_planner::plan::plan(c.motion_program().expect("the test program checks"))
+        armc_planner::build::plan(c.motion_program().expect("the test program checks"))
     }
 
     const WAITING: &str = "PROC main()\n  MOVJ JOINTS(10deg, 90deg, -90deg)\n  WAIT 2s\n  MOVJ HOME\nEND\n";
