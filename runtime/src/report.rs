@@ -250,5 +250,5 @@ impl RunReport {
 
 /// The motions a plan runs: its segments other than PRINTs.
 pub fn motion_count(plan: &armc_planner::plan::Plan) -> usize {
-    plan.segments.iter().filter(|s| s.kind != armc_planner::plan::SegmentKind::Print).count()
+    plan.segments.iter().filter(|s| s.kind.is_shown()).count()
 }

@@ -8,7 +8,7 @@ use armc_cell::scene::Scene;
 use armc_cell::sweep::{self, Step, Timeline};
 use armc_lang::motion::MotionProgram;
 use armc_lang::{ast, Code, Diagnostic};
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -48,11 +48,7 @@ pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Di
     let steps: Vec<Step> = plan
         .segments
         .iter()
-        .map(|s| Step {
-            t_start: s.t_start,
-            moves: matches!(s.kind, SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc),
-            magnet: (s.kind == SegmentKind::Magnet).then_some(s.magnet),
-        })
+        .map(|s| Step { t_start: s.t_start, moves: s.is_move(), magnet: s.kind.switches_magnet().then_some(s.magnet) })
         .collect();
     let joints_at = |t: f64| plan.sample(t).joints;
     let timeline = Timeline { steps: &steps, duration: plan.duration, joints_at: &joints_at };

@@ -1,6 +1,6 @@
 //! What `armc plan` writes: CSV samples and JSON segments (its SVG is in [`super::plot`]).
 
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use std::io::{self, Write};
 
 /// The plan sampled every `dt`: `t_s,j1_deg,j2_deg,j3_deg,x_mm,y_mm,z_mm,magnet`, streamed.
@@ -28,7 +28,7 @@ pub fn to_json(plan: &Plan) -> serde_json::Value {
     let segments: Vec<serde_json::Value> = plan
         .segments
         .iter()
-        .filter(|s| s.kind != SegmentKind::Print)
+        .filter(|s| s.kind.is_shown())
         .map(|s| {
             serde_json::json!({
                 "kind": s.kind.name(),

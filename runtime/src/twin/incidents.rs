@@ -18,7 +18,7 @@ use super::arm::Arm;
 use super::magnet::{Event, Magnet, PartBody};
 use crate::report::{Goals, Incident, IncidentKind};
 use armc_cell::scene::Scene;
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::prelude::*;
 
@@ -62,9 +62,9 @@ pub fn line_at(plan: &Plan, t: f64, magnet: bool) -> Option<usize> {
     let n = plan.segments.partition_point(|s| s.t_start <= t);
     let mut segments = plan.segments[..n].iter().rev();
     if magnet {
-        segments.find(|s| s.kind == SegmentKind::Magnet).map(|s| s.line)
+        segments.find(|s| s.kind.switches_magnet()).map(|s| s.line)
     } else {
-        segments.find(|s| s.kind != SegmentKind::Print).map(|s| s.line)
+        segments.find(|s| s.kind.is_shown()).map(|s| s.line)
     }
 }
 

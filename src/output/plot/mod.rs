@@ -17,7 +17,7 @@ mod time;
 pub use file::{format_of, rasterise, Format, SUPPORTED};
 
 use armc_cell::scene::Scene;
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use armc_runtime::experiment::Response;
 use armc_runtime::report::TraceRow;
 use path::{PathData, Strokes, View};
@@ -77,17 +77,16 @@ const LEGEND_H: f64 = 44.0;
 /// What a plan and a run share on their page: the path views and where moves start.
 fn path_data<'a>(plan: &Plan, scene: Option<&'a Scene>, (t0, t1): (f64, f64)) -> PathData<'a> {
     let inside = |t: f64| t >= t0 - 1e-9 && t <= t1 + 1e-9;
-    let is_move = |k: SegmentKind| matches!(k, SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc);
     let starts = plan
         .segments
         .iter()
-        .filter(|s| is_move(s.kind) && inside(s.t_start))
+        .filter(|s| s.is_move() && inside(s.t_start))
         .map(|s| (s.line, plan.robot.fk(s.q_start)))
         .collect();
     let zones = plan
         .segments
         .iter()
-        .filter(|s| is_move(s.kind) && inside(s.t_end))
+        .filter(|s| s.is_move() && inside(s.t_end))
         .filter_map(|s| Some((plan.robot.fk(s.q_end), s.zone_mm.filter(|z| z.is_finite() && *z > 0.0)?)))
         .collect();
     PathData { planned: Strokes::default(), run: None, starts, zones, scene, window: None }
@@ -97,7 +96,7 @@ fn path_data<'a>(plan: &Plan, scene: Option<&'a Scene>, (t0, t1): (f64, f64)) ->
 fn markers(plan: &Plan) -> Vec<Marker> {
     let mut out = Vec::new();
     let mut last = 0;
-    for s in plan.segments.iter().filter(|s| s.kind != SegmentKind::Print) {
+    for s in plan.segments.iter().filter(|s| s.kind.is_shown()) {
         if s.line != last {
             last = s.line;
             out.push(Marker { t: s.t_start, line: s.line });

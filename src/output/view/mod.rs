@@ -44,7 +44,7 @@ pub use samples::{sample_dt, Twin};
 
 use armc_cell::arm::ArmShapes;
 use armc_cell::scene::Scene;
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use armc_runtime::report::{FaultKind, RunReport};
 use serde_json::{json, Value};
 
@@ -86,7 +86,7 @@ pub(crate) fn rounded<const N: usize>(v: [f64; N], digits: i32) -> [f64; N] {
 /// The page's data.
 pub fn data(i: &Inputs) -> Result<Value, String> {
     let mut lines: Vec<(usize, f64)> = Vec::new();
-    for s in i.plan.segments.iter().filter(|s| s.kind != SegmentKind::Print) {
+    for s in i.plan.segments.iter().filter(|s| s.kind.is_shown()) {
         if !lines.iter().any(|(l, _)| *l == s.line) {
             lines.push((s.line, s.t_start));
         }

@@ -2,7 +2,7 @@
 //! rounded to what the page shows (0.01 mm, 0.001°).
 
 use super::{round, rounded};
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use armc_robot::Joints;
 use armc_runtime::report::TraceRow;
 use armc_runtime::twin::sim::PartPose;
@@ -70,7 +70,7 @@ pub fn plan_json(plan: &Plan, dt: f64) -> Value {
     let moves: Vec<Value> = plan
         .segments
         .iter()
-        .filter(|s| s.kind != SegmentKind::Print)
+        .filter(|s| s.kind.is_shown())
         .map(|s| {
             json!({"t": round(s.t_start, 4), "t_end": round(s.t_end, 4), "line": s.line,
                    "kind": s.kind.name().to_uppercase()})

@@ -6,7 +6,7 @@
 
 use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{Command, Setpoint, MAX_SETPOINTS_PER_FRAME, SETPOINT_PERIOD_MS};
-use armc_planner::plan::{Plan, SegmentKind};
+use armc_planner::plan::Plan;
 use armc_robot::Joints;
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -56,7 +56,7 @@ impl Leg<'_> {
         }
         let (t, before) = (self.time(k), self.time(k - 1));
         let Some(s) = self.segment_at(t).map(|i| &self.plan.segments[i]) else { return 0 };
-        if s.kind != SegmentKind::Wait || before < s.t_start || t >= s.t_end {
+        if !s.kind.is_dwell() || before < s.t_start || t >= s.t_end {
             return 0;
         }
         // Ticks k.. whose time is still inside the WAIT (the last tick of the plan is a setpoint).
