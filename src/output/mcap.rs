@@ -11,6 +11,7 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
+pub use super::mcap_schema::Kind;
 pub use mcap::McapError;
 
 /// Whether a path names an MCAP file: its extension is `mcap` (any case).
@@ -24,13 +25,6 @@ pub fn error_text(e: &McapError) -> String {
         McapError::Io(io) => io.to_string(),
         other => other.to_string(),
     }
-}
-
-/// What the trace records: a run (with the twin beside it when mirrored) or a plan's samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    Run { mirror: bool },
-    Plan,
 }
 
 /// An MCAP trace being written.

@@ -1,8 +1,14 @@
 //! The topics of an MCAP trace and the JSON schema of each (docs/traces.md): Foxglove's
 //! well-known `foxglove.PoseInFrame` for the TCP, armc's own schemas for the rest.
 
-use super::mcap::Kind;
 use serde_json::{json, Value};
+
+/// What the trace records: a run (with the twin beside it when mirrored) or a plan's samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Run { mirror: bool },
+    Plan,
+}
 
 /// A topic of the trace, in the order its channel is added.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
