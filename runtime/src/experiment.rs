@@ -2,8 +2,10 @@
 //! one motor (steady speed, time constant, gain, current) and a step of the velocity PI with
 //! feed-forward (rise time, 2 % settling time, overshoot). On the twin they run through the whole
 //! twin — rapier, the motor models, the firmware's controllers holding the other joints — and on
-//! the robot through the firmware's open-loop test mode (`crate::serial::host::experiment`); both
-//! give a [`Response`], analysed the same way by [`analyse`].
+//! the robot through the firmware's open-loop test mode (the serial host's experiment runner,
+//! which the edge calls); both give a [`Response`], analysed the same way by [`analyse`]. This
+//! module holds the experiment's data, its analysis and the twin's run; what the identified
+//! motor predicts is the motor module's.
 //!
 //! Speeds are at the motor's output shaft (the servo's shaft, where Table 3.2 and Fig. 4.2
 //! measure them): the actuated coordinate's speed times its gear.
@@ -11,7 +13,6 @@
 use crate::servo_loop::{pi_design, steps_per_period};
 use crate::twin::arm::Arm;
 use armc_fw_core::controller::{JointController, Setpoint, VelocityPi};
-use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
 /// The longest motor test the firmware runs (ms): the bound of an experiment with `--port`.
 pub use armc_fw_core::protocol::TEST_MAX_MS;
 use armc_robot::{Actuated, Robot};
@@ -152,31 +153,6 @@ pub fn travel(robot: &Robot, k: usize) -> Option<[f64; 2]> {
     Some([*inside.first()?, *inside.last()?])
 }
 
-/// The largest open-loop voltage whose steady speed keeps coordinate `k` under `fraction` of its
-/// speed limit, by the identified motor (eq. 3.11 at steady state: `u = R·(B·ω + T_Q)/K + K·ω`).
-pub fn volts_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
-    let m = &robot.motor;
-    let w = robot.motion.max_speed_deg_s[k].to_radians() * m.gear_ratio[k] * fraction;
-    let u = m.resistance_ohm * (m.viscous_friction * w + m.coulomb_friction_nm) / m.back_emf_v_s_rad
-        + m.back_emf_v_s_rad * w;
-    u.min(m.supply_v)
-}
-
-/// The fastest the identified motor turns its shaft at the supply voltage (rad/s): eq. 3.11 at
-/// steady state solved for ω at `u = supply_v`. No speed step can ask for more.
-pub fn top_speed(robot: &Robot) -> f64 {
-    let m = &robot.motor;
-    let k = m.back_emf_v_s_rad;
-    (m.supply_v - m.resistance_ohm * m.coulomb_friction_nm / k) / (m.resistance_ohm * m.viscous_friction / k + k)
-}
-
-/// The largest step voltage of each motor a firmware's motor test allows (its
-/// `MotorControl::test_max_volts`): the identified motor's steady speed at it is
-/// `TEST_SPEED_FRACTION` of the joint's speed limit.
-pub fn test_max_volts(robot: &Robot) -> [f64; 3] {
-    [0, 1, 2].map(|k| volts_cap(robot, k, TEST_SPEED_FRACTION))
-}
-
 /// The largest reference speed (at the motor's shaft) keeping coordinate `k` under `fraction` of
 /// its speed limit.
 pub fn speed_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
@@ -308,21 +284,4 @@ pub fn on_twin(robot: &Robot, test: &Test) -> Result<Response, String> {
 /// The actuated coordinates of HOME, in degrees.
 pub fn home_actuated(robot: &Robot) -> Actuated {
     robot.home.joints_deg.actuated()
-}
-
-/// Runs an experiment on the robot at `port` through the firmware's motor test (protocol 4: a
-/// build that drives DC motors and measures their speed; any other is refused before anything
-/// moves). `note` hears what happens on the way (the handshake, the moves before and after).
-pub fn on_port(
-    port: &str,
-    baud: u32,
-    robot: &Robot,
-    test: &Test,
-    note: &mut dyn FnMut(&str),
-) -> Result<Response, String> {
-    crate::serial::host::experiment::run(port, baud, robot, test, &mut |e| {
-        if let crate::serial::host::Event::Note(n) = e {
-            note(n)
-        }
-    })
 }

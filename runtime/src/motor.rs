@@ -3,8 +3,15 @@
 //! `J·dω/dt = K·i − B·ω − T_Q·sign(ω) − τ_load` with `i = (u − K·ω) / R`,
 //! the supply saturating `u` at ±u_max and a current limit. Coulomb friction `T_Q` opposes the
 //! motion, and holds the shaft still while the driving torque is smaller (as SimTwo does).
+//!
+//! Also what the identified motor predicts at steady state and for a step — the bounds of the
+//! firmware's motor test, the fastest shaft speed, the model figures an experiment is compared
+//! with — shared by the twin's rig (which hands the bounds to the firmware's loop) and the
+//! experiments.
 
+use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
 use armc_robot::description::Motor;
+use armc_robot::Robot;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorModel {
@@ -79,6 +86,46 @@ impl FreeShaft {
         self.angle += self.speed * dt;
         out
     }
+}
+
+/// The largest open-loop voltage whose steady speed keeps coordinate `k` under `fraction` of its
+/// speed limit, by the identified motor (eq. 3.11 at steady state: `u = R·(B·ω + T_Q)/K + K·ω`).
+pub fn volts_cap(robot: &Robot, k: usize, fraction: f64) -> f64 {
+    let m = &robot.motor;
+    let w = robot.motion.max_speed_deg_s[k].to_radians() * m.gear_ratio[k] * fraction;
+    let u = m.resistance_ohm * (m.viscous_friction * w + m.coulomb_friction_nm) / m.back_emf_v_s_rad
+        + m.back_emf_v_s_rad * w;
+    u.min(m.supply_v)
+}
+
+/// The fastest the identified motor turns its shaft at the supply voltage (rad/s): eq. 3.11 at
+/// steady state solved for ω at `u = supply_v`. No speed step can ask for more.
+pub fn top_speed(robot: &Robot) -> f64 {
+    let m = &robot.motor;
+    let k = m.back_emf_v_s_rad;
+    (m.supply_v - m.resistance_ohm * m.coulomb_friction_nm / k) / (m.resistance_ohm * m.viscous_friction / k + k)
+}
+
+/// The largest step voltage of each motor a firmware's motor test allows (its
+/// `MotorControl::test_max_volts`): the identified motor's steady speed at it is
+/// `TEST_SPEED_FRACTION` of the joint's speed limit.
+pub fn test_max_volts(robot: &Robot) -> [f64; 3] {
+    [0, 1, 2].map(|k| volts_cap(robot, k, TEST_SPEED_FRACTION))
+}
+
+/// The shaft speed (rad/s) the identified motor settles at under a constant `u` (clamped to the
+/// supply), its load aside: eq. 3.11 at steady state, zero while Coulomb friction holds it.
+pub fn steady_speed(m: &Motor, u: f64) -> f64 {
+    let damping = m.viscous_friction + m.back_emf_v_s_rad.powi(2) / m.resistance_ohm;
+    let u = u.clamp(-m.supply_v, m.supply_v);
+    let drive = (m.back_emf_v_s_rad * u.abs() / m.resistance_ohm - m.coulomb_friction_nm).max(0.0);
+    drive / damping * u.signum()
+}
+
+/// The identified motor's time constant J/(B + K²/R) (s), its load aside.
+pub fn time_constant(m: &Motor) -> f64 {
+    let damping = m.viscous_friction + m.back_emf_v_s_rad.powi(2) / m.resistance_ohm;
+    m.inertia_kg_m2 / damping
 }
 
 #[cfg(test)]
@@ -173,6 +220,65 @@ mod tests {
         let tau = t63.unwrap();
         assert!((gain - 9.374 / 12.7).abs() / (9.374 / 12.7) < 0.10, "gain {gain}");
         assert!((tau - 1.0 / 12.7).abs() / (1.0 / 12.7) < 0.10, "time constant {tau}");
+    }
+
+    #[test]
+    fn the_test_voltage_cap_holds_each_motor_at_its_share_of_the_speed_limit() {
+        let robot = Robot::default_robot();
+        let m = motor();
+        let caps = test_max_volts(&robot);
+        for k in 0..3 {
+            let target = robot.motion.max_speed_deg_s[k].to_radians() * robot.motor.gear_ratio[k] * TEST_SPEED_FRACTION;
+            // The free shaft at the cap settles at the target speed, unless the supply runs out first.
+            let (_, w) = steady_state(&m, caps[k]);
+            if caps[k] < robot.motor.supply_v {
+                assert!((w - target).abs() < 1e-3 * target, "motor {k}: {w} rad/s vs {target}");
+            } else {
+                assert!(w <= target);
+            }
+            assert_eq!(volts_cap(&robot, k, TEST_SPEED_FRACTION), caps[k]);
+            assert!(volts_cap(&robot, k, 0.5 * TEST_SPEED_FRACTION) < caps[k] || caps[k] == robot.motor.supply_v);
+        }
+    }
+
+    #[test]
+    fn the_top_speed_is_the_steady_speed_at_the_supply() {
+        let robot = Robot::default_robot();
+        let top = top_speed(&robot);
+        let (_, w) = steady_state(&motor(), robot.motor.supply_v);
+        assert!((w - top).abs() < 1e-3 * top, "{w} vs {top}");
+        assert!((steady_speed(&robot.motor, robot.motor.supply_v) - top).abs() < 1e-9 * top);
+        // Beyond the supply the motor is no faster; backwards it is as fast.
+        assert_eq!(
+            steady_speed(&robot.motor, 2.0 * robot.motor.supply_v),
+            steady_speed(&robot.motor, robot.motor.supply_v)
+        );
+        assert_eq!(steady_speed(&robot.motor, -3.0), -steady_speed(&robot.motor, 3.0));
+    }
+
+    #[test]
+    fn the_steady_speed_and_time_constant_match_the_free_shaft() {
+        let robot = Robot::default_robot();
+        let m = motor();
+        for u in [1.0, 2.5, 5.0] {
+            let (_, w) = steady_state(&m, u);
+            let model = steady_speed(&robot.motor, u);
+            assert!((w - model).abs() < 1e-3 * model, "{u} V: {w} vs {model}");
+        }
+        // Coulomb friction holds a weak drive: no speed at all.
+        assert_eq!(steady_speed(&robot.motor, 0.2), 0.0);
+        // With no friction to offset it, the step reaches 63.2 % of its final speed at the time constant.
+        let tau = time_constant(&robot.motor);
+        let free = MotorModel { tq: 0.0, ..m };
+        let (_, end) = steady_state(&free, 5.0);
+        let mut s = FreeShaft::default();
+        let dt = 1e-5;
+        let mut t = 0.0;
+        while s.speed < (1.0 - (-1.0f64).exp()) * end {
+            s.step(&free, 5.0, dt);
+            t += dt;
+        }
+        assert!((t - tau).abs() < 0.01 * tau, "{t} s vs {tau} s");
     }
 
     #[test]

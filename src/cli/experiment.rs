@@ -6,6 +6,8 @@ use super::args::{ExperimentOpts, Format};
 use super::exit::ExitCode;
 use super::program::{check_outputs, robot_file, robot_or_exit};
 use armc_runtime::experiment::{analyse, on_twin, Drive, Metrics, Response, Test};
+use armc_runtime::motor;
+use armc_runtime::serial::host::{self, experiment::run as on_port};
 use serde_json::json;
 
 /// Runs one experiment as the command line asked.
@@ -38,7 +40,7 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
         Err(status) => return status,
     };
     // Past the supply the motor cannot go: a step beyond it would be reported as asked, not as run.
-    let (supply, top) = (robot.motor.supply_v, armc_runtime::experiment::top_speed(&robot));
+    let (supply, top) = (robot.motor.supply_v, motor::top_speed(&robot));
     match drive {
         Drive::Volts(v) if v.abs() > supply => {
             eprintln!("armc experiment: --volts {v} is beyond the motors' {supply} V supply");
@@ -62,8 +64,10 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     let test = Test { joint: usize::from(joint - 1), drive, duration_s };
     let response = match (&opts.port, opts.sim) {
         (None, true) => on_twin(&robot, &test),
-        (Some(port), false) => armc_runtime::experiment::on_port(port, opts.baud, &robot, &test, &mut |n| {
-            eprintln!("armc experiment: {n}")
+        (Some(port), false) => on_port(port, opts.baud, &robot, &test, &mut |e| {
+            if let host::Event::Note(n) = e {
+                eprintln!("armc experiment: {n}")
+            }
         }),
         _ => {
             eprintln!("armc experiment: choose where to run: --sim for the digital twin, or --port PATH for the robot");
@@ -101,17 +105,11 @@ struct Model {
 
 impl Model {
     fn of(robot: &armc_robot::Robot, test: &Test) -> Model {
-        let m = &robot.motor;
-        let damping = m.viscous_friction + m.back_emf_v_s_rad.powi(2) / m.resistance_ohm;
         let steady = match test.drive {
-            Drive::Volts(u) => {
-                let u = u.clamp(-m.supply_v, m.supply_v);
-                let drive = (m.back_emf_v_s_rad * u.abs() / m.resistance_ohm - m.coulomb_friction_nm).max(0.0);
-                Some(drive / damping * u.signum())
-            }
+            Drive::Volts(u) => Some(motor::steady_speed(&robot.motor, u)),
             Drive::Speed(w) => Some(w),
         };
-        Model { time_constant_s: m.inertia_kg_m2 / damping, steady_speed_rad_s: steady }
+        Model { time_constant_s: motor::time_constant(&robot.motor), steady_speed_rad_s: steady }
     }
 }
 

@@ -17,7 +17,7 @@ pub fn motor_control(robot: &Robot) -> MotorControl {
         design: crate::servo_loop::pi_design(robot),
         kp: robot.controller.position_gain_per_s,
         gear: robot.motor.gear_ratio,
-        test_max_volts: crate::experiment::test_max_volts(robot),
+        test_max_volts: crate::motor::test_max_volts(robot),
     }
 }
 

@@ -7,7 +7,8 @@
 use super::handshake::{self, Outcome};
 use super::stream::Stream;
 use super::{joint_move_plan, new_session, play, Event, RunOptions, HEARTBEAT_MS, SILENCE_MS};
-use crate::experiment::{speed_cap, start_and_stop, test_max_volts, Drive, Response, Sample, Test};
+use crate::experiment::{speed_cap, start_and_stop, Drive, Response, Sample, Test};
+use crate::motor::test_max_volts;
 use crate::report::SerialRun;
 use crate::serial::link::Link;
 use armc_fw_core::machine::test_mode::TEST_SPEED_FRACTION;
