@@ -66,7 +66,7 @@ fn emulator() -> String {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let robot = Robot::default_robot();
-        let _ = serve(&robot, &Options::default(), &mut |p| {
+        let _ = serve(&robot, Options::default(), &mut |p| {
             let _ = tx.send(p.to_string());
         });
     });

@@ -1,7 +1,7 @@
 //! `armc emulate`: the firmware's own logic behind a pseudo-terminal.
 
 use super::exit::ExitCode;
-use super::program::robot_or_exit;
+use super::program::{check_outputs, robot_file, robot_or_exit};
 #[cfg(unix)]
 use std::io::Write;
 use std::path::PathBuf;
@@ -25,6 +25,12 @@ pub fn emulate(
     if let Err(e) = armc_runtime::serial::check_name(&robot) {
         eprintln!("armc emulate: {e}");
         return ExitCode::UsageOrIo;
+    }
+    if let Some(log) = &log {
+        let inputs: Vec<_> = robot_file(Some(robot_spec)).map(|p| ("the robot description", p)).into_iter().collect();
+        if let Err(status) = check_outputs("emulate", &inputs, &[("--log", log.as_path())]) {
+            return status;
+        }
     }
     if spec_is_file(robot_spec) {
         note_the_limits(robot_spec, &robot);
@@ -79,8 +85,19 @@ fn serve(
     flip: f64,
     drop: f64,
 ) -> ExitCode {
+    // The log is opened here, before the emulator starts: the runtime writes no files.
+    let log: Option<Box<dyn Write + Send>> = match log {
+        Some(path) => match std::fs::File::create(&path) {
+            Ok(file) => Some(Box::new(file)),
+            Err(e) => {
+                eprintln!("armc emulate: cannot create the log {}: {e}", path.display());
+                return ExitCode::UsageOrIo;
+            }
+        },
+        None => None,
+    };
     let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED, twin };
-    let result = armc_runtime::serial::emulator::serve(robot, &options, &mut |port| {
+    let result = armc_runtime::serial::emulator::serve(robot, options, &mut |port| {
         println!("port: {port}");
         let _ = std::io::stdout().flush();
     });

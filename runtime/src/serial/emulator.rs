@@ -1,5 +1,6 @@
 //! `armc emulate`: the firmware's own state machine on this computer, behind a pseudo-terminal
 //! that opens like the robot's serial port. Ideal servos: the arm is where it is commanded.
+//! The frame log goes to a writer the caller opened: the emulator writes no file of its own.
 
 use crate::twin::rig::{motor_control, TwinMotors};
 use armc_fw_core::app::{App, Board};
@@ -8,12 +9,13 @@ use serialport::{SerialPort, TTYPort};
 use std::io::{self, Read, Write};
 use std::time::{Duration, Instant};
 
-#[derive(Clone, Debug, Default)]
+#[derive(Default)]
 pub struct Options {
     /// Where the arm stands at start (j1, j2, j3 in degrees); HOME by default.
     pub start_deg: Option<[f64; 3]>,
-    /// Record every frame, both ways, to this file.
-    pub log: Option<std::path::PathBuf>,
+    /// Record every frame, both ways, to this writer: a line per frame, the milliseconds since
+    /// the start, who sent it and its payload in hex (buffered, flushed after every loop).
+    pub log: Option<Box<dyn Write + Send>>,
     /// Probability that a byte on the link (either way) is flipped, and that one is dropped:
     /// a noisy cable, to test that corrupted frames are never executed.
     pub flip: f64,
@@ -91,7 +93,7 @@ struct PtyBoard {
     t0: Instant,
     inbox: Vec<u8>,
     pos: usize,
-    log: Option<io::BufWriter<std::fs::File>>,
+    log: Option<io::BufWriter<Box<dyn Write + Send>>>,
     log_rx: armc_fw_core::frame::Receiver,
     error: Option<io::Error>,
     twin: Option<TwinMotors>,
@@ -175,18 +177,16 @@ impl Board for PtyBoard {
     }
 }
 
-/// Serves until the process is killed (or the terminal fails). `ready` receives the path of the
-/// port to open, once it can be opened. The loop is the firmware's own (`armc_fw_core::app`).
-pub fn serve(robot: &Robot, options: &Options, ready: &mut dyn FnMut(&str)) -> io::Result<()> {
+/// Serves until the process is killed (or the terminal or the log fails). `ready` receives the
+/// path of the port to open, once it can be opened. The loop is the firmware's own
+/// (`armc_fw_core::app`).
+pub fn serve(robot: &Robot, options: Options, ready: &mut dyn FnMut(&str)) -> io::Result<()> {
     let (mut master, slave) = TTYPort::pair().map_err(io::Error::other)?;
     let path = slave.name().ok_or_else(|| io::Error::other("the pseudo-terminal has no name"))?;
     // Keep the far end open (never read it here), so the port survives a host that closes it.
     let _slave = slave;
     master.set_timeout(Duration::from_millis(1)).map_err(io::Error::other)?;
-    let log = match &options.log {
-        Some(p) => Some(io::BufWriter::new(std::fs::File::create(p)?)),
-        None => None,
-    };
+    let log = options.log.map(io::BufWriter::new);
     let start = options.start_deg.map(Joints::from).unwrap_or(robot.home.joints_deg);
     let wire = Wire { port: master, noise: Noise(options.seed | 1), flip: options.flip, drop: options.drop };
     // The twin's own clock starts with the board's: physics keeps pace with the wall clock.
