@@ -1,44 +1,18 @@
-//! The link: bytes per setpoint, the highest setpoint rate 115200 baud sustains, the
+//! The link: bytes per setpoint, the highest setpoint rate 115200 baud sustains, and the
 //! host-to-firmware round trip over a pseudo-terminal (a Heartbeat answered by an Ack, through
-//! the real frame codec and state machine), and the host's peak memory while it streams a
-//! one-hour program (`WAIT 3600s`) against a one-minute one (`WAIT 60s`) for the same time —
-//! flat, since setpoints are made from the plan as credit allows and a WAIT is one Dwell. Run
-//! with `cargo bench --bench serial`.
+//! the real frame codec and state machine). Run with `cargo bench --bench serial`. The host's
+//! peak memory while it streams is measured by a package of its own, which counts allocations:
+//! `cargo bench -p armc-bench-alloc` (benches/alloc/).
 
 use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
 use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
-use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_robot::Robot;
 use armc_runtime::serial::emulator::{serve, Options};
-use armc_runtime::serial::host;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::{Read, Write};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
-/// The system allocator, counting the bytes in use and their high-water mark.
-struct Counting;
-
-static IN_USE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = IN_USE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
     // Sizes, printed once: a full Setpoints frame as it goes on the wire.
@@ -57,7 +31,6 @@ fn main() {
         "115200 baud (8N1) sustains {rate:.0} setpoints/s; 100 setpoints/s use {:.1}% of it",
         100.0 / rate * 100.0
     );
-    streaming_memory();
     divan::main();
 }
 
@@ -71,36 +44,6 @@ fn emulator() -> String {
         });
     });
     rx.recv().unwrap()
-}
-
-/// The host's peak heap (above what was in use when it started) while it streams a program
-/// with a WAIT of `wait_s` for `streaming` of wall time, then is stopped as by Ctrl-C.
-fn peak_while_streaming(port: &str, wait_s: u32, streaming: Duration) -> (usize, f64) {
-    let src = format!("PROC main()\n  MOVJ JOINTS(10deg, 90deg, -90deg)\n  WAIT {wait_s}s\n  MOVJ HOME\nEND\n");
-    let file = SourceFile::new("wait.arm", src.as_str());
-    let compiled = compile(&file, &RobotChoice::default(), &eval::Options::default());
-    let plan = armc_planner::build::plan(compiled.motion_program().expect("the program checks"));
-    let stop = AtomicBool::new(false);
-    let base = IN_USE.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
-    let report = std::thread::scope(|s| {
-        s.spawn(|| {
-            std::thread::sleep(streaming);
-            stop.store(true, Ordering::SeqCst);
-        });
-        host::run(port, 115_200, &plan, &host::RunOptions::default(), &stop, &mut |_| {}).expect("the run starts")
-    });
-    let peak = PEAK.load(Ordering::Relaxed) - base;
-    (peak, report.duration_s)
-}
-
-fn streaming_memory() {
-    let port = emulator();
-    let streaming = Duration::from_secs(3);
-    for wait in [60, 3600, 86_400, 60] {
-        let (peak, ran) = peak_while_streaming(&port, wait, streaming);
-        eprintln!("host streaming `WAIT {wait}s` for {ran:.1} s: peak heap {:.1} KiB", peak as f64 / 1024.0);
-    }
 }
 
 /// One Heartbeat → Ack round trip through `armc emulate`'s server on a pseudo-terminal.

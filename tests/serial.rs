@@ -278,7 +278,7 @@ fn a_stalled_host_trips_the_firmware_watchdog_and_the_next_run_hears_of_it() {
                 braked = Some((stalled.elapsed(), Reason::from_u8(t.ended), t.state, t.fault));
                 return true;
             }
-            _ => {}
+            Reply::HelloAck { .. } | Reply::Ack { .. } | Reply::Telemetry(_) | Reply::TestSample(_) => {}
         }
         false
     });
@@ -453,7 +453,14 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 }
                 Command::Setpoints { first, count, .. } if first == accepted => accepted += count as u32,
                 Command::Dwell { first, ticks, .. } if first == accepted => accepted += ticks,
-                _ => {}
+                Command::Setpoints { .. }
+                | Command::Dwell { .. }
+                | Command::Test { .. }
+                | Command::Stop
+                | Command::Hold
+                | Command::Resume
+                | Command::ClearFault
+                | Command::Heartbeat => {}
             }
             if fake == Fake::StopsCrediting && accepted >= 32 {
                 credit_stopped.get_or_insert_with(Instant::now);
@@ -471,10 +478,12 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 Fake::ImpossibleJoints => [170_000, -30_000, 200_000],
                 Fake::NeverMoves | Fake::StopsCrediting | Fake::Holds | Fake::RefusesTheOrder => home,
             };
-            let state = match fake {
-                Fake::Holds if played >= 20 => State::Hold,
-                _ if played < accepted => State::Running,
-                _ => State::Idle,
+            let state = if fake == Fake::Holds && played >= 20 {
+                State::Hold
+            } else if played < accepted {
+                State::Running
+            } else {
+                State::Idle
             };
             let t = Telemetry {
                 state: state as u8,

@@ -68,6 +68,8 @@ fn open(html: &Path) -> Page_ {
 }
 
 /// Opens a page file with a URL query (`?aa=1`, …).
+// headless_chrome's Event has some 200 variants, of which the page's checks want four.
+#[allow(clippy::wildcard_enum_match_arm)]
 fn open_with(html: &Path, query: &str) -> Page_ {
     let browser = launch();
     let tab = browser.new_tab().expect("a tab");

@@ -44,7 +44,7 @@ fn derivative_maxima(robot: &Robot, curve: &Curve, len: f64) -> Option<([Reach; 
         Curve::Joint { .. } | Curve::Rest(_) => 1,
         Curve::JointQuintic { .. } => 16,
         Curve::TcpQuintic(_) => ((len / STEP_MM).ceil() as usize).max(12),
-        _ => ((len / STEP_MM).ceil() as usize).max(8),
+        Curve::Line { .. } | Curve::Arc { .. } => ((len / STEP_MM).ceil() as usize).max(8),
     };
     // Exact where the derivatives are constant (a joint-space line; the TCP on a line or an arc).
     let joint_margin = if matches!(curve, Curve::Joint { .. }) { 1.0 } else { MARGIN };

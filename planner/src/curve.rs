@@ -44,7 +44,7 @@ impl Curve {
                 [0, 1, 2].map(|k| c * (arc.radius * arc.u[k]) + sn * (arc.radius * arc.v[k]) + arc.center[k])
             }
             Curve::TcpQuintic(q) => q.at(s),
-            _ => return None,
+            Curve::Joint { .. } | Curve::JointQuintic { .. } | Curve::Rest(_) => return None,
         })
     }
 
@@ -57,7 +57,9 @@ impl Curve {
             }
             Curve::JointQuintic { coef, scale } => quintic(coef, s * (1.0 / scale)),
             Curve::Rest(c) => [0, 1, 2].map(|k| Jet::constant(c[k])),
-            _ => jet::actuated(robot, self.tcp(s).expect("a TCP-space curve")),
+            Curve::Line { .. } | Curve::Arc { .. } | Curve::TcpQuintic(_) => {
+                jet::actuated(robot, self.tcp(s).expect("a TCP-space curve"))
+            }
         }
     }
 

@@ -227,17 +227,17 @@ mod tests {
         let robot = Robot::default_robot();
         let m = motor();
         let caps = test_max_volts(&robot);
-        for k in 0..3 {
+        for (k, &cap) in caps.iter().enumerate() {
             let target = robot.motion.max_speed_deg_s[k].to_radians() * robot.motor.gear_ratio[k] * TEST_SPEED_FRACTION;
             // The free shaft at the cap settles at the target speed, unless the supply runs out first.
-            let (_, w) = steady_state(&m, caps[k]);
-            if caps[k] < robot.motor.supply_v {
+            let (_, w) = steady_state(&m, cap);
+            if cap < robot.motor.supply_v {
                 assert!((w - target).abs() < 1e-3 * target, "motor {k}: {w} rad/s vs {target}");
             } else {
                 assert!(w <= target);
             }
-            assert_eq!(volts_cap(&robot, k, TEST_SPEED_FRACTION), caps[k]);
-            assert!(volts_cap(&robot, k, 0.5 * TEST_SPEED_FRACTION) < caps[k] || caps[k] == robot.motor.supply_v);
+            assert_eq!(volts_cap(&robot, k, TEST_SPEED_FRACTION), cap);
+            assert!(volts_cap(&robot, k, 0.5 * TEST_SPEED_FRACTION) < cap || cap == robot.motor.supply_v);
         }
     }
 

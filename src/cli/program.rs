@@ -125,7 +125,7 @@ pub fn robot_or_exit(spec: &str) -> Result<armc_robot::Robot, ExitCode> {
     armc_robot::Robot::load(spec, None, &files::description_reader()).map_err(|e| {
         let status = match e {
             armc_robot::LoadError::Io { .. } => ExitCode::UsageOrIo,
-            _ => ExitCode::ProgramErrors,
+            armc_robot::LoadError::Invalid { .. } | armc_robot::LoadError::Unknown { .. } => ExitCode::ProgramErrors,
         };
         print_plain(&armc_lang::robot_diagnostic(&e, None));
         status

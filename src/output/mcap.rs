@@ -20,6 +20,9 @@ pub fn is_mcap(path: &std::path::Path) -> bool {
 }
 
 /// An MCAP error in words, with the I/O error under it (the crate's own text does not say it).
+// The mcap crate's error has 35 variants and gains more with the crate; only its I/O error needs
+// words of ours, every other one has the crate's own.
+#[allow(clippy::wildcard_enum_match_arm)]
 pub fn error_text(e: &McapError) -> String {
     match e {
         McapError::Io(io) => io.to_string(),
