@@ -51,7 +51,7 @@ pub fn compile_and_plan(source: &SourceFile, path: &Path, program: &ProgramOpts)
     };
     let c = compile(source, &choice, &eval::Options { max_steps: program.max_steps });
     let mut diagnostics = c.diagnostics.clone();
-    let plan = c.motion_program().map(armc_planner::plan::plan);
+    let plan = c.motion_program().map(armc_planner::build::plan);
     if let Some(p) = &plan {
         diagnostics.extend(p.diagnostics.iter().cloned());
         armc_lang::diag::sort(&mut diagnostics);
@@ -125,7 +125,7 @@ pub fn robot_or_exit(spec: &str) -> Result<armc_robot::Robot, ExitCode> {
     armc_robot::Robot::load(spec, None, &files::description_reader()).map_err(|e| {
         let status = match e {
             armc_robot::LoadError::Io { .. } => ExitCode::UsageOrIo,
-            _ => ExitCode::ProgramErrors,
+            armc_robot::LoadError::Invalid { .. } | armc_robot::LoadError::Unknown { .. } => ExitCode::ProgramErrors,
         };
         print_plain(&armc_lang::robot_diagnostic(&e, None));
         status

@@ -11,6 +11,7 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
+pub use super::mcap_schema::Kind;
 pub use mcap::McapError;
 
 /// Whether a path names an MCAP file: its extension is `mcap` (any case).
@@ -19,18 +20,14 @@ pub fn is_mcap(path: &std::path::Path) -> bool {
 }
 
 /// An MCAP error in words, with the I/O error under it (the crate's own text does not say it).
+// The mcap crate's error has 35 variants and gains more with the crate; only its I/O error needs
+// words of ours, every other one has the crate's own.
+#[allow(clippy::wildcard_enum_match_arm)]
 pub fn error_text(e: &McapError) -> String {
     match e {
         McapError::Io(io) => io.to_string(),
         other => other.to_string(),
     }
-}
-
-/// What the trace records: a run (with the twin beside it when mirrored) or a plan's samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    Run { mirror: bool },
-    Plan,
 }
 
 /// An MCAP trace being written.
