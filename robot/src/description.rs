@@ -6,6 +6,7 @@
 use crate::coords::Joints;
 use crate::kinematics::{Geometry, IkError, Point, ReachCheck};
 use crate::limits::{LimitBreak, Limits, LIMIT_TOLERANCE_DEG};
+pub use crate::section::{Controller, Home, Magnet, MotionLimits, Motor, Sensor};
 use crate::servo::{Coordinate, Servo};
 use serde::{Deserialize, Serialize};
 use std::format;
@@ -40,15 +41,16 @@ pub struct Robot {
     pub limits: Limits,
     pub home: Home,
     pub motion: MotionLimits,
-    pub servos: Vec<Servo>,
+    /// Servos 1–3: j1, j2, φ.
+    #[serde(deserialize_with = "three_servos")]
+    pub servos: [Servo; 3],
     pub motor: Motor,
     pub controller: Controller,
     pub twin: Twin,
-    /// The electromagnet at the tool (defaults: the built-in arm's, [`crate::builtin::MAGNET`]).
+    /// The electromagnet at the tool (defaults: the built-in arm's).
     #[serde(default)]
     pub magnet: Magnet,
-    /// How the twin's controllers read the joints (defaults: ideal encoders,
-    /// [`crate::builtin::SENSOR`]).
+    /// How the twin's controllers read the joints (defaults: the built-in arm's, ideal encoders).
     #[serde(default)]
     pub sensor: Sensor,
     /// Where the description's file is and how it was read, for the files it names; `None`
@@ -103,113 +105,14 @@ pub struct Twin {
     pub physics_hz: f64,
 }
 
-/// The electromagnet at the tool, as the twin models it: its face (a square, facing down from
-/// the TCP) pulls the first steel part in front of it with
-/// `holding_force_n · overlap / (1 + gap / falloff_mm)²` up to `reach_mm` away, where overlap is
-/// the share of the face over the part; a part on the face stays while the motion asks for less
-/// than that pull (along the face's normal) and less than `friction` times what is left of it
-/// (along the face).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Magnet {
-    /// Its mass, carried by the tool at the magnet's face (g).
-    pub mass_g: f64,
-    /// The pull on a steel part covering the whole face, at contact (N).
-    pub holding_force_n: f64,
-    /// The side of the face (mm).
-    pub face_mm: f64,
-    /// The gap at which the pull falls to a quarter (mm).
-    pub falloff_mm: f64,
-    /// Beyond this gap the magnet pulls nothing (mm).
-    pub reach_mm: f64,
-    /// Friction coefficient of a steel part on the face.
-    pub friction: f64,
-    /// The magnet's body above its face, for collisions: a block of the face's width (mm).
-    pub height_mm: f64,
-    /// A touch from above this deep at most is a pick or a place, not a collision; `armc check`
-    /// counts a part whose top is this close under the face at MAGNET ON as picked (mm).
-    pub touch_mm: f64,
-}
-
-impl Default for Magnet {
-    fn default() -> Magnet {
-        let m = crate::builtin::MAGNET;
-        Magnet {
-            mass_g: m.mass_g,
-            holding_force_n: m.holding_force_n,
-            face_mm: m.face_mm,
-            falloff_mm: m.falloff_mm,
-            reach_mm: m.reach_mm,
-            friction: m.friction,
-            height_mm: m.height_mm,
-            touch_mm: m.touch_mm,
-        }
-    }
-}
-
-/// The joint sensors as the twin's controllers read them: ideal encoders, or (with
-/// `potentiometer`) the servos' potentiometers — each reading the true angle plus Gaussian noise
-/// of `noise_deg` (standard deviation), drawn from a generator seeded by `seed` — through the
-/// firmware's exponential filter `y = filter_alpha·x + (1 − filter_alpha)·y′` at the controller's
-/// rate, the speed being the filtered angle's change over the period.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Sensor {
-    pub potentiometer: bool,
-    pub noise_deg: f64,
-    pub filter_alpha: f64,
-    pub seed: u64,
-}
-
-impl Default for Sensor {
-    fn default() -> Sensor {
-        let s = crate::builtin::SENSOR;
-        Sensor { potentiometer: s.potentiometer, noise_deg: s.noise_deg, filter_alpha: s.filter_alpha, seed: s.seed }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Home {
-    pub joints_deg: Joints,
-}
-
-/// Limits of the actuated coordinates (j1, j2, φ) and of the TCP.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MotionLimits {
-    pub max_speed_deg_s: [f64; 3],
-    pub max_accel_deg_s2: [f64; 3],
-    pub max_jerk_deg_s3: [f64; 3],
-    pub max_tcp_speed_mm_s: f64,
-    pub max_tcp_accel_mm_s2: f64,
-    pub max_tcp_jerk_mm_s3: f64,
-    pub following_error_deg: f64,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Motor {
-    pub resistance_ohm: f64,
-    pub back_emf_v_s_rad: f64,
-    pub viscous_friction: f64,
-    pub coulomb_friction_nm: f64,
-    pub inertia_kg_m2: f64,
-    pub supply_v: f64,
-    pub current_limit_a: f64,
-    pub gear_ratio: [f64; 3],
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Controller {
-    pub rate_hz: f64,
-    pub pi_b1: f64,
-    pub pi_b0: f64,
-    pub pi_a1: f64,
-    pub feedforward: f64,
-    /// The position loop's gain (1/s): speed reference = plan speed + gain · position error.
-    pub position_gain_per_s: f64,
+/// `[[servos]]`: three, one per actuated coordinate (a shorter or longer list is refused naming
+/// the field).
+fn three_servos<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[Servo; 3], D::Error> {
+    let servos = Vec::<Servo>::deserialize(d)?;
+    let n = servos.len();
+    <[Servo; 3]>::try_from(servos).map_err(|_| {
+        serde::de::Error::custom(format!("servos: there must be 3 servos, one per coordinate, not {n}"))
+    })
 }
 
 /// Why a description cannot be used.
@@ -415,9 +318,6 @@ impl Robot {
         positive("motion.max_tcp_accel_mm_s2", m.max_tcp_accel_mm_s2)?;
         positive("motion.max_tcp_jerk_mm_s3", m.max_tcp_jerk_mm_s3)?;
         positive("motion.following_error_deg", m.following_error_deg)?;
-        if self.servos.len() != 3 {
-            return Err(format!("servos: there must be 3 servos, one per coordinate, not {}", self.servos.len()));
-        }
         for (i, (s, want)) in self.servos.iter().zip([Coordinate::J1, Coordinate::J2, Coordinate::Phi]).enumerate() {
             let field = format!("servos[{i}]");
             if s.coordinate != want {

@@ -1,7 +1,8 @@
 //! The arm's model, shared by the host tools and the firmware: coordinates as types, the limit
 //! check, forward and inverse kinematics, the DH chain and path geometry — all `no_std`, without
-//! an allocator. The `std` feature (on by default) adds the robot description file: the TOML
-//! [`Robot`], its validation and the built-in descriptions.
+//! an allocator, and the robot description's sections as plain structs ([`section`], the default
+//! arm's in [`builtin`]). The `std` feature (on by default) adds the robot description file: the
+//! TOML [`Robot`], its validation and the built-in descriptions.
 //!
 //! Conventions:
 //! - Angles in degrees, lengths in millimetres, times in seconds.
@@ -24,6 +25,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod limits;
 mod math;
+pub mod section;
 pub mod servo;
 
 #[cfg(feature = "std")]
@@ -33,6 +35,8 @@ pub use coords::{Actuated, Joints};
 pub use kinematics::{Elbow, Geometry, IkError, Point, ReachCheck};
 pub use limits::{LimitBreak, Limits, LIMIT_TOLERANCE_DEG};
 pub use nalgebra;
+pub use builtin::BuiltIn;
+pub use section::{Controller, Home, Magnet, MotionLimits, Motor, Sensor};
 pub use servo::{Coordinate, Servo};
 
 #[cfg(feature = "std")]

@@ -88,6 +88,7 @@ proptest! {
 fn the_firmware_enforces_the_built_in_description() {
     let robot = Robot::default_robot();
     let cfg = Config::eezybot_mk2();
+    assert_eq!(cfg, Config::from(&armc_robot::BuiltIn::of(&robot)));
     assert_eq!(cfg.limits, robot.limits);
     assert_eq!(cfg.start_deg, robot.home.joints_deg);
     assert_eq!(cfg.servos.as_slice(), robot.servos.as_slice());

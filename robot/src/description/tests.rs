@@ -1,7 +1,7 @@
 //! The description's parsing, validation and built-ins.
 
 use super::*;
-use crate::builtin::EEZYBOT_MK2;
+use crate::builtin::{BuiltIn, EEZYBOT_MK2};
 
 fn fs() -> ReadText {
     Arc::new(|p: &Path| std::fs::read_to_string(p).map_err(|e| e.to_string()))
@@ -34,37 +34,45 @@ fn files_the_description_names_are_read_by_its_reader() {
 #[test]
 fn the_no_std_built_in_is_the_description_file() {
     let r = Robot::default_robot();
-    let b = EEZYBOT_MK2;
-    assert_eq!(b.name, r.name);
-    assert_eq!(b.geometry, r.geometry);
-    assert_eq!(b.limits, r.limits);
-    assert_eq!(b.home, r.home.joints_deg);
-    assert_eq!(b.max_speed_deg_s, r.motion.max_speed_deg_s);
-    assert_eq!(b.max_accel_deg_s2, r.motion.max_accel_deg_s2);
-    assert_eq!(b.following_error_deg, r.motion.following_error_deg);
-    assert_eq!(b.servos.as_slice(), r.servos.as_slice());
-    let m = crate::builtin::MAGNET;
-    assert_eq!(
-        [m.mass_g, m.holding_force_n, m.face_mm, m.falloff_mm, m.reach_mm, m.friction, m.height_mm, m.touch_mm],
-        [
-            r.magnet.mass_g,
-            r.magnet.holding_force_n,
-            r.magnet.face_mm,
-            r.magnet.falloff_mm,
-            r.magnet.reach_mm,
-            r.magnet.friction,
-            r.magnet.height_mm,
-            r.magnet.touch_mm
-        ]
-    );
+    // The whole built-in at once: a field added to a section is compared without being named.
+    assert_eq!(BuiltIn::of(&r), EEZYBOT_MK2);
     assert_eq!(r.magnet, Magnet::default(), "a description without [magnet] gets the built-in arm's");
-    let s = crate::builtin::SENSOR;
-    assert_eq!(
-        (s.potentiometer, s.noise_deg, s.filter_alpha, s.seed),
-        (r.sensor.potentiometer, r.sensor.noise_deg, r.sensor.filter_alpha, r.sensor.seed)
-    );
     assert_eq!(r.sensor, Sensor::default(), "a description without [sensor] gets the built-in arm's");
     assert!(!r.sensor.potentiometer, "the sensor model is off by default");
+}
+
+#[test]
+fn the_built_in_view_differs_where_the_description_does() {
+    let mut r = Robot::default_robot();
+    r.name = "other".into();
+    r.motor.gear_ratio[2] = 3.0;
+    let b = BuiltIn::of(&r);
+    assert_ne!(b, EEZYBOT_MK2);
+    assert_eq!(BuiltIn { name: "eezybot-mk2", motor: EEZYBOT_MK2.motor, ..b }, EEZYBOT_MK2);
+}
+
+#[test]
+fn sections_left_out_are_the_built_in_arms() {
+    let cut = |text: &str, section: &str| {
+        let start = text.find(section).unwrap();
+        let end = text[start + 1..].find("\n[").map_or(text.len(), |e| start + 1 + e + 1);
+        format!("{}{}", &text[..start], &text[end..])
+    };
+    let text = cut(&cut(BUILT_IN[0].1, "[magnet]"), "[sensor]");
+    assert!(!text.contains("[magnet]") && !text.contains("[sensor]") && text.contains("[twin]"));
+    let r = Robot::from_toml(&text, "x.toml").unwrap();
+    assert_eq!(BuiltIn::of(&r), EEZYBOT_MK2);
+}
+
+#[test]
+fn there_must_be_three_servos() {
+    let text = BUILT_IN[0].1;
+    // Without the third `[[servos]]` table (up to the blank line after it).
+    let third = text.rfind("[[servos]]").unwrap();
+    let rest = third + text[third..].find("\n\n").unwrap();
+    let two = format!("{}{}", &text[..third], &text[rest..]);
+    let e = Robot::from_toml(&two, "x.toml").unwrap_err().to_string();
+    assert!(e.contains("servos: there must be 3 servos, one per coordinate, not 2"), "{e}");
 }
 
 fn with(change: impl Fn(&mut Robot)) -> String {

@@ -10,7 +10,7 @@ pub mod link;
 use armc_fw_core::machine::Config;
 /// The longest robot name the protocol carries (bytes).
 pub use armc_fw_core::protocol::MAX_NAME;
-use armc_robot::{Actuated, Joints, Robot};
+use armc_robot::{BuiltIn, Joints, Robot};
 
 /// Refuses a description whose name the handshake cannot carry: no firmware could answer to it,
 /// and no host could recognise one built for it.
@@ -26,21 +26,10 @@ pub fn check_name(robot: &Robot) -> Result<(), String> {
     Ok(())
 }
 
-/// What the firmware enforces for a robot description (its limits, speeds, servos and name).
+/// What the firmware enforces for a robot description (its limits, speeds, servos and name),
+/// commanded at `start_deg` when it starts: what a board built for it would hold.
 pub fn firmware_config(robot: &Robot, start_deg: Joints) -> Config {
-    let mut name = [0u8; MAX_NAME];
-    let n = robot.name.len().min(MAX_NAME);
-    name[..n].copy_from_slice(&robot.name.as_bytes()[..n]);
-    Config {
-        limits: robot.limits,
-        max_speed_deg_s: Actuated::from(robot.motion.max_speed_deg_s),
-        max_accel_deg_s2: Actuated::from(robot.motion.max_accel_deg_s2),
-        following_error_deg: robot.motion.following_error_deg,
-        servos: [0, 1, 2].map(|k| robot.servos[k]),
-        name,
-        name_len: n as u8,
-        start_deg,
-    }
+    Config { start_deg, ..Config::from(&BuiltIn::of(robot)) }
 }
 
 #[cfg(test)]

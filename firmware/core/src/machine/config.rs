@@ -1,11 +1,11 @@
 //! What the firmware enforces and drives ([`Config`]), and the millidegree conversions.
 
 use crate::protocol::MAX_NAME;
-use armc_robot::builtin::EEZYBOT_MK2;
+use armc_robot::builtin::{BuiltIn, EEZYBOT_MK2};
+use armc_robot::{Actuated, Joints, Limits, Servo};
 
 // A board built for the default description must be able to say its name in a HelloAck.
-const _: () = assert!(EEZYBOT_MK2.name.len() <= crate::protocol::MAX_NAME);
-use armc_robot::{Actuated, Joints, Limits, Servo};
+const _: () = assert!(EEZYBOT_MK2.name.len() <= MAX_NAME);
 
 /// What the firmware enforces and drives: the robot's limits, speeds and accelerations, its
 /// servos' calibrations and its name.
@@ -29,24 +29,32 @@ pub struct Config {
     pub start_deg: Joints,
 }
 
-impl Config {
-    /// What a board built for the default description enforces: armc-robot's built-in
-    /// [`EEZYBOT_MK2`], which a host test pins to `robots/eezybot-mk2.toml`.
-    pub fn eezybot_mk2() -> Config {
-        let b = EEZYBOT_MK2;
+/// What a board built for a description enforces and drives: its limits, speeds and
+/// accelerations, following tolerance, servos and name (cut to [`MAX_NAME`] bytes: a host refuses
+/// a longer one), starting at HOME.
+impl From<&BuiltIn<'_>> for Config {
+    fn from(b: &BuiltIn<'_>) -> Config {
         let mut name = [0u8; MAX_NAME];
         let n = b.name.len().min(MAX_NAME);
         name[..n].copy_from_slice(&b.name.as_bytes()[..n]);
         Config {
             limits: b.limits,
-            max_speed_deg_s: b.max_speed_deg_s,
-            max_accel_deg_s2: b.max_accel_deg_s2,
-            following_error_deg: b.following_error_deg,
+            max_speed_deg_s: Actuated::from(b.motion.max_speed_deg_s),
+            max_accel_deg_s2: Actuated::from(b.motion.max_accel_deg_s2),
+            following_error_deg: b.motion.following_error_deg,
             servos: b.servos,
             name,
             name_len: n as u8,
-            start_deg: b.home,
+            start_deg: b.home.joints_deg,
         }
+    }
+}
+
+impl Config {
+    /// What a board built for the default description enforces: armc-robot's built-in
+    /// [`EEZYBOT_MK2`], which a host test pins to `robots/eezybot-mk2.toml`.
+    pub fn eezybot_mk2() -> Config {
+        Config::from(&EEZYBOT_MK2)
     }
 
     /// A digest of what the firmware enforces, so that a host can refuse a robot whose limits
