@@ -11,39 +11,24 @@ pub enum TestDrive {
     SpeedMradS(i16),
 }
 
-/// Why a motor test ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum TestEnd {
-    /// It goes on.
-    Running = 0,
-    /// Its time ran out.
-    Time = 1,
-    /// The joint came to the end of its travel: stopped where it can still brake inside its
-    /// limits.
-    Travel = 2,
-    /// The joint went faster than its speed limit.
-    Speed = 3,
-    /// Another command than a Heartbeat arrived.
-    Command = 4,
-    /// The link went silent (the watchdog).
-    Watchdog = 5,
-    /// A held joint lagged beyond the following tolerance (a fault latched).
-    Fault = 6,
-}
-
-impl TestEnd {
-    pub fn from_u8(v: u8) -> Option<TestEnd> {
-        Some(match v {
-            0 => TestEnd::Running,
-            1 => TestEnd::Time,
-            2 => TestEnd::Travel,
-            3 => TestEnd::Speed,
-            4 => TestEnd::Command,
-            5 => TestEnd::Watchdog,
-            6 => TestEnd::Fault,
-            _ => return None,
-        })
+wire_enum! {
+    /// Why a motor test ended.
+    pub enum TestEnd {
+        /// It goes on.
+        Running = 0,
+        /// Its time ran out.
+        Time = 1,
+        /// The joint came to the end of its travel: stopped where it can still brake inside its
+        /// limits.
+        Travel = 2,
+        /// The joint went faster than its speed limit.
+        Speed = 3,
+        /// Another command than a Heartbeat arrived.
+        Command = 4,
+        /// The link went silent (the watchdog).
+        Watchdog = 5,
+        /// A held joint lagged beyond the following tolerance (a fault latched).
+        Fault = 6,
     }
 }
 

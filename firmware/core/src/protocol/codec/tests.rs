@@ -1,6 +1,7 @@
 //! Round trips and refusals of the protocol's messages.
 
 use super::*;
+use crate::protocol::{TestEnd, CAP_MOTOR_TEST, NOT_MEASURED_MA, PROTOCOL_VERSION, TEST_MAX_MS};
 
 #[test]
 fn commands_round_trip() {
