@@ -19,18 +19,18 @@
 pub mod admission;
 mod config;
 mod motion;
+mod play;
+mod queue;
 pub mod test_mode;
 
 pub use config::{to_mdeg, Config};
 pub use motion::Motion;
 
 use crate::protocol::{
-    hello_version, Command, Reason, Reply, Setpoint, State, Telemetry, TestDrive, TestEnd, CAP_MOTOR_TEST,
-    MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
+    hello_version, Command, Reason, Reply, State, Telemetry, TestEnd, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
 };
 use armc_robot::{Actuated, Joints};
-use config::mdeg;
-use motion::{accel_within, bounds, brake_step, clamp, moved, next_scale, within, Cursor, Slot};
+use motion::{Cursor, Slot};
 use test_mode::{TestLimits, TestRun};
 
 /// The firmware's version, reported in the handshake.
@@ -105,31 +105,6 @@ impl Machine {
             test: None,
             test_end: TestEnd::Running,
         }
-    }
-
-    /// Builds that drive DC motors and measure their speed: motor tests are allowed, within
-    /// `limits` (the HelloAck says so).
-    pub fn enable_motor_test(&mut self, limits: TestLimits) {
-        self.motor_test = Some(limits);
-    }
-
-    /// What the build can do (HelloAck): [`CAP_MOTOR_TEST`].
-    pub fn capabilities(&self) -> u8 {
-        if self.motor_test.is_some() {
-            CAP_MOTOR_TEST
-        } else {
-            0
-        }
-    }
-
-    /// The motor test under way (state Test), if any.
-    pub fn test(&self) -> Option<&TestRun> {
-        self.test.as_ref()
-    }
-
-    /// How the last motor test ended (Running while one runs, or before any).
-    pub fn test_end(&self) -> TestEnd {
-        self.test_end
     }
 
     /// What it enforces.
@@ -256,20 +231,6 @@ impl Machine {
         }
     }
 
-    /// What playback is doing: Hold if requested, Dwell in a dwell, Running while setpoints
-    /// play or the arm still moves, else Idle.
-    fn playing_state(&self) -> State {
-        if self.hold {
-            return State::Hold;
-        }
-        match self.cursor.head_slot(&self.queue) {
-            Some(Slot::Dwell { .. }) => State::Dwell,
-            Some(Slot::Point { .. }) => State::Running,
-            None if self.motion.at_rest() => State::Idle,
-            None => State::Running,
-        }
-    }
-
     fn start_session(&mut self, session: u16) {
         self.previous = if self.started() { self.ended } else { Reason::None };
         self.ended = Reason::None;
@@ -293,58 +254,6 @@ impl Machine {
             previous: self.previous as u8,
             commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
             capabilities: self.capabilities(),
-        }
-    }
-
-    /// Ends the motor test: the arm brakes to rest from where the tested joint is measured.
-    fn end_test(&mut self, end: TestEnd) {
-        if self.test.take().is_some() {
-            self.test_end = end;
-            self.motion = test_mode::handed_over(&self.cfg, self.motion);
-            self.before = self.motion.position;
-            self.cursor.reset(self.motion.position);
-            self.state = State::Idle;
-            self.come_to_rest();
-        }
-    }
-
-    fn start_test(
-        &mut self,
-        session: u16,
-        motor: u8,
-        drive: TestDrive,
-        duration_ms: u16,
-        now_ms: u32,
-    ) -> Result<(), Reason> {
-        let Some(limits) = self.motor_test else { return Err(Reason::Unsupported) };
-        if !self.started() || session != self.session {
-            return Err(Reason::Session);
-        }
-        match self.state {
-            State::Fault => return Err(self.fault),
-            State::Idle if self.motion.at_rest() && self.cursor.len == 0 => {}
-            State::Idle | State::Running | State::Hold | State::Braking | State::Dwell | State::Test => {
-                return Err(Reason::Busy)
-            }
-        }
-        let run = test_mode::start(&self.cfg, &limits, self.motion, motor, drive, duration_ms, now_ms)
-            .ok_or(Reason::TestRefused)?;
-        self.test = Some(run);
-        self.test_end = TestEnd::Running;
-        self.state = State::Test;
-        Ok(())
-    }
-
-    /// Boards that measure, while a motor test runs (each tick): the tested coordinate is
-    /// commanded where it is measured (`position` °, `speed` °/s of the actuated coordinates),
-    /// and the test ends at its time, at the end of its travel or over its speed limit.
-    pub fn observe_test(&mut self, position: Actuated, speed: Actuated, now_ms: u32) {
-        let Some(run) = self.test else { return };
-        let k = run.motor;
-        let (m, end) = run.observe(&self.cfg, self.motion, position[k], speed[k], now_ms);
-        self.motion = m;
-        if end != TestEnd::Running {
-            self.end_test(end);
         }
     }
 
@@ -421,157 +330,6 @@ impl Machine {
             }
         }
         Some(Reply::Ack { seq, free: self.free() })
-    }
-
-    /// Whether a frame for ticks `first..end` may be queued now: Ok(true) to queue it, Ok(false)
-    /// for a retransmission of what is queued already (acknowledged, ignored), or the refusal.
-    fn may_queue(&mut self, session: u16, first: u32, end: u64, slots: usize) -> Result<bool, Reason> {
-        if !self.started() || session != self.session {
-            return Err(Reason::Session);
-        }
-        match self.state {
-            State::Fault => return Err(self.fault),
-            State::Braking | State::Test => return Err(Reason::Busy),
-            State::Idle | State::Running | State::Hold | State::Dwell => {}
-        }
-        let first = u64::from(first);
-        if end <= self.next_index && first < self.next_index {
-            return Ok(false);
-        }
-        if first != self.next_index {
-            return Err(Reason::Sequence);
-        }
-        if slots > usize::from(self.free()) {
-            self.latch(Reason::Overflow);
-            return Err(Reason::Overflow);
-        }
-        Ok(true)
-    }
-
-    fn refuse(&mut self, reason: Reason) -> Result<(), Reason> {
-        self.latch(reason);
-        Err(reason)
-    }
-
-    fn push(&mut self, slot: Slot) {
-        self.queue[(self.cursor.head + self.cursor.len) % QUEUE] = slot;
-        self.cursor.len += 1;
-    }
-
-    /// The queue is no longer empty: an Idle machine plays.
-    fn queued(&mut self, tail: Motion, end: u64) {
-        self.tail = tail;
-        self.next_index = end;
-        if self.state == State::Idle {
-            self.state = self.playing_state();
-        }
-    }
-
-    fn take_setpoints(
-        &mut self,
-        session: u16,
-        first: u32,
-        count: u8,
-        points: &[Setpoint; MAX_SETPOINTS_PER_FRAME],
-    ) -> Result<(), Reason> {
-        let count = usize::from(count).min(MAX_SETPOINTS_PER_FRAME);
-        let end = u64::from(first) + count as u64;
-        if count == 0 || !self.may_queue(session, first, end, count)? {
-            return Ok(());
-        }
-        // Check the whole frame before queueing any of it.
-        let mut tail = self.tail();
-        for p in &points[..count] {
-            match admission::admit_point(&self.cfg, tail, mdeg(p.joints_mdeg).actuated()) {
-                Ok(next) => tail = next,
-                Err(reason) => return self.refuse(reason),
-            }
-        }
-        for p in &points[..count] {
-            self.push(Slot::Point { position: mdeg(p.joints_mdeg).actuated(), magnet: p.magnet });
-        }
-        self.queued(tail, end);
-        Ok(())
-    }
-
-    fn take_dwell(&mut self, session: u16, first: u32, ticks: u32) -> Result<(), Reason> {
-        let end = u64::from(first) + u64::from(ticks);
-        if ticks == 0 || !self.may_queue(session, first, end, 1)? {
-            return Ok(());
-        }
-        match admission::admit_dwell(&self.cfg, self.tail()) {
-            Ok(tail) => {
-                self.push(Slot::Dwell { ticks });
-                self.queued(tail, end);
-                Ok(())
-            }
-            Err(reason) => self.refuse(reason),
-        }
-    }
-
-    /// Advances by one setpoint period (10 ms) at time `now_ms`.
-    pub fn tick(&mut self, now_ms: u32) {
-        // Signed difference: a frame stamped a little after this tick's nominal time is fresh,
-        // and the millisecond clock may wrap.
-        let silent = now_ms.wrapping_sub(self.last_frame_ms) as i32;
-        let watched = matches!(self.state, State::Running | State::Dwell | State::Test)
-            || (!self.motion.at_rest() && !matches!(self.state, State::Fault | State::Braking));
-        if watched && silent > WATCHDOG_MS as i32 {
-            self.ended = Reason::Watchdog;
-            self.end_test(TestEnd::Watchdog);
-            self.drop_queue();
-            self.state = State::Braking;
-        }
-        self.before = self.motion.position;
-        self.tick_ms = now_ms;
-        match self.state {
-            State::Fault | State::Braking => self.brake(),
-            State::Idle | State::Running | State::Hold | State::Dwell => self.play(),
-            // The tested coordinate is where it is measured (`observe_test`), the others at rest.
-            State::Test => {}
-        }
-    }
-
-    /// One tick of braking off the path; Braking ends in Idle at rest.
-    fn brake(&mut self) {
-        let b = bounds(&self.cfg.limits, self.motion.position);
-        let next = brake_step(self.motion, self.cfg.max_accel_deg_s2);
-        self.motion = if within(&b, next.position) { next } else { moved(self.motion, clamp(&b, next.position)) };
-        self.cursor.reset(self.motion.position);
-        if self.state == State::Braking && self.motion.at_rest() {
-            self.state = State::Idle;
-        }
-    }
-
-    /// One tick along the queued path at the time scale (1 when playing, lowered toward 0 by
-    /// Hold and raised back by Resume as fast as the acceleration limits allow).
-    fn play(&mut self) {
-        let amax = self.cfg.max_accel_deg_s2;
-        let target = if self.hold { 0.0 } else { 1.0 };
-        let tolerant = Actuated::from([0, 1, 2].map(|k| admission::accel_allowed(&self.cfg, k)));
-        let s = next_scale(self.cursor, &self.queue, self.motion, [amax, tolerant], self.scale, target);
-        let w = self.cursor.walk(&self.queue, s);
-        if w.ran_out && !accel_within(self.motion, w.position, amax) {
-            // The path ended while the arm moved faster than one tick of braking stops it: an
-            // underrun. Brake off the path from the commanded state.
-            self.ended = Reason::Underrun;
-            self.drop_queue();
-            self.state = State::Braking;
-            self.brake();
-            return;
-        }
-        let b = bounds(&self.cfg.limits, self.motion.position);
-        let position = if within(&b, w.position) { w.position } else { clamp(&b, w.position) };
-        self.motion = moved(self.motion, position);
-        self.cursor = w.cursor;
-        self.scale = s;
-        if self.cursor.len == 0 {
-            // The path is played out: what comes next is admitted against the commanded state,
-            // and so plays at full scale from it.
-            self.cursor.from = self.motion.position;
-            self.scale = 1.0;
-        }
-        self.state = self.playing_state();
     }
 
     /// The telemetry to send, with what the board measures (the commanded joints again on boards

@@ -13,8 +13,8 @@
 //! on a fault. The other coordinates stay at rest where they are commanded.
 
 use super::motion::{Motion, DT};
-use super::Config;
-use crate::protocol::{TestDrive, TestEnd, TEST_MAX_MS};
+use super::{Config, Machine};
+use crate::protocol::{Reason, State, TestDrive, TestEnd, CAP_MOTOR_TEST, TEST_MAX_MS};
 use armc_robot::{Actuated, Limits};
 
 /// The share of a joint's speed limit a capped step reaches at most.
@@ -173,4 +173,85 @@ pub fn handed_over(cfg: &Config, m: Motion) -> Motion {
         out.speed[k] = if out.speed[k].is_nan() { 0.0 } else { out.speed[k].clamp(-s, s) };
     }
     out
+}
+
+/// The machine's side of a motor test: allowed by the board, started from Idle at rest in the
+/// current session, fed with what is measured each tick, and ended (then braking to rest).
+impl Machine {
+    /// Builds that drive DC motors and measure their speed: motor tests are allowed, within
+    /// `limits` (the HelloAck says so).
+    pub fn enable_motor_test(&mut self, limits: TestLimits) {
+        self.motor_test = Some(limits);
+    }
+
+    /// What the build can do (HelloAck): [`CAP_MOTOR_TEST`].
+    pub fn capabilities(&self) -> u8 {
+        if self.motor_test.is_some() {
+            CAP_MOTOR_TEST
+        } else {
+            0
+        }
+    }
+
+    /// The motor test under way (state Test), if any.
+    pub fn test(&self) -> Option<&TestRun> {
+        self.test.as_ref()
+    }
+
+    /// How the last motor test ended (Running while one runs, or before any).
+    pub fn test_end(&self) -> TestEnd {
+        self.test_end
+    }
+
+    /// Ends the motor test: the arm brakes to rest from where the tested joint is measured.
+    pub(super) fn end_test(&mut self, end: TestEnd) {
+        if self.test.take().is_some() {
+            self.test_end = end;
+            self.motion = handed_over(&self.cfg, self.motion);
+            self.before = self.motion.position;
+            self.cursor.reset(self.motion.position);
+            self.state = State::Idle;
+            self.come_to_rest();
+        }
+    }
+
+    pub(super) fn start_test(
+        &mut self,
+        session: u16,
+        motor: u8,
+        drive: TestDrive,
+        duration_ms: u16,
+        now_ms: u32,
+    ) -> Result<(), Reason> {
+        let Some(limits) = self.motor_test else { return Err(Reason::Unsupported) };
+        if !self.started() || session != self.session {
+            return Err(Reason::Session);
+        }
+        match self.state {
+            State::Fault => return Err(self.fault),
+            State::Idle if self.motion.at_rest() && self.cursor.len == 0 => {}
+            State::Idle | State::Running | State::Hold | State::Braking | State::Dwell | State::Test => {
+                return Err(Reason::Busy)
+            }
+        }
+        let run = start(&self.cfg, &limits, self.motion, motor, drive, duration_ms, now_ms)
+            .ok_or(Reason::TestRefused)?;
+        self.test = Some(run);
+        self.test_end = TestEnd::Running;
+        self.state = State::Test;
+        Ok(())
+    }
+
+    /// Boards that measure, while a motor test runs (each tick): the tested coordinate is
+    /// commanded where it is measured (`position` °, `speed` °/s of the actuated coordinates),
+    /// and the test ends at its time, at the end of its travel or over its speed limit.
+    pub fn observe_test(&mut self, position: Actuated, speed: Actuated, now_ms: u32) {
+        let Some(run) = self.test else { return };
+        let k = run.motor;
+        let (m, end) = run.observe(&self.cfg, self.motion, position[k], speed[k], now_ms);
+        self.motion = m;
+        if end != TestEnd::Running {
+            self.end_test(end);
+        }
+    }
 }
