@@ -71,26 +71,37 @@ impl R<'_> {
 }
 
 impl Command {
+    /// Its type code.
+    fn code(&self) -> u8 {
+        match self {
+            Command::Hello { .. } => HELLO,
+            Command::Setpoints { .. } => SETPOINTS,
+            Command::Dwell { .. } => DWELL,
+            Command::Test { .. } => TEST,
+            Command::Stop => STOP,
+            Command::Hold => HOLD,
+            Command::Resume => RESUME,
+            Command::ClearFault => CLEAR_FAULT,
+            Command::Heartbeat => HEARTBEAT,
+        }
+    }
+
     /// Writes `[type, seq, body…]`; returns the length, or None if `out` is too small.
     pub fn encode(&self, seq: u8, out: &mut [u8]) -> Option<usize> {
         let mut w = W { out, n: 0 };
+        w.u8(self.code())?;
+        w.u8(seq)?;
         match self {
             Command::Hello { protocol, session } => {
-                w.u8(HELLO)?;
-                w.u8(seq)?;
                 w.u8(*protocol)?;
                 w.bytes(&session.to_le_bytes())?;
             }
             Command::Dwell { session, first, ticks } => {
-                w.u8(DWELL)?;
-                w.u8(seq)?;
                 w.bytes(&session.to_le_bytes())?;
                 w.bytes(&first.to_le_bytes())?;
                 w.bytes(&ticks.to_le_bytes())?;
             }
             Command::Setpoints { session, first, count, points } => {
-                w.u8(SETPOINTS)?;
-                w.u8(seq)?;
                 w.bytes(&session.to_le_bytes())?;
                 w.bytes(&first.to_le_bytes())?;
                 w.u8(*count)?;
@@ -102,8 +113,6 @@ impl Command {
                 }
             }
             Command::Test { session, motor, drive, duration_ms } => {
-                w.u8(TEST)?;
-                w.u8(seq)?;
                 w.bytes(&session.to_le_bytes())?;
                 w.u8(*motor)?;
                 let (mode, value) = match drive {
@@ -114,26 +123,8 @@ impl Command {
                 w.bytes(&value.to_le_bytes())?;
                 w.bytes(&duration_ms.to_le_bytes())?;
             }
-            Command::Stop => {
-                w.u8(STOP)?;
-                w.u8(seq)?;
-            }
-            Command::Hold => {
-                w.u8(HOLD)?;
-                w.u8(seq)?;
-            }
-            Command::Resume => {
-                w.u8(RESUME)?;
-                w.u8(seq)?;
-            }
-            Command::ClearFault => {
-                w.u8(CLEAR_FAULT)?;
-                w.u8(seq)?;
-            }
-            Command::Heartbeat => {
-                w.u8(HEARTBEAT)?;
-                w.u8(seq)?;
-            }
+            // Real-time commands: the type and the sequence number only.
+            Command::Stop | Command::Hold | Command::Resume | Command::ClearFault | Command::Heartbeat => {}
         }
         Some(w.n)
     }
@@ -205,8 +196,21 @@ pub fn hello_ack_versions(data: &[u8]) -> Option<(u8, [u8; 3])> {
 }
 
 impl Reply {
+    /// Its type code.
+    fn code(&self) -> u8 {
+        match self {
+            Reply::HelloAck { .. } => HELLO_ACK,
+            Reply::Ack { .. } => ACK,
+            Reply::Nak { .. } => NAK,
+            Reply::Telemetry(_) => TELEMETRY,
+            Reply::TestSample(_) => TEST_SAMPLE,
+        }
+    }
+
+    /// Writes `[type, body…]`; returns the length, or None if `out` is too small.
     pub fn encode(&self, out: &mut [u8]) -> Option<usize> {
         let mut w = W { out, n: 0 };
+        w.u8(self.code())?;
         match self {
             Reply::HelloAck {
                 protocol,
@@ -221,7 +225,6 @@ impl Reply {
                 commanded_mdeg,
                 capabilities,
             } => {
-                w.u8(HELLO_ACK)?;
                 w.u8(*protocol)?;
                 w.bytes(firmware)?;
                 w.u8(*name_len)?;
@@ -237,18 +240,15 @@ impl Reply {
                 w.u8(*capabilities)?;
             }
             Reply::Ack { seq, free } => {
-                w.u8(ACK)?;
                 w.u8(*seq)?;
                 w.bytes(&free.to_le_bytes())?;
             }
             Reply::Nak { seq, reason, detail } => {
-                w.u8(NAK)?;
                 w.u8(*seq)?;
                 w.u8(*reason as u8)?;
                 w.u8(*detail)?;
             }
             Reply::Telemetry(t) => {
-                w.u8(TELEMETRY)?;
                 w.u8(t.state)?;
                 w.u8(t.fault)?;
                 w.u8(t.ended)?;
@@ -264,7 +264,6 @@ impl Reply {
                 w.u8(u8::from(t.magnet))?;
             }
             Reply::TestSample(s) => {
-                w.u8(TEST_SAMPLE)?;
                 w.bytes(&s.session.to_le_bytes())?;
                 w.bytes(&s.t_ms.to_le_bytes())?;
                 w.u8(s.motor)?;
@@ -278,6 +277,7 @@ impl Reply {
         Some(w.n)
     }
 
+    /// Reads a reply; None for anything malformed.
     pub fn decode(data: &[u8]) -> Option<Reply> {
         let mut r = R { data, n: 0 };
         let reply = match r.u8()? {
