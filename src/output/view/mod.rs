@@ -3,7 +3,7 @@
 //! the plan sampled, what the twin did, the real arm of a recorded trace, the incidents.
 //!
 //! The data (`<script type="application/json" id="armc-data">`, every `<` written `\u003c`) is
-//! the page's contract (`viewer/viewer.js`). World frame z up, base at the origin; millimetres,
+//! the page's contract (`viewer/`, read by `main.js`). World frame z up, base at the origin; millimetres,
 //! degrees, seconds; quaternions `[x, y, z, w]`. A series holds `n` samples at t = k · `dt_s`
 //! from t = 0, flat (`joints_deg`: j1, j2, j3 of sample 0, then of sample 1, …), rounded to
 //! 0.01 mm and 0.001°.
