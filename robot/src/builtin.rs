@@ -6,7 +6,7 @@
 use crate::coords::Joints;
 use crate::kinematics::{Elbow, Geometry};
 use crate::limits::Limits;
-use crate::section::{Controller, Home, Magnet, Motor, MotionLimits, Sensor};
+use crate::section::{Controller, Home, Magnet, MotionLimits, Motor, Sensor};
 use crate::servo::{Coordinate, Servo};
 
 /// A robot description without its files: what a board built for one knows of it. The same

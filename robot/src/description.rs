@@ -110,9 +110,8 @@ pub struct Twin {
 fn three_servos<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[Servo; 3], D::Error> {
     let servos = Vec::<Servo>::deserialize(d)?;
     let n = servos.len();
-    <[Servo; 3]>::try_from(servos).map_err(|_| {
-        serde::de::Error::custom(format!("servos: there must be 3 servos, one per coordinate, not {n}"))
-    })
+    <[Servo; 3]>::try_from(servos)
+        .map_err(|_| serde::de::Error::custom(format!("servos: there must be 3 servos, one per coordinate, not {n}")))
 }
 
 /// Why a description cannot be used.

@@ -31,11 +31,11 @@ pub mod servo;
 #[cfg(feature = "std")]
 pub mod description;
 
+pub use builtin::BuiltIn;
 pub use coords::{Actuated, Joints};
 pub use kinematics::{Elbow, Geometry, IkError, Point, ReachCheck};
 pub use limits::{LimitBreak, Limits, LIMIT_TOLERANCE_DEG};
 pub use nalgebra;
-pub use builtin::BuiltIn;
 pub use section::{Controller, Home, Magnet, MotionLimits, Motor, Sensor};
 pub use servo::{Coordinate, Servo};
 

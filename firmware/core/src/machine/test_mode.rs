@@ -234,8 +234,8 @@ impl Machine {
                 return Err(Reason::Busy)
             }
         }
-        let run = start(&self.cfg, &limits, self.motion, motor, drive, duration_ms, now_ms)
-            .ok_or(Reason::TestRefused)?;
+        let run =
+            start(&self.cfg, &limits, self.motion, motor, drive, duration_ms, now_ms).ok_or(Reason::TestRefused)?;
         self.test = Some(run);
         self.test_end = TestEnd::Running;
         self.state = State::Test;
