@@ -117,3 +117,17 @@ pub const EEZYBOT_MK2: BuiltIn<'static> = BuiltIn {
     // no figures: the noise and the filter's weight are estimates, and the model is off.
     sensor: Sensor { potentiometer: false, noise_deg: 0.5, filter_alpha: 0.3, seed: 1 },
 };
+
+/// The built-in arm's magnet.
+impl Default for Magnet {
+    fn default() -> Magnet {
+        EEZYBOT_MK2.magnet
+    }
+}
+
+/// The built-in arm's sensors.
+impl Default for Sensor {
+    fn default() -> Sensor {
+        EEZYBOT_MK2.sensor
+    }
+}

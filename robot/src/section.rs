@@ -84,13 +84,6 @@ pub struct Magnet {
     pub touch_mm: f64,
 }
 
-/// The built-in arm's magnet.
-impl Default for Magnet {
-    fn default() -> Magnet {
-        crate::builtin::EEZYBOT_MK2.magnet
-    }
-}
-
 /// `[sensor]`: the joint sensors as the twin's controllers read them. Ideal encoders, or (with
 /// `potentiometer`) the servos' potentiometers — each reading the true angle plus Gaussian noise
 /// of `noise_deg` (standard deviation), drawn from a generator seeded by `seed` — through the
@@ -104,11 +97,4 @@ pub struct Sensor {
     pub noise_deg: f64,
     pub filter_alpha: f64,
     pub seed: u64,
-}
-
-/// The built-in arm's sensors.
-impl Default for Sensor {
-    fn default() -> Sensor {
-        crate::builtin::EEZYBOT_MK2.sensor
-    }
 }
