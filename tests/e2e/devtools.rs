@@ -312,9 +312,11 @@ impl Browser {
             let what = d["exception"]["description"].as_str().or(d["text"].as_str()).unwrap_or("?");
             return Err(format!("{js}: {what}"));
         }
-        match &r["result"]["value"] {
-            Value::String(s) => serde_json::from_str(s).map_err(|e| format!("{js}: {e}: {s}")),
-            other => Err(format!("{js}: no JSON value ({other}); the result: {}", r["result"])),
+        let value = &r["result"]["value"];
+        if let Value::String(s) = value {
+            serde_json::from_str(s).map_err(|e| format!("{js}: {e}: {s}"))
+        } else {
+            Err(format!("{js}: no JSON value ({value}); the result: {}", r["result"]))
         }
     }
 
