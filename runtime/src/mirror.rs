@@ -19,7 +19,6 @@ use crate::report::MirrorGap;
 use crate::serial::host::stream::{tick_time, ticks_of, TICK_S};
 use crate::twin::rig::TwinRig;
 use crate::twin::sim::SETTLE_S;
-use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{
     Command, Reason, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION, SETPOINT_PERIOD_MS,
 };
@@ -98,7 +97,7 @@ impl Mirror {
             let mut points = [Setpoint::default(); MAX_SETPOINTS_PER_FRAME];
             for (i, p) in points.iter_mut().take(count).enumerate() {
                 let s = self.plan.sample(tick_time(&self.plan, (self.sent + i) as u32));
-                *p = Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet };
+                *p = crate::serial::setpoint(&s);
             }
             let first = self.sent as u32;
             self.rig.send(&Command::Setpoints { session: SESSION, first, count: count as u8, points });

@@ -8,7 +8,7 @@
 
 use crate::common;
 use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
-use armc_fw_core::machine::{to_mdeg, Config};
+use armc_fw_core::machine::Config;
 use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME, PROTOCOL_VERSION};
 use armc_planner::plan::Plan;
 use armc_robot::{Joints, Robot};
@@ -139,10 +139,7 @@ fn mirror_against(args: &[&str], plan: &Plan) -> Mirrored {
     let mut host = Host::open(&emu.port);
     let session = 0x51;
     host.handshake(session);
-    let points: Vec<Setpoint> = plan
-        .samples(0.01)
-        .map(|s| Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet })
-        .collect();
+    let points: Vec<Setpoint> = plan.samples(0.01).map(|s| armc_runtime::serial::setpoint(&s)).collect();
     let robot = Robot::default_robot();
     let mut mirror = Mirror::new(&robot, plan).unwrap();
     let (mut sent, mut played, mut lag_deg, mut settled, mut fault) = (0, 0, 0.0f64, 0, 0);

@@ -21,10 +21,7 @@ fn nominal_run(plan: &Plan, ticks: usize) -> Vec<Joints> {
     let robot = &plan.robot;
     let mut rig = TwinRig::new(robot).unwrap();
     rig.send(&Command::Hello { protocol: PROTOCOL_VERSION, session: 7 });
-    let points: Vec<Setpoint> = plan
-        .samples(0.01)
-        .map(|s| Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet })
-        .collect();
+    let points: Vec<Setpoint> = plan.samples(0.01).map(|s| crate::serial::setpoint(&s)).collect();
     let mut sent = 0;
     let mut send_upto = |rig: &mut TwinRig, upto: usize| {
         while sent < upto.min(points.len()) {

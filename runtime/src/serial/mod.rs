@@ -7,9 +7,11 @@ pub mod emulator;
 pub mod host;
 pub mod link;
 
-use armc_fw_core::machine::Config;
+use armc_fw_core::machine::{to_mdeg, Config};
+use armc_fw_core::protocol::Setpoint;
 /// The longest robot name the protocol carries (bytes).
 pub use armc_fw_core::protocol::MAX_NAME;
+use armc_planner::plan::Sample;
 use armc_robot::{BuiltIn, Joints, Robot};
 
 /// Refuses a description whose name the handshake cannot carry: no firmware could answer to it,
@@ -24,6 +26,12 @@ pub fn check_name(robot: &Robot) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// The setpoint the firmware is sent for a sample of the plan: the one mapping from what the plan
+/// commands (joints and outputs) to the wire, for the stream, the mirror and their tests.
+pub fn setpoint(s: &Sample) -> Setpoint {
+    Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet }
 }
 
 /// What the firmware enforces for a robot description (its limits, speeds, servos and name),

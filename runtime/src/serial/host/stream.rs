@@ -4,7 +4,6 @@
 //! retransmission. Nothing here grows with the program's duration: setpoints are made from the
 //! plan as credit allows (`Plan::sample`), and only the unacknowledged ones are kept.
 
-use armc_fw_core::machine::to_mdeg;
 use armc_fw_core::protocol::{Command, Setpoint, MAX_SETPOINTS_PER_FRAME, SETPOINT_PERIOD_MS};
 use armc_planner::plan::Plan;
 use armc_robot::Joints;
@@ -168,7 +167,7 @@ impl Iterator for Items<'_, '_> {
             }
             let s = leg.plan.sample(leg.time(self.k));
             self.k += 1;
-            let sp = Setpoint { joints_mdeg: s.joints.to_array().map(to_mdeg), magnet: s.magnet };
+            let sp = crate::serial::setpoint(&s);
             return Some((index, Item::Point(sp)));
         }
     }
@@ -327,6 +326,7 @@ impl<'s, 'a> Outbox<'s, 'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use armc_fw_core::machine::to_mdeg;
     use armc_lang::{compile, eval, RobotChoice, SourceFile};
 
     fn planned(src: &str) -> Plan {
