@@ -98,7 +98,7 @@ fn segments_of(
                 let bound = bounds::limits(robot, &curve, len, &caps, bounds::KEEP_MOVE, f64::INFINITY)
                     .unwrap_or(bounds::Bound { lim: Limits { v: 1.0, a: 1.0, j: 1.0 }, v_programmed: 1.0, v_tcp: 1.0 });
                 let lim = bound.lim;
-                let tcp = tcp_move(kind);
+                let tcp = kind.is_tcp_move();
                 if tcp && lim.v < bound.v_programmed * (1.0 - 1e-9) && warned_w303.insert(m.span.start) {
                     diagnostics.push(slowed(cmd, m.span, lim.v, &curve, bound.v_tcp));
                 }
@@ -113,14 +113,6 @@ fn segments_of(
         blends.push(blend);
     }
     (segments, bodies, blends)
-}
-
-/// Whether a segment of this kind moves the TCP along a path with a V (MOVL, MOVC).
-fn tcp_move(kind: SegmentKind) -> bool {
-    match kind {
-        SegmentKind::Movl | SegmentKind::Movc => true,
-        SegmentKind::Movj | SegmentKind::Wait | SegmentKind::Magnet | SegmentKind::Print => false,
-    }
 }
 
 /// A move's segment, not yet placed in time and with no pieces yet.
@@ -266,7 +258,7 @@ END
 
     #[test]
     fn only_movl_and_movc_have_a_tcp_speed() {
-        assert!(tcp_move(SegmentKind::Movl) && tcp_move(SegmentKind::Movc));
-        assert!(!tcp_move(SegmentKind::Movj) && !tcp_move(SegmentKind::Wait));
+        assert!(SegmentKind::Movl.is_tcp_move() && SegmentKind::Movc.is_tcp_move());
+        assert!(!SegmentKind::Movj.is_tcp_move() && !SegmentKind::Wait.is_tcp_move());
     }
 }

@@ -8,21 +8,13 @@
 //! (the corners were judged one by one) is played with a stop at every target instead.
 
 use crate::moves::Body;
-use crate::plan::{Piece, Segment, SegmentKind};
+use crate::plan::{Piece, Segment};
 use crate::profile::{Limits, Profile};
 use crate::speeds::{junction_speeds, Item};
 use armc_lang::span::Span;
 
 /// Pieces in a row whose limits differ by less than this ratio share one profile.
 const SIMILAR: f64 = 0.8;
-
-/// Whether the arm comes to rest for a segment of this kind, ending the chain before it.
-fn rests(kind: SegmentKind) -> bool {
-    match kind {
-        SegmentKind::Wait | SegmentKind::Magnet => true,
-        SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Print => false,
-    }
-}
 
 /// Puts each move's body after its corner (`bodies`, by segment), runs one speed profile along
 /// each chain of pieces joined by corners, and places every segment in time. `originals`: each
@@ -46,7 +38,7 @@ pub(crate) fn time(segments: &mut [Segment], bodies: Vec<Option<Body>>, original
             }
             chain.push((i, k));
         }
-        if rests(segments[i].kind) && !chain.is_empty() {
+        if segments[i].kind.rests() && !chain.is_empty() {
             profile_chain(segments, &chain, originals, &mut stopped);
             chain.clear();
         }
@@ -168,6 +160,7 @@ mod tests {
     use super::*;
     use crate::bounds::Caps;
     use crate::curve::Curve;
+    use crate::plan::SegmentKind;
     use armc_robot::Joints;
 
     const LIM: Limits = Limits { v: 100.0, a: 1000.0, j: 10000.0 };
@@ -316,7 +309,7 @@ mod tests {
 
     #[test]
     fn a_wait_or_a_magnet_ends_a_chain_and_a_print_does_not() {
-        assert!(rests(SegmentKind::Wait) && rests(SegmentKind::Magnet));
-        assert!(!rests(SegmentKind::Print) && !rests(SegmentKind::Movj));
+        assert!(SegmentKind::Wait.rests() && SegmentKind::Magnet.rests());
+        assert!(!SegmentKind::Print.rests() && !SegmentKind::Movj.rests());
     }
 }

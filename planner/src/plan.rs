@@ -21,52 +21,66 @@ pub enum SegmentKind {
     Print,
 }
 
+/// What a kind of segment is, one row per kind in [`SegmentKind::class`]: a new kind is one row.
+struct Class {
+    name: &'static str,
+    moves: bool,
+    tcp: bool,
+    shown: bool,
+    rests: bool,
+    dwell: bool,
+    magnet: bool,
+}
+
 impl SegmentKind {
-    pub fn name(self) -> &'static str {
+    const fn class(self) -> Class {
+        /// Nothing: each row says what its kind is.
+        const NO: Class =
+            Class { name: "", moves: false, tcp: false, shown: false, rests: false, dwell: false, magnet: false };
         match self {
-            SegmentKind::Movj => "movj",
-            SegmentKind::Movl => "movl",
-            SegmentKind::Movc => "movc",
-            SegmentKind::Wait => "wait",
-            SegmentKind::Magnet => "magnet",
-            SegmentKind::Print => "print",
+            SegmentKind::Movj => Class { name: "movj", moves: true, shown: true, ..NO },
+            SegmentKind::Movl => Class { name: "movl", moves: true, tcp: true, shown: true, ..NO },
+            SegmentKind::Movc => Class { name: "movc", moves: true, tcp: true, shown: true, ..NO },
+            SegmentKind::Wait => Class { name: "wait", shown: true, rests: true, dwell: true, ..NO },
+            SegmentKind::Magnet => Class { name: "magnet", shown: true, rests: true, magnet: true, ..NO },
+            SegmentKind::Print => Class { name: "print", ..NO },
         }
+    }
+
+    pub fn name(self) -> &'static str {
+        self.class().name
     }
 
     /// A MOVJ, MOVL or MOVC: the arm follows a path.
     pub fn is_move(self) -> bool {
-        match self {
-            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc => true,
-            SegmentKind::Wait | SegmentKind::Magnet | SegmentKind::Print => false,
-        }
+        self.class().moves
+    }
+
+    /// A move of the TCP along a path with a V (MOVL, MOVC).
+    pub fn is_tcp_move(self) -> bool {
+        self.class().tcp
     }
 
     /// One of the program's motions as runs count them and the plan's outputs show them: every
     /// kind but a PRINT (a text said on the way, which moves nothing and takes no time). A WAIT
     /// and a MAGNET are shown: they execute for their time, and their line is the one running.
     pub fn is_shown(self) -> bool {
-        match self {
-            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Wait | SegmentKind::Magnet => true,
-            SegmentKind::Print => false,
-        }
+        self.class().shown
+    }
+
+    /// The arm comes to rest for it (a WAIT, a MAGNET), ending the chain of blended moves before it.
+    pub fn rests(self) -> bool {
+        self.class().rests
     }
 
     /// A MAGNET: the segment that switches the magnet (on or off, as its `magnet` says).
     pub fn switches_magnet(self) -> bool {
-        match self {
-            SegmentKind::Magnet => true,
-            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Wait | SegmentKind::Print => false,
-        }
+        self.class().magnet
     }
 
     /// A WAIT: the arm dwells at rest for the segment's time.
     pub fn is_dwell(self) -> bool {
-        match self {
-            SegmentKind::Wait => true,
-            SegmentKind::Movj | SegmentKind::Movl | SegmentKind::Movc | SegmentKind::Magnet | SegmentKind::Print => {
-                false
-            }
-        }
+        self.class().dwell
     }
 }
 
