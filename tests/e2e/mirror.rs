@@ -99,6 +99,7 @@ fn the_weak_motor_fixture_differs_from_the_default_only_physically() {
     );
     // And its twin is the default's but for the model's path (the fixture sits elsewhere).
     assert_eq!(weak.controller, default.controller);
+    assert_eq!((weak.magnet, weak.sensor), (default.magnet, default.sensor), "left out: the default's");
     assert_eq!(armc_robot::description::Twin { model: default.twin.model.clone(), ..weak.twin.clone() }, default.twin);
     let home = default.home.joints_deg;
     assert_eq!(
