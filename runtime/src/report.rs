@@ -145,8 +145,13 @@ pub struct SimRun {
 pub struct SerialRun {
     /// Setpoints streamed, the move to HOME included.
     pub setpoints: usize,
+    /// Ticks the robot reported having played (of `setpoints`), as it said last.
+    pub played: usize,
     /// The robot stood elsewhere and was moved to HOME first.
     pub brought_home: bool,
+    /// The magnet as the robot reported it before anything moved (protocol 5): on, a part the
+    /// last run held may still hang on it.
+    pub magnet_at_start: Option<bool>,
     /// Frames the host dropped as corrupted, and frames it sent again.
     pub dropped: u32,
     pub retransmitted: u32,

@@ -168,7 +168,7 @@ pub enum Command {
     },
     /// Run a program: on the digital twin (--sim), or on the robot over serial (--port).
     #[command(
-        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: on the twin, a following error (the arm could not follow the plan), a\ncollision, an incident to a part (nothing picked, dropped, lost, slipped, pushed, knocked over)\nor a goal of the scene not met; on the robot, a refusal (another robot or protocol version, a\nlatched fault without --clear-fault), a firmware fault, the arm off the plan or outside its\nlimits, no progress for 500 ms, a lost link or Ctrl-C; the robot is told to stop first."
+        after_help = "Exit status: 0 the run completed, 1 the program has errors, 2 usage or I/O error,\n3 execution fault: on the twin, a following error (the arm could not follow the plan), a\ncollision, an incident to a part (nothing picked, dropped, lost, slipped, pushed, knocked over)\nor a goal of the scene not met; on the robot, a refusal (another robot or protocol version, a\nlatched fault without --clear-fault, the magnet on before a program that starts with it off\nwithout --release-part or --keep-magnet), a firmware fault, the arm off the plan or outside its\nlimits, no progress for 500 ms, a lost link or Ctrl-C; the robot is told to stop first."
     )]
     Run {
         /// The .arm file to run.
@@ -188,6 +188,16 @@ pub enum Command {
         /// refused with exit status 3.
         #[arg(long, requires = "port", conflicts_with = "sim")]
         clear_fault: bool,
+        /// If the robot's magnet is on before the run (a part held when the last run stopped):
+        /// switch it off where the arm stands, after saying so — the part falls there — then move
+        /// to HOME (with --port). Without this or --keep-magnet such a run is refused, exit 3,
+        /// unless the program's first magnet statement is MAGNET ON before its first move.
+        #[arg(long, requires = "port", conflicts_with_all = ["sim", "keep_magnet"])]
+        release_part: bool,
+        /// If the robot's magnet is on before the run: keep it on while moving to HOME and until
+        /// the program's first magnet statement, which decides (with --port).
+        #[arg(long, requires = "port", conflicts_with = "sim")]
+        keep_magnet: bool,
         /// Run the digital twin in lockstep beside the robot, fed the same setpoints, and report
         /// the gap between them per joint (largest and RMS: on the progress line, in the summary,
         /// and as twin and gap columns in the trace) — how far to trust the twin (with --port).

@@ -16,6 +16,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PortOpts {
     pub clear_fault: bool,
+    /// `--release-part` / `--keep-magnet`: what to do with a magnet on before the run.
+    pub release_part: bool,
+    pub keep_magnet: bool,
     pub mirror: bool,
 }
 
@@ -65,7 +68,12 @@ pub fn run_port(
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     let bar = progress_bar("robot", 1);
-    let host_opts = host::RunOptions { clear_fault: opts.clear_fault };
+    let magnet = match (opts.release_part, opts.keep_magnet) {
+        (true, _) => host::HeldMagnet::Release,
+        (false, true) => host::HeldMagnet::Keep,
+        (false, false) => host::HeldMagnet::Refuse,
+    };
+    let host_opts = host::RunOptions { clear_fault: opts.clear_fault, magnet };
     let mut trouble_told = false;
     let result = host::run(port, baud, &plan, &host_opts, &STOP, &mut |e| match e {
         Event::Note(t) => say(&bar, &format!("armc run: {t}")),
@@ -131,7 +139,13 @@ pub fn run_port(
     let j = report.final_joints_deg;
     let e = report.max_tracking_error_deg;
     let link = report.serial().cloned().unwrap_or_default();
-    println!("{} on the robot at {port}: {:.2} s, {} ticks", path.display(), report.duration_s, link.setpoints);
+    println!(
+        "{} on the robot at {port}: {:.2} s, {} of {} ticks played",
+        path.display(),
+        report.duration_s,
+        link.played,
+        link.setpoints
+    );
     println!("  max tracking error j1 {:.2}°, j2 {:.2}°, j3 {:.2}°", e[0], e[1], e[2]);
     println!("  final joints       {:.2}°, {:.2}°, {:.2}°", j[0], j[1], j[2]);
     if let Some(g) = &report.mirror {
@@ -146,7 +160,7 @@ pub fn run_port(
             ExitCode::Success
         }
         Some(f) => {
-            println!("  FAULT");
+            println!("  {}", armc::output::run::verdict_text(&report));
             eprintln!("armc run: {} at t = {:.2} s: {}", f.kind.describe(), f.at_s, f.message);
             ExitCode::ExecutionFault
         }

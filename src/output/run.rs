@@ -1,10 +1,11 @@
 //! What `armc run` writes: the summary JSON and the trace CSV (cli.md), for either backend.
 
 use armc_robot::Joints;
-use armc_runtime::report::{Backend, Incident, MirrorGap, RunReport, TraceRow};
+use armc_runtime::report::{Backend, FaultKind, Incident, MirrorGap, RunReport, TraceRow};
 use serde_json::{json, Value};
 
-/// The summary JSON of cli.md. The serial backend adds `brought_home`; `mirror` is the gap to
+/// The summary JSON of cli.md. The serial backend adds `brought_home` and `magnet_at_start`
+/// (`"on"`/`"off"`: the magnet as the robot reported it before the run); `mirror` is the gap to
 /// the twin beside the real arm (`run --port --mirror`), null for every other run.
 pub fn summary_json(r: &RunReport) -> Value {
     let mut v = json!({
@@ -23,6 +24,7 @@ pub fn summary_json(r: &RunReport) -> Value {
     match &r.backend {
         Backend::Serial(s) => {
             v["brought_home"] = json!(s.brought_home);
+            v["magnet_at_start"] = json!(s.magnet_at_start.map(|on| if on { "on" } else { "off" }));
         }
         Backend::Sim(_) => {}
     }
@@ -45,14 +47,17 @@ pub fn incident_text(i: &Incident) -> String {
     format!("  {:<18} t = {:.2} s{line}: {}", i.kind.as_str().replace('_', " "), i.t_s, i.message)
 }
 
-/// The printed summary's last line: `ok`, `FAULT` (the run stopped), or what else failed it:
+/// The printed summary's last line: `ok`, `STOPPED` (the user stopped it), `FAULT` (a fault
+/// stopped it), or what else failed it:
 /// `NOT OK: 2 incidents, goals met 3 of 4`.
 pub fn verdict_text(r: &RunReport) -> String {
     if r.ok() {
         return "ok".into();
     }
-    if r.fault.is_some() {
-        return "FAULT".into();
+    match &r.fault {
+        Some(f) if matches!(f.kind, FaultKind::StopRequested) => return "STOPPED".into(),
+        Some(_) => return "FAULT".into(),
+        None => {}
     }
     let mut why = Vec::new();
     match r.incidents.len() {

@@ -176,10 +176,11 @@ pub fn away_and_moving(group: &str) -> PathBuf {
 }
 
 /// `armc` (run from the workspace root) in the background, its stderr read line by line as it
-/// comes, so that a test can wait for what it says.
+/// comes, so that a test can wait for what it says, and its stdout kept whole.
 pub struct Background {
     pub child: std::process::Child,
     lines: std::sync::mpsc::Receiver<String>,
+    out: Option<std::thread::JoinHandle<String>>,
     pub err: String,
 }
 
@@ -190,10 +191,12 @@ impl Background {
             .args(args)
             .current_dir(root())
             .env("NO_COLOR", "1")
-            .stdout(std::process::Stdio::null())
+            .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()
             .expect("armc starts");
+        let stdout = child.stdout.take().unwrap();
+        let out = Some(std::thread::spawn(move || std::io::read_to_string(stdout).unwrap_or_default()));
         let (tx, lines) = std::sync::mpsc::channel();
         let err = std::io::BufReader::new(child.stderr.take().unwrap());
         std::thread::spawn(move || {
@@ -203,7 +206,7 @@ impl Background {
                 }
             }
         });
-        Background { child, lines, err: String::new() }
+        Background { child, lines, out, err: String::new() }
     }
 
     /// Waits until a line of stderr contains `text`, for up to `within`; whether one did.
@@ -223,6 +226,14 @@ impl Background {
                 Err(_) => return false,
             }
         }
+    }
+
+    /// [`Background::finish`], and all its stdout too.
+    pub fn finish_with_out(mut self, within: std::time::Duration) -> (std::process::ExitStatus, String, String) {
+        let out = self.out.take();
+        let (status, err) = self.finish(within);
+        // It has ended: its stdout is closed.
+        (status, err, out.and_then(|h| h.join().ok()).unwrap_or_default())
     }
 
     /// Waits for the process to end, for up to `within` (then kills it and fails): its status and

@@ -75,6 +75,7 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
                 "final_joints_deg",
                 "goals",
                 "incidents",
+                "magnet_at_start",
                 "max_tcp_error_mm",
                 "max_tracking_error_deg",
                 "mirror",
@@ -84,6 +85,7 @@ fn every_example_runs_through_the_emulator_and_ends_where_the_plan_does() {
             ],
             "{f}: the summary's keys (cli.md)"
         );
+        assert_eq!(s["magnet_at_start"], "off", "{f}: a fresh emulator's magnet");
         assert!(s["max_tcp_error_mm"].is_null() && s["parts"].as_array().unwrap().is_empty());
         let end: Vec<f64> = s["final_joints_deg"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
         for (a, b) in end.iter().zip(plan_end(&f)) {
@@ -231,7 +233,7 @@ fn ctrl_c_stops_the_robot_and_exits_3() {
     run.interrupt();
     let (status, err) = run.finish(Duration::from_secs(30));
     assert_eq!(status.code(), Some(3), "{err}");
-    assert!(err.contains("Ctrl-C") && err.contains("told to stop"), "{err}");
+    assert!(err.contains("stopped by Ctrl-C at tick") && err.contains("the magnet is off"), "{err}");
 }
 
 /// Reads replies from `port` for up to `within`, until `done` says so; returns whether it did.
@@ -455,6 +457,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                             previous: 0,
                             commanded_mdeg: home,
                             capabilities: 0,
+                            magnet: 0,
                         },
                     );
                     continue;
@@ -777,4 +780,136 @@ fn a_run_on_the_robot_is_plotted_from_its_reports() {
     let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--plot", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!bad.exists());
+}
+
+/// The payloads `who` ("host" or "firmware") sent after the first `from` lines of the emulator's
+/// frame log (`<ms> <who> <hex>` a line); and the log's length in lines.
+fn logged(log: &std::path::Path, from: usize, who: &str) -> (Vec<Vec<u8>>, usize) {
+    let text = std::fs::read_to_string(log).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let payloads = lines[from.min(lines.len())..]
+        .iter()
+        .filter_map(|line| {
+            let mut parts = line.split(' ');
+            let (Some(_), Some(w), Some(hex)) = (parts.next(), parts.next(), parts.next()) else { return None };
+            (w == who)
+                .then(|| (0..hex.len() / 2).map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap()).collect())
+        })
+        .collect();
+    (payloads, lines.len())
+}
+
+/// The ticks (joints in millidegrees, magnet) the host sent after the log's first `from` lines
+/// (a Dwell as its ticks); and the log's length.
+fn logged_setpoints(log: &std::path::Path, from: usize) -> (Vec<([i32; 3], bool)>, usize) {
+    use armc_fw_core::protocol::Command as Cmd;
+    let (payloads, len) = logged(log, from, "host");
+    let mut points = Vec::new();
+    for bytes in payloads {
+        if let Some((_, Cmd::Setpoints { count, points: p, .. })) = Cmd::decode(&bytes) {
+            points.extend(p[..count as usize].iter().map(|s| (s.joints_mdeg, s.magnet)));
+        } else if let Some((_, Cmd::Dwell { ticks, .. })) = Cmd::decode(&bytes) {
+            // A WAIT: the last setpoint held, tick by tick.
+            if let Some(&last) = points.last() {
+                points.extend(std::iter::repeat_n(last, ticks as usize));
+            }
+        }
+    }
+    (points, len)
+}
+
+/// The tick index of the last telemetry the firmware sent, from the emulator's frame log.
+fn last_reported_tick(log: &std::path::Path) -> u32 {
+    use armc_fw_core::protocol::Reply;
+    let (payloads, _) = logged(log, 0, "firmware");
+    let index =
+        |bytes: &Vec<u8>| if let Some(Reply::Telemetry(t)) = Reply::decode(bytes) { Some(t.index) } else { None };
+    payloads.iter().rev().find_map(index).expect("the firmware sent telemetry")
+}
+
+/// A part held when a run is stopped stays on the magnet (the firmware keeps it through a Stop and
+/// a new session), and the next run never drops it without a word: refused before anything moves
+/// unless told what to do; `--keep-magnet` homes with the magnet on; `--release-part` switches it
+/// off where the arm stands, and only then moves.
+#[test]
+fn a_part_held_at_ctrl_c_is_never_dropped_without_a_word() {
+    let _cores = Cores::RealTime.take();
+    let log = tmp("held.log");
+    let emu = Emulator::start(&["--log", log.to_str().unwrap()]);
+    let program = tmp("held.arm");
+    let mut text = String::from("PROC main()\n  MAGNET ON\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
+    text.push_str(&format!("  PRINT \"{AWAY}\"\n"));
+    for _ in 0..3 {
+        text.push_str("  MOVJ JOINTS(-40deg, 90deg, -90deg)\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
+    }
+    text.push_str("  MAGNET OFF\n  MOVJ HOME\nEND\n");
+    std::fs::write(&program, text).unwrap();
+    let mut run = Background::start(&["run", "--port", &emu.port, program.to_str().unwrap()]);
+    assert!(run.wait_for(AWAY, Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
+    run.interrupt();
+    let (status, err, out) = run.finish_with_out(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(3), "{err}");
+    // The stop names the tick the firmware says it played (its last telemetry in the frame log),
+    // the line there and the magnet; the run line counts the ticks played; a user's stop is no fault.
+    let played = last_reported_tick(&log);
+    assert!(err.contains(&format!("stopped by Ctrl-C at tick {played} of ")), "firmware at {played}: {err}");
+    assert!(err.contains("the magnet is on, and stays on") && err.contains("line "), "{err}");
+    assert!(out.contains(&format!("{played} of ")) && out.contains("  STOPPED") && !out.contains("FAULT"), "{out}");
+    // The emulator flushes its log as it polls: a run's setpoints are there before it ends.
+    let (_, seen) = logged_setpoints(&log, 0);
+
+    // Refused, before anything moves: the summary says the magnet was on.
+    let summary = tmp("held_refused.json");
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--summary", summary.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    for needle in ["magnet is on", "part may be held", "Nothing moved", "--release-part", "--keep-magnet"] {
+        assert!(err.contains(needle), "{needle:?} not in: {err}");
+    }
+    assert_eq!(summary_of(&summary)["magnet_at_start"], "on");
+    let (sent, seen) = logged_setpoints(&log, seen);
+    assert!(sent.is_empty(), "a refused run sent {} setpoints", sent.len());
+
+    // --keep-magnet: every setpoint of the move to HOME and of a program without a magnet
+    // statement keeps it on.
+    let summary = tmp("held_kept.json");
+    let o = armc(&[
+        "run",
+        "--port",
+        &emu.port,
+        "examples/units_demo.arm",
+        "--keep-magnet",
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary_of(&summary);
+    assert_eq!((s["magnet_at_start"].as_str(), s["brought_home"].as_bool()), (Some("on"), Some(true)));
+    let (sent, seen) = logged_setpoints(&log, seen);
+    assert!(!sent.is_empty() && sent.iter().all(|(_, m)| *m), "a setpoint switched the magnet off");
+    let stood = sent.last().unwrap().0;
+
+    // --release-part: the magnet off where the arm stands, before it moves.
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--release-part"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("switching it off where the arm stands"), "{err}");
+    let (sent, _) = logged_setpoints(&log, seen);
+    let still = sent.iter().take_while(|(j, _)| *j == stood).count();
+    assert!(still >= 10, "the arm moved {still} ticks after the release: {:?}", &sent[..still + 1]);
+    assert!(sent.iter().all(|(_, m)| !*m), "the magnet was on in a setpoint after --release-part");
+
+    // The magnet is off now: a plain run goes.
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn release_part_and_keep_magnet_need_a_port_and_exclude_each_other() {
+    let o = armc(&["run", "--sim", "examples/units_demo.arm", "--keep-magnet"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = armc(&["run", "--port", "/dev/null", "examples/units_demo.arm", "--keep-magnet", "--release-part"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let help = stdout(&armc(&["run", "--help"]));
+    assert!(help.contains("--release-part") && help.contains("--keep-magnet"), "{help}");
 }

@@ -54,7 +54,7 @@ pub use reason::Reason;
 /// bytes of Hello (`[type, seq, protocol]`), HelloAck (`[type, protocol, firmware[3]]`) and of a
 /// version Nak (`[type, seq, reason, detail]`) keep their layout in every version, so that each
 /// end can name the other's version even when the rest has changed.
-pub const PROTOCOL_VERSION: u8 = 4;
+pub const PROTOCOL_VERSION: u8 = 5;
 /// Setpoints are 10 ms apart (100 Hz): the firmware plays one per tick.
 pub const SETPOINT_PERIOD_MS: u32 = 10;
 /// The most setpoints in one frame.
@@ -161,6 +161,9 @@ pub enum Reply {
         commanded_mdeg: [i32; 3],
         /// What the build can do: [`CAP_MOTOR_TEST`].
         capabilities: u8,
+        /// The magnet now (1 on, 0 off): kept through a Stop and a new session, so a part the
+        /// last run held may still hang on it (protocol 5).
+        magnet: u8,
     },
     /// A command accepted; `free` queue slots are free now (the host's credit).
     Ack {

@@ -254,6 +254,7 @@ impl Machine {
             previous: self.previous as u8,
             commanded_mdeg: self.joints_deg().to_array().map(to_mdeg),
             capabilities: self.capabilities(),
+            magnet: u8::from(self.magnet()),
         }
     }
 

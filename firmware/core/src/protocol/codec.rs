@@ -224,6 +224,7 @@ impl Reply {
                 previous,
                 commanded_mdeg,
                 capabilities,
+                magnet,
             } => {
                 w.u8(*protocol)?;
                 w.bytes(firmware)?;
@@ -238,6 +239,7 @@ impl Reply {
                     w.bytes(&j.to_le_bytes())?;
                 }
                 w.u8(*capabilities)?;
+                w.u8(*magnet)?;
             }
             Reply::Ack { seq, free } => {
                 w.u8(*seq)?;
@@ -304,6 +306,7 @@ impl Reply {
                     previous: r.u8()?,
                     commanded_mdeg: [r.i32()?, r.i32()?, r.i32()?],
                     capabilities: r.u8()?,
+                    magnet: r.u8()?,
                 }
             }
             ACK => Reply::Ack { seq: r.u8()?, free: r.u16()? },

@@ -36,6 +36,8 @@ pub struct Ready {
     pub commanded_deg: [f64; 3],
     /// What the build can do (protocol.rs, `CAP_MOTOR_TEST`).
     pub capabilities: u8,
+    /// The magnet is on: a part the last run held may still hang on it.
+    pub magnet_on: bool,
 }
 
 /// How a handshake ends.
@@ -120,6 +122,7 @@ pub fn connect(
         previous,
         commanded_mdeg,
         capabilities,
+        magnet,
     }) = answer
     else {
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
@@ -179,7 +182,9 @@ pub fn connect(
     if t.state == State::Idle as u8 {
         commanded = mdeg(t.commanded_mdeg);
     }
-    Ok(Outcome::Ready(Ready { commanded_deg: commanded, capabilities }))
+    // On if either report says so: a held part is the danger.
+    let magnet_on = magnet != 0 || t.magnet;
+    Ok(Outcome::Ready(Ready { commanded_deg: commanded, capabilities, magnet_on }))
 }
 
 /// Sends ClearFault until it is acknowledged (three tries).

@@ -48,7 +48,27 @@ const HEARTBEAT_MS: u64 = 50;
 pub struct RunOptions {
     /// Clear a fault the firmware has latched (after saying what it was) instead of refusing.
     pub clear_fault: bool,
+    /// What to do when the magnet is on before the run (a part may be held).
+    pub magnet: HeldMagnet,
 }
+
+/// The magnet on at the start of a run: the firmware keeps it through a Stop and a new session,
+/// so a part the last run held may still hang on it, and nothing may switch it off unannounced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HeldMagnet {
+    /// Refuse before anything moves, unless the program's first magnet statement is MAGNET ON
+    /// before its first move (then the magnet is kept on).
+    #[default]
+    Refuse,
+    /// `--release-part`: switch it off where the arm stands, wait [`RELEASE_S`], then home.
+    Release,
+    /// `--keep-magnet`: home with it on; the program's first magnet statement decides.
+    Keep,
+}
+
+/// How long the arm stands still after `--release-part` switched the magnet off, so that a
+/// part falls where it was and is not flung by the move to HOME (s).
+pub const RELEASE_S: f64 = 0.5;
 
 /// Events for the person watching.
 pub enum Event<'a> {
@@ -80,6 +100,16 @@ pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
 /// A plan that takes the robot from `from` to `to` (joints, degrees) with a MOVJ at VJ=25%,
 /// after checking that `from` is within the limits.
 pub fn joint_move_plan(robot: &Robot, from: [f64; 3], to: [f64; 3]) -> Result<Plan, String> {
+    joint_move_plan_magnet(robot, from, to, false)
+}
+
+/// [`joint_move_plan`] with the magnet on all along if `magnet`.
+pub(super) fn joint_move_plan_magnet(
+    robot: &Robot,
+    from: [f64; 3],
+    to: [f64; 3],
+    magnet: bool,
+) -> Result<Plan, String> {
     if let Err(b) = robot.check_limits(from) {
         return Err(format!(
             "the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}",
@@ -102,12 +132,27 @@ pub fn joint_move_plan(robot: &Robot, from: [f64; 3], to: [f64; 3]) -> Result<Pl
         acc: 1.0,
         zone: None,
     };
-    let mp = MotionProgram {
-        robot: robot.clone(),
-        motions: vec![Motion { kind: MotionKind::Move(Box::new(cmd)), span: Default::default(), line: 1, context: 0 }],
-        contexts: vec![ContextNode { parent: 0, frame: Frame::Root }],
-    };
-    Ok(make_plan(&mp))
+    let kinds = magnet.then_some(MotionKind::Magnet(true)).into_iter().chain([MotionKind::Move(Box::new(cmd))]);
+    Ok(plan_at(robot, from, kinds.collect()))
+}
+
+/// A plan of `kinds` that starts at `from` (the planner starts a program at HOME: here HOME is
+/// where the arm stands).
+fn plan_at(robot: &Robot, from: [f64; 3], kinds: Vec<MotionKind>) -> Plan {
+    let mut robot = robot.clone();
+    robot.home.joints_deg = from.into();
+    let motions =
+        kinds.into_iter().map(|kind| Motion { kind, span: Default::default(), line: 1, context: 0 }).collect();
+    make_plan(&MotionProgram { robot, motions, contexts: vec![ContextNode { parent: 0, frame: Frame::Root }] })
+}
+
+/// The plan time of the program's first magnet statement, and whether it switches the magnet
+/// on before the program's first move (None: it has none).
+fn first_magnet(plan: &Plan) -> Option<(f64, bool)> {
+    let first = plan.segments.iter().find(|s| s.kind.switches_magnet() || s.kind.is_move())?;
+    let on_first = first.kind.switches_magnet() && first.magnet;
+    let t = plan.segments.iter().find(|s| s.kind.switches_magnet()).map(|s| s.t_start)?;
+    Some((t, on_first))
 }
 
 /// Why a run could not even start.
@@ -167,19 +212,58 @@ fn session(
     };
     let from = ready.commanded_deg;
     report.final_joints_deg = from.into();
-    let mut serial = SerialRun::default();
-    let homing = if from.map(to_mdeg) != robot.home.joints_deg.to_array().map(to_mdeg) {
-        let h = homing_plan(robot, from).map_err(|e| format!("cannot bring the robot to HOME: {e}"))?;
+    let mut serial = SerialRun { magnet_at_start: Some(ready.magnet_on), ..SerialRun::default() };
+    let at = format!("JOINTS({:.1}°, {:.1}°, {:.1}°)", from[0], from[1], from[2]);
+    // The magnet on before the run: never switched off unannounced (docs/protocol.md).
+    let (release, keep) = match (ready.magnet_on, opts.magnet, first_magnet(plan)) {
+        (false, ..) => (false, false),
+        (true, HeldMagnet::Release, _) => (true, false),
+        (true, HeldMagnet::Keep, _) => (false, true),
+        (true, HeldMagnet::Refuse, Some((_, true))) => {
+            events(Event::Note(
+                "the magnet is on (a part may be held): it stays on, as the program's first magnet statement is MAGNET ON",
+            ));
+            (false, true)
+        }
+        (true, HeldMagnet::Refuse, _) => {
+            report.backend = Backend::Serial(serial);
+            report.fault = Some(Fault {
+                kind: FaultKind::Refused,
+                message: format!(
+                    "the magnet is on at {at}: a part may be held from the last run, and this program starts with \
+                     the magnet off. Nothing moved. Run again with --release-part to switch the magnet off where the \
+                     arm stands (the part falls there), then move to HOME; or with --keep-magnet to move to HOME with \
+                     the magnet on and let the program's first magnet statement decide"
+                ),
+                at_s: t0.elapsed().as_secs_f64(),
+            });
+            report.duration_s = t0.elapsed().as_secs_f64();
+            return Ok(report);
+        }
+    };
+    let release_plan = release.then(|| {
         events(Event::Note(&format!(
-            "the robot stands at JOINTS({:.1}°, {:.1}°, {:.1}°): moving it to HOME first (MOVJ, VJ=25%)",
-            from[0], from[1], from[2]
+            "the magnet is on: switching it off where the arm stands, {at}, and waiting {RELEASE_S} s (--release-part)"
         )));
+        plan_at(robot, from, vec![MotionKind::Wait(RELEASE_S)])
+    });
+    if keep && opts.magnet == HeldMagnet::Keep {
+        events(Event::Note(
+            "the magnet is on (a part may be held): keeping it on until the program's first magnet statement (--keep-magnet)",
+        ));
+    }
+    let homing = if from.map(to_mdeg) != robot.home.joints_deg.to_array().map(to_mdeg) {
+        let h = joint_move_plan_magnet(robot, from, robot.home.joints_deg.to_array(), keep)
+            .map_err(|e| format!("cannot bring the robot to HOME: {e}"))?;
+        events(Event::Note(&format!("the robot stands at {at}: moving it to HOME first (MOVJ, VJ=25%)")));
         serial.brought_home = true;
         Some(h)
     } else {
         None
     };
-    let stream = Stream::new(homing.as_ref(), plan);
+    let magnet_until = if keep { first_magnet(plan).map_or(f64::INFINITY, |(t, _)| t) } else { f64::NEG_INFINITY };
+    let before: Vec<&Plan> = release_plan.iter().chain(homing.iter()).collect();
+    let stream = Stream::with_legs(before, plan, magnet_until);
     serial.setpoints = stream.total() as usize;
     let result = play(link, session, &stream, plan, stop, events, &mut serial, t0);
     report.max_tracking_error_deg = result.max_tracking_deg;
@@ -230,10 +314,8 @@ fn play(
         }
         loop {
             if stop.load(Ordering::SeqCst) {
-                break 'run Some((
-                    FaultKind::StopRequested,
-                    format!("stopped by Ctrl-C: the robot was told to stop {}", watch.where_text()),
-                ));
+                // The message is made once the robot has said where it stopped (below).
+                break 'run Some((FaultKind::StopRequested, String::new()));
             }
             // Send what the credit allows.
             let mut short_of_credit = false;
@@ -345,11 +427,59 @@ fn play(
         }
     };
     let at_s = t0.elapsed().as_secs_f64();
+    let mut fault = fault;
+    let mut last = watch.last();
     if fault.is_some() {
         // Twice: a Stop lost on a noisy link would leave it to the firmware's watchdog.
         for _ in 0..2 {
             let _ = link.send(&Command::Stop);
         }
+        if !matches!(fault, Some((FaultKind::LinkLost, _))) {
+            // What the robot played is what it says once stopped, not the host's last report:
+            // ticks queued before the Stop (a MAGNET ON among them) may have played since.
+            if let Some(t) = stopped_report(link, session) {
+                final_deg = t.measured_mdeg.map(|v| v as f64 / 1000.0);
+                last = Some(t);
+            }
+        }
     }
+    if let Some((FaultKind::StopRequested, message)) = fault.as_mut() {
+        *message = match last {
+            Some(t) => format!(
+                "stopped by Ctrl-C at tick {} of {}, {}: the robot played up to there and brakes to rest \
+                 (it was at JOINTS({:.1}°, {:.1}°, {:.1}°)); the magnet is {}",
+                t.index,
+                stream.total(),
+                watch.where_in_program(t.index),
+                final_deg[0],
+                final_deg[1],
+                final_deg[2],
+                if t.magnet { "on, and stays on: a part it holds is still held" } else { "off" }
+            ),
+            None => format!("stopped by Ctrl-C {}", watch.where_text()),
+        };
+    }
+    serial.played = last.map_or(0, |t| t.index as usize);
     Played { max_tracking_deg: watch.max_tracking_deg, final_deg, fault, at_s }
+}
+
+/// How long the host waits, after a Stop, for the robot to say where it stopped.
+const STOPPED_REPORT_MS: u64 = 300;
+
+/// The first telemetry of this session that the robot sends after a Stop, once it no longer
+/// plays: where the stream stopped (None if it says nothing in time).
+fn stopped_report(link: &mut Link, session: u16) -> Option<armc_fw_core::protocol::Telemetry> {
+    use armc_fw_core::protocol::State;
+    let asked = Instant::now();
+    while asked.elapsed() < Duration::from_millis(STOPPED_REPORT_MS) {
+        for p in link.poll().unwrap_or_default() {
+            if let Some(Reply::Telemetry(t)) = Reply::decode(&p) {
+                let playing = [State::Running, State::Hold, State::Dwell].map(|s| s as u8);
+                if t.session == session && !playing.contains(&t.state) {
+                    return Some(t);
+                }
+            }
+        }
+    }
+    None
 }

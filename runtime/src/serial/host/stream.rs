@@ -33,11 +33,22 @@ struct Leg<'a> {
     ticks: u32,
     /// The program's own plan (not the move to HOME).
     program: bool,
+    /// Before this plan time the magnet stays on whatever the plan says: a part held from the
+    /// last run, kept (`--keep-magnet`) until the program's first magnet statement.
+    magnet_until: f64,
 }
 
 impl Leg<'_> {
     fn time(&self, k: u32) -> f64 {
         tick_time(self.plan, k)
+    }
+
+    /// The plan's sample at tick `k`, with the magnet kept on where it must be.
+    fn sample(&self, k: u32) -> armc_planner::plan::Sample {
+        let t = self.time(k);
+        let mut s = self.plan.sample(t);
+        s.magnet |= t < self.magnet_until;
+        s
     }
 
     /// The index of the last segment of positive duration that has started by `t`.
@@ -84,11 +95,19 @@ pub struct Stream<'a> {
 impl<'a> Stream<'a> {
     /// The move to HOME (if any), then the program.
     pub fn new(homing: Option<&'a Plan>, program: &'a Plan) -> Stream<'a> {
+        Stream::with_legs(homing.into_iter().collect(), program, f64::NEG_INFINITY)
+    }
+
+    /// The plans that bring the arm to the program's start (a release of the magnet, the move
+    /// to HOME), then the program, whose magnet stays on before plan time `magnet_until`.
+    pub fn with_legs(before: Vec<&'a Plan>, program: &'a Plan, magnet_until: f64) -> Stream<'a> {
         let mut legs = Vec::new();
         let mut first = 0;
-        for (plan, is_program) in homing.map(|h| (h, false)).into_iter().chain([(program, true)]) {
+        let all = before.into_iter().map(|p| (p, false)).chain([(program, true)]);
+        for (plan, is_program) in all {
             let ticks = ticks_of(plan);
-            legs.push(Leg { plan, first, ticks, program: is_program });
+            let until = if is_program { magnet_until } else { f64::NEG_INFINITY };
+            legs.push(Leg { plan, first, ticks, program: is_program, magnet_until: until });
             first += ticks;
         }
         Stream { legs, total: first }
@@ -115,7 +134,7 @@ impl<'a> Stream<'a> {
     pub fn at(&self, index: u32) -> At {
         let (leg, k) = self.leg_of(index);
         let t = leg.time(k);
-        let s = leg.plan.sample(t);
+        let s = leg.sample(k);
         let segs = &leg.plan.segments;
         let line =
             leg.program.then(|| leg.segment_at(t).and_then(|i| segs.get(i)).or(segs.first()).map_or(0, |s| s.line));
@@ -165,7 +184,7 @@ impl Iterator for Items<'_, '_> {
                 self.k += dwell;
                 return Some((index, Item::Dwell(dwell)));
             }
-            let s = leg.plan.sample(leg.time(self.k));
+            let s = leg.sample(self.k);
             self.k += 1;
             let sp = crate::serial::setpoint(&s);
             return Some((index, Item::Point(sp)));

@@ -96,6 +96,11 @@ impl<'s, 'a> Watch<'s, 'a> {
         )
     }
 
+    /// The last telemetry report of this session.
+    pub fn last(&self) -> Option<Telemetry> {
+        self.last
+    }
+
     pub fn acked(&mut self) {
         self.resends = 0;
     }

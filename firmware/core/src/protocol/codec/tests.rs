@@ -56,6 +56,7 @@ fn replies_round_trip() {
             previous: 1,
             commanded_mdeg: [-1, 90_000, -90_000],
             capabilities: CAP_MOTOR_TEST,
+            magnet: 1,
         },
         Reply::Ack { seq: 7, free: 200 },
         Reply::Nak { seq: 8, reason: Reason::Limit, detail: 0 },
