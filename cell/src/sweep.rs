@@ -38,10 +38,16 @@ pub struct Step {
 /// What hit what, and when.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hit {
-    /// The statement running: an index into the steps.
+    /// The statement running when the contact began: an index into the steps.
     pub step: usize,
-    /// Program time (s).
+    /// Program time (s) of the deepest point of the contact.
     pub t: f64,
+    /// The contact's first and last sampled times (s): one contact, however many statements
+    /// (a descent into a part, the WAIT there, the lift out) it lasts through.
+    pub from_s: f64,
+    pub to_s: f64,
+    /// Everything the contact touched, in the order it was first touched (`object` among them).
+    pub touched: Vec<String>,
     /// "the forearm (solid 'elbow')", "the magnet", "the carried part 'cube 1'".
     pub subject: String,
     /// "fixture 'feeder'", "the table", "part 'cube 2'".
@@ -162,6 +168,10 @@ pub fn sweep(arm: &ArmShapes, scene: &Scene, reach_mm: f64, timeline: &Timeline)
     let mut t = 0.0;
     let mut q = (timeline.joints_at)(0.0);
     let mut dt = 1e-3;
+    // Whether the previous sample was in contact: a contact that goes on into the next statement,
+    // with the same object or by the same body (the magnet in a part, then down on its stand), is
+    // the same contact.
+    let mut touching = false;
     loop {
         while next < steps.len() && steps[next].t_start <= t + 1e-12 {
             current = next;
@@ -178,19 +188,34 @@ pub fn sweep(arm: &ArmShapes, scene: &Scene, reach_mm: f64, timeline: &Timeline)
         };
         let links = arm.link_poses(q);
         let carried = cell.carried.map(|(p, local)| (p, links[3] * local));
-        if let Some(c) = cell.probe.check(arm, &links, carried, rules) {
+        let contact = cell.probe.check(arm, &links, carried, rules);
+        if let Some(c) = &contact {
             let distance_mm = c.distance as f64 * 1000.0;
             match hits.last_mut() {
-                Some(h) if h.step == current => {
+                Some(h) if h.step == current || (touching && (h.object == c.object || h.subject == c.subject)) => {
+                    h.to_s = t;
+                    if !h.touched.contains(&c.object) {
+                        h.touched.push(c.object.clone());
+                    }
                     if distance_mm < h.distance_mm {
-                        (h.t, h.subject, h.object, h.distance_mm) = (t, c.subject, c.object, distance_mm);
+                        (h.t, h.subject, h.object, h.distance_mm) =
+                            (t, c.subject.clone(), c.object.clone(), distance_mm);
                     }
                 }
-                _ => {
-                    hits.push(Hit { step: current, t, subject: c.subject, object: c.object, distance_mm, clearance_mm })
-                }
+                _ => hits.push(Hit {
+                    step: current,
+                    t,
+                    from_s: t,
+                    to_s: t,
+                    touched: vec![c.object.clone()],
+                    subject: c.subject.clone(),
+                    object: c.object.clone(),
+                    distance_mm,
+                    clearance_mm,
+                }),
             }
         }
+        touching = contact.is_some();
         if t >= timeline.duration {
             break;
         }

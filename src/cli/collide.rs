@@ -39,7 +39,7 @@ pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Di
     Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), true)))
 }
 
-/// The plan swept through the scene: one E305 per statement that collides.
+/// The plan swept through the scene: one E305 per contact, at the statement that began it.
 pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Diagnostic> {
     let arm = match ArmShapes::from_robot(&plan.robot) {
         Ok(a) => a,
@@ -68,7 +68,14 @@ pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Di
             _ => String::new(),
         };
         let context = if context.is_empty() { String::new() } else { format!(" ({context})") };
-        let d = Diagnostic::new(Code::E305, seg.span, format!("at t = {:.2} s {}{context}", h.t, h.describe()))
+        // A contact that lasts beyond its statement (into a WAIT, a lift) is still this one.
+        let later = plan.segments.get(h.step + 1).is_some_and(|s| h.to_s > s.t_start);
+        let mut span =
+            if later { format!(", in contact from t = {:.2} s to {:.2} s", h.from_s, h.to_s) } else { String::new() };
+        if h.touched.len() > 1 {
+            span.push_str(&format!(" (touching {})", h.touched.join(", ")));
+        }
+        let d = Diagnostic::new(Code::E305, seg.span, format!("at t = {:.2} s {}{span}{context}", h.t, h.describe()))
             .with_help("move the path clear of it: approach from above, or add a point between");
         by_span.insert(key, out.len());
         out.push((d, 0));

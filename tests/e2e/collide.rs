@@ -38,9 +38,32 @@ fn the_sweep_through_the_cubes_is_e305_in_check() {
     let messages: Vec<&str> = d.iter().map(|d| d["message"].as_str().unwrap()).collect();
     assert!(messages[0].starts_with("at t = ") && messages[0].contains("the magnet goes"), "{messages:?}");
     assert!(messages.iter().any(|m| m.contains("part 'cube 1'")), "{messages:?}");
-    // Statement by statement: the MOVL along the feeder (line 8) and the one into it (line 9).
+    // One contact, one E305: the MOVL along the feeder (line 8) that began it, through the one
+    // into the feeder (line 9), with its time span and everything it touched.
     let lines: Vec<u64> = d.iter().map(|d| d["line"].as_u64().unwrap()).collect();
-    assert!(lines.contains(&8) && lines.contains(&9), "{lines:?}");
+    assert_eq!(lines, [8], "{messages:?}");
+    assert!(messages[0].contains("in contact from t = ") && messages[0].contains("fixture 'feeder'"), "{messages:?}");
+}
+
+/// A crash into a part that goes on through a WAIT and the lift out is one collision, told once,
+/// at the statement that began it.
+#[test]
+fn one_crash_is_one_e305_however_many_statements_it_lasts() {
+    let p = common::tmp("collide", "crash.arm");
+    std::fs::write(
+        &p,
+        "PROC main()\n  MOVJ POSE(240mm, -90mm, 150mm)\n  MOVL POSE(240mm, -90mm, 70mm) V=20mm/s\n  WAIT 500ms\n  \
+         MOVL POSE(240mm, -90mm, 150mm) V=20mm/s\nEND\n",
+    )
+    .unwrap();
+    let o = armc(&["check", "--format", "json", p.to_str().unwrap(), "--scene", "examples/pick_and_place.scene.toml"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let d = v["files"][0]["diagnostics"].as_array().unwrap();
+    assert_eq!(d.len(), 1, "{d:?}");
+    let m = d[0]["message"].as_str().unwrap();
+    assert_eq!((d[0]["code"].as_str(), d[0]["line"].as_u64()), (Some("E305"), Some(3)), "{m}");
+    assert!(m.contains("part 'cube 2'") && m.contains("in contact from t = "), "{m}");
 }
 
 #[test]
