@@ -116,8 +116,8 @@ fn a_magnet_switched_on_far_from_every_part_picked_nothing() {
     assert_eq!(kinds(&r), [IncidentKind::NothingPicked], "{:?}", r.incidents);
     let i = &r.incidents[0];
     assert_eq!(i.line, Some(3), "the MAGNET ON's line");
-    assert!((i.t_s - 0.5).abs() < 0.1, "reported when the magnet went off: {}", i.t_s);
-    assert!(i.message.contains("nearest part, a"), "{}", i.message);
+    assert!(i.t_s < 0.1, "reported at the MAGNET ON, not when the magnet went off: {}", i.t_s);
+    assert!(i.message.contains("a came no closer than 137 mm below the face"), "{}", i.message);
 }
 
 #[test]
@@ -187,4 +187,24 @@ fn a_dropped_cube_that_lands_on_another_pushes_or_knocks_it() {
         "{:?}",
         r.incidents
     );
+}
+
+#[test]
+fn a_magnet_switched_on_too_high_is_told_at_the_magnet_on_with_the_gap_and_the_lifting_distance() {
+    // MAGNET ON 12 mm above the cube's top, and the arm goes no lower: the 63 g cube is lifted
+    // only from 10 N / (1 + g / 1 mm)² = 0.62 N, g = 3 mm.
+    let src = transfer(PICK, PLACE, 12.0, 12.0);
+    let p = planned(&src);
+    let on = p.segments.iter().find(|s| s.kind.switches_magnet() && s.magnet).unwrap();
+    let r = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 63.0)), "t").unwrap());
+    let i = r.incidents.iter().find(|i| i.kind == IncidentKind::NothingPicked).expect("nothing picked");
+    assert_eq!(i.line, Some(on.line), "{i:?}");
+    assert!((i.t_s - on.t_start).abs() < 0.02, "at the MAGNET ON ({}), not later: {i:?}", on.t_start);
+    // The gap as the twin measured it (its face sags a little under the planned 12 mm).
+    let gap: f64 =
+        i.message.split("no closer than ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!((9.0..=12.0).contains(&gap), "{}", i.message);
+    assert!(i.message.contains("a came no closer than") && i.message.contains("below the face"), "{}", i.message);
+    assert!(i.message.contains("the magnet lifts it from 3 mm"), "{}", i.message);
+    assert!(i.message.starts_with("MAGNET ON at (240, 0, "), "{}", i.message);
 }

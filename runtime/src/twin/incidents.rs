@@ -2,7 +2,8 @@
 //! reported when it happens (time, the program line running, the part), and the scene's goals
 //! graded at the end. What counts (the thresholds below are the grader's, not the arm's):
 //! - **nothing picked**: the magnet was switched on and went off again (or the run ended) without
-//!   a part ever coming onto its face;
+//!   a part ever coming onto its face — reported at the MAGNET ON, with the closest the face came
+//!   to a steel part and the gap from which the magnet lifts it;
 //! - **dropped**: a part let go of more than [`DROP_MM`] above whatever is under it;
 //! - **lost**: a part fell from the magnet while it was on (the motion or the part's weight asked
 //!   for more than the holding force), or left the cell (its centre below the table's top, or
@@ -48,9 +49,43 @@ pub struct Watch {
     active: bool,
     floor_mm: f64,
     parts: Vec<Watched>,
-    /// The line of the MAGNET ON in effect and whether it has picked anything yet.
-    on: Option<(Option<usize>, bool)>,
+    /// The MAGNET ON in effect.
+    on: Option<On>,
     pub incidents: Vec<Incident>,
+}
+
+/// A MAGNET ON in effect: when and where it was switched on, whether it has picked anything, and
+/// the closest the face has come to a steel part since.
+struct On {
+    line: Option<usize>,
+    t: f64,
+    face_mm: [f64; 3],
+    picked: bool,
+    closest: Option<Approach>,
+}
+
+/// The face over a steel part: how far it is from the part's top centre, above it and aside.
+#[derive(Clone, Copy)]
+struct Approach {
+    part: usize,
+    dist_mm: f64,
+    above_mm: f64,
+    aside_mm: f64,
+}
+
+impl On {
+    /// Keeps the closest approach of the face to a steel part.
+    fn watch(&mut self, face: [f64; 3], parts: &[PartBody], arm: &Arm) {
+        for (i, p) in parts.iter().enumerate().filter(|(_, p)| p.magnetic) {
+            let c = mm(arm.world.bodies[p.body].translation());
+            let top = [c[0], c[1], c[2] + p.half_mm[2]];
+            let dist_mm = armc_robot::geometry::dist(face, top);
+            if self.closest.is_none_or(|a| dist_mm < a.dist_mm) {
+                let aside_mm = ((face[0] - top[0]).powi(2) + (face[1] - top[1]).powi(2)).sqrt();
+                self.closest = Some(Approach { part: i, dist_mm, above_mm: face[2] - top[2], aside_mm });
+            }
+        }
+    }
 }
 
 fn mm(v: Vector) -> [f64; 3] {
@@ -89,7 +124,10 @@ impl Watch {
     /// parts as they are now.
     pub fn observe(&mut self, arm: &mut Arm, magnet: &mut Magnet, parts: &[PartBody], plan: &Plan, t: f64) {
         for (te, e) in magnet.take_events() {
-            self.event(arm, parts, plan, te, e);
+            self.event(arm, magnet, parts, plan, te, e);
+        }
+        if let Some(on) = self.on.as_mut().filter(|on| !on.picked) {
+            on.watch(arm.tcp_mm(), parts, arm);
         }
         if let (Some(i), Some(d)) = (magnet.held(), magnet.slid_mm(arm, parts)) {
             if d > SLIP_MM && !self.parts[i].slipped {
@@ -147,16 +185,19 @@ impl Watch {
         }
     }
 
-    fn event(&mut self, arm: &Arm, parts: &[PartBody], plan: &Plan, t: f64, e: Event) {
+    fn event(&mut self, arm: &Arm, magnet: &Magnet, parts: &[PartBody], plan: &Plan, t: f64, e: Event) {
         match e {
             Event::Switched { on: true } => {
-                self.on = Some((line_at(plan, t, true), false));
+                let face_mm = arm.tcp_mm();
+                let mut on = On { line: line_at(plan, t, true), t, face_mm, picked: false, closest: None };
+                on.watch(face_mm, parts, arm);
+                self.on = Some(on);
                 self.parts.iter_mut().for_each(|w| w.fell = false);
             }
-            Event::Switched { on: false } => self.end_of_on(arm, parts, t),
+            Event::Switched { on: false } => self.end_of_on(magnet, parts),
             Event::Picked { part } => {
-                if let Some((_, picked)) = &mut self.on {
-                    *picked = true;
+                if let Some(on) = &mut self.on {
+                    on.picked = true;
                 }
                 self.parts[part].slipped = false;
             }
@@ -183,27 +224,42 @@ impl Watch {
         }
     }
 
-    fn end_of_on(&mut self, arm: &Arm, parts: &[PartBody], t: f64) {
-        if let Some((line, false)) = self.on.take() {
-            let tcp = arm.tcp_mm();
-            let nearest = parts
-                .iter()
-                .map(|p| (armc_robot::geometry::dist(tcp, mm(arm.world.bodies[p.body].translation())), &p.name))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            let near =
-                nearest.map(|(d, n)| format!("; the nearest part, {n}, is {d:.0} mm from it")).unwrap_or_default();
-            let message = format!(
-                "MAGNET ON picked nothing: no steel part came onto the face at ({:.0}, {:.0}, {:.0}) mm{near}",
-                tcp[0], tcp[1], tcp[2]
-            );
-            self.report(IncidentKind::NothingPicked, t, line, message);
-        }
+    /// A MAGNET ON that ends (switched off, or the run's end) having picked nothing: reported at
+    /// the MAGNET ON — its time, line and where the face was — with the steel part the face came
+    /// closest to, how close, and the gap from which the magnet lifts that part.
+    fn end_of_on(&mut self, magnet: &Magnet, parts: &[PartBody]) {
+        let Some(on) = self.on.take().filter(|on| !on.picked) else { return };
+        let f = on.face_mm;
+        let why = match on.closest {
+            None => "there is no steel part in the cell".to_string(),
+            Some(a) => {
+                let p = &parts[a.part];
+                let over = a.aside_mm <= p.half_mm[0].min(p.half_mm[1]);
+                let how_close = if over && a.above_mm >= 0.0 {
+                    format!("{} came no closer than {:.0} mm below the face", p.name, a.above_mm)
+                } else {
+                    format!(
+                        "the nearest steel part, {}, came no closer than {:.0} mm to the face ({:.0} mm below it, {:.0} mm aside)",
+                        p.name, a.dist_mm, a.above_mm, a.aside_mm
+                    )
+                };
+                let lift = match magnet.lift_gap_mm(p.mass_kg) {
+                    Some(g) => format!("the magnet lifts it from {g:.0} mm, under the face"),
+                    None => format!("the magnet cannot lift it at all ({:.0} g)", p.mass_kg * 1000.0),
+                };
+                format!("{how_close}; {lift}")
+            }
+        };
+        let message = format!("MAGNET ON at ({:.0}, {:.0}, {:.0}) mm picked nothing: {why}", f[0], f[1], f[2]);
+        self.report(IncidentKind::NothingPicked, on.t, on.line, message);
     }
 
     /// The end of the run at `t`: a magnet still on that picked nothing.
     pub fn finish(&mut self, arm: &mut Arm, magnet: &mut Magnet, parts: &[PartBody], plan: &Plan, t: f64) {
         self.observe(arm, magnet, parts, plan, t);
-        self.end_of_on(arm, parts, t);
+        self.end_of_on(magnet, parts);
+        // In the order they happened: a MAGNET ON that picked nothing is told at its own time.
+        self.incidents.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     }
 
     /// Whether the part left the cell.
