@@ -68,12 +68,10 @@ impl Probe {
         let mut objects = Vec::new();
         let fixed = scene.fixed();
         for (i, f) in fixed.iter().enumerate() {
-            let describe =
-                if scene.table.is_some() && i == 0 { "the table".into() } else { format!("fixture '{}'", f.name) };
-            objects.push(Object::new(describe, cuboid(f.size_mm), at(f.center_mm), None));
+            objects.push(Object::new(scene.solid_name(i, f), cuboid(f.size_mm), at(f.center_mm), None));
         }
         for (i, p) in scene.parts.iter().enumerate() {
-            objects.push(Object::new(format!("part '{}'", p.name), cuboid(p.size_mm), at(p.center_mm), Some(i)));
+            objects.push(Object::new(Scene::part_name(&p.name), cuboid(p.size_mm), at(p.center_mm), Some(i)));
         }
         Probe { objects, first_part: fixed.len() }
     }

@@ -139,6 +139,21 @@ impl Scene {
         self.solids().collect()
     }
 
+    /// How the cell's objects are named to people, by `check` and the twin alike: the `i`-th of
+    /// [`Scene::solids`] ("the table", "fixture 'feeder'").
+    pub fn solid_name(&self, i: usize, solid: &Fixture) -> String {
+        if self.table.is_some() && i == 0 {
+            "the table".into()
+        } else {
+            format!("fixture '{}'", solid.name)
+        }
+    }
+
+    /// A part's name for people: "part 'cube 2'".
+    pub fn part_name(name: &str) -> String {
+        format!("part '{name}'")
+    }
+
     /// The floor: a part whose centre falls below it has left the cell (the table's top, z = 0,
     /// with or without a table).
     pub fn floor_mm(&self) -> f64 {

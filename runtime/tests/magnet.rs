@@ -127,6 +127,8 @@ fn a_cube_let_go_90_mm_above_the_pedestal_is_dropped() {
     assert_eq!(k.first(), Some(&IncidentKind::Dropped), "{:?}", r.incidents);
     let d = &r.incidents[0];
     assert!(d.message.contains("mm above") && d.message.contains("a was let go"), "{}", d.message);
+    // Named as `check` names it: the fixture by its name.
+    assert!(d.message.contains("above fixture 'place'"), "{}", d.message);
     let h: f64 = d.message.split(" mm above").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
     assert!((h - 90.0).abs() < 5.0, "{}", d.message);
     assert_eq!(d.line, Some(10), "the MAGNET OFF's line");

@@ -51,6 +51,8 @@ pub struct Watch {
     parts: Vec<Watched>,
     /// The MAGNET ON in effect.
     on: Option<On>,
+    /// The table's and the fixtures' colliders, with their names for people.
+    solids: Vec<(ColliderHandle, String)>,
     pub incidents: Vec<Incident>,
 }
 
@@ -104,12 +106,15 @@ pub fn line_at(plan: &Plan, t: f64, magnet: bool) -> Option<usize> {
 }
 
 impl Watch {
-    pub fn new(scene: &Scene, parts: &[PartBody]) -> Watch {
+    /// `solids`: the colliders of the table and the fixtures, named as `Scene::solid_name` names
+    /// them.
+    pub fn new(scene: &Scene, parts: &[PartBody], solids: Vec<(ColliderHandle, String)>) -> Watch {
         Watch {
             active: !(scene.parts.is_empty() && scene.fixtures.is_empty() && scene.table.is_none()),
             floor_mm: scene.floor_mm(),
             parts: vec![Watched::default(); parts.len()],
             on: None,
+            solids,
             incidents: Vec::new(),
         }
     }
@@ -212,7 +217,7 @@ impl Watch {
             Event::Fell { .. } => {}
             Event::Released { part } => {
                 let p = &parts[part];
-                let (height, under) = support_below(arm, parts, part);
+                let (height, under) = support_below(arm, parts, &self.solids, part);
                 if height > DROP_MM {
                     let message = match under {
                         Some(u) => format!("{} was let go {height:.0} mm above {u}", p.name),
@@ -270,7 +275,12 @@ impl Watch {
 
 /// How far the part's bottom is above what is under it (mm), and what that is ("the table",
 /// "cube 2"); infinitely far and `None` with nothing under it.
-fn support_below(arm: &Arm, parts: &[PartBody], part: usize) -> (f64, Option<String>) {
+fn support_below(
+    arm: &Arm,
+    parts: &[PartBody],
+    solids: &[(ColliderHandle, String)],
+    part: usize,
+) -> (f64, Option<String>) {
     let p = &parts[part];
     let pose = *arm.world.bodies[p.body].position();
     let arm_bodies = [arm.base, arm.turntable, arm.upper_arm, arm.forearm, arm.tool];
@@ -282,10 +292,9 @@ fn support_below(arm: &Arm, parts: &[PartBody], part: usize) -> (f64, Option<Str
     let options = ShapeCastOptions::with_max_time_of_impact(100.0);
     match arm.world.cast_shape(&pose, Vector::new(0.0, 0.0, -1.0), &*shape, options, filter) {
         Some((hit, cast)) => {
-            let name = match parts.iter().find(|q| q.collider == hit) {
-                Some(q) => q.name.clone(),
-                None => "a fixture".to_string(),
-            };
+            let solid = solids.iter().find(|(c, _)| *c == hit).map(|(_, n)| n.clone());
+            let part = parts.iter().find(|q| q.collider == hit).map(|q| Scene::part_name(&q.name));
+            let name = part.or(solid).unwrap_or_else(|| "something of the cell".to_string());
             (cast.time_of_impact as f64 * 1000.0, Some(name))
         }
         None => (f64::INFINITY, None),

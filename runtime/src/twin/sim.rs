@@ -65,7 +65,9 @@ pub fn run_observed(
 ) -> Result<RunReport, String> {
     let robot = &plan.robot;
     let mut arm = Arm::build(robot)?;
-    for f in scene.solids() {
+    let mut solids = Vec::new();
+    for (i, f) in scene.solids().enumerate() {
+        let name = scene.solid_name(i, &f);
         let c = ColliderBuilder::cuboid(
             (f.size_mm[0] / 2000.0) as f32,
             (f.size_mm[1] / 2000.0) as f32,
@@ -74,7 +76,7 @@ pub fn run_observed(
         .translation(metres(f.center_mm))
         .friction(0.8)
         .collision_groups(InteractionGroups::new(FIXTURES, PARTS, InteractionTestMode::And));
-        arm.world.insert_collider(c, None);
+        solids.push((arm.world.insert_collider(c, None), name));
     }
     let mut parts: Vec<PartBody> = Vec::new();
     for p in &scene.parts {
@@ -111,7 +113,7 @@ pub fn run_observed(
     let steps = (end * physics_hz).ceil() as u64;
     let tolerance = robot.motion.following_error_deg;
     let mut magnet = Magnet::new(robot.magnet, &arm, &parts);
-    let mut watch = Watch::new(scene, &parts);
+    let mut watch = Watch::new(scene, &parts, solids);
     let mut sensors = crate::servo_loop::Sensors::new(robot);
 
     let mut volts = [0.0; 3];
