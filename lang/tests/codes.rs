@@ -235,6 +235,11 @@ fn w100_unused() {
     assert_eq!(diags("PROC p()\n  p()\nEND\nPROC main()\nEND\n"), vec![(Code::W100, 1)]);
     // Parameters and loop variables are not reported.
     assert_eq!(codes("PROC p(a: LENGTH)\nEND\nPROC main()\n  p(1mm)\n  FOR i = 1 TO 2 DO\n  END\nEND\n"), vec![]);
+    // A name used only on a line that did not parse is used: its one diagnostic is the line's.
+    assert_eq!(diags("CONST c = 1\nPROC main()\n  VAR x = 2\n  PRINT c, x +\nEND\n"), vec![(Code::E100, 4)]);
+    assert_eq!(diags("PROC p()\nEND\nPROC main()\n  p(1, \nEND\n"), vec![(Code::E100, 4)]);
+    // Names there that resolve to nothing are not reported either, and fields are not names.
+    assert_eq!(diags("CONST x = 1\nPROC main()\n  PRINT nowhere.x +\nEND\n"), vec![(Code::W100, 1), (Code::E100, 3)]);
 }
 
 #[test]

@@ -795,7 +795,7 @@ fn check_mutant(src: &str) -> Result<(), TestCaseError> {
     let broken = front.program.items.iter().any(|i| match i {
         Item::Routine(r) => {
             let mut any = !r.header_ok;
-            for_each_stmt(&r.body, &mut |s| any |= matches!(s.kind, StmtKind::Broken));
+            for_each_stmt(&r.body, &mut |s| any |= matches!(s.kind, StmtKind::Broken(_)));
             any
         }
         Item::Const(_) => false,

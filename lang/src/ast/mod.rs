@@ -149,7 +149,9 @@ pub enum StmtKind {
         message: Option<Box<Expr>>,
     },
     /// A line that did not parse (already reported); kept so that checking goes on around it.
-    Broken,
+    /// It keeps the names written on it (not fields): the checker counts them as uses where they
+    /// resolve (no W100 for a name used only on a broken line) and reports none it cannot.
+    Broken(Box<[Ident]>),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -104,7 +104,12 @@ macro_rules! stmt_parts {
                     $f($Part::Expr(w));
                 }
             }
-            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Magnet(_) | StmtKind::Broken => {}
+            StmtKind::Broken(names) => {
+                for n in $($ref)+ **names {
+                    $f($Part::Name(n));
+                }
+            }
+            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Magnet(_) => {}
         }
     };
 }
@@ -195,7 +200,7 @@ impl Stmt {
             | StmtKind::Wait(_)
             | StmtKind::Print(_)
             | StmtKind::Assert { .. }
-            | StmtKind::Broken => None,
+            | StmtKind::Broken(_) => None,
         }
     }
 }

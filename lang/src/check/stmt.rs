@@ -288,7 +288,14 @@ impl Checker<'_> {
                     self.expect(m, Type::Str, "the message");
                 }
             }
-            StmtKind::Broken => {}
+            StmtKind::Broken(names) => {
+                for n in names.iter() {
+                    if let Some(r) = self.lookup(&n.name) {
+                        self.mark_used(r);
+                        self.record_use(n, r);
+                    }
+                }
+            }
         }
     }
 }

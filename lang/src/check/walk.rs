@@ -29,7 +29,7 @@ pub(super) fn always_returns(body: &[Stmt]) -> bool {
         StmtKind::If { branches, otherwise: Some(other) } => {
             branches.iter().all(|(_, b)| always_returns(b)) && always_returns(other)
         }
-        StmtKind::Broken => true,
+        StmtKind::Broken(_) => true,
         StmtKind::If { otherwise: None, .. }
         | StmtKind::Const(_)
         | StmtKind::Var { .. }

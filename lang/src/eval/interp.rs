@@ -181,7 +181,7 @@ impl<'p> Evaluator<'p> {
                     return Err(Stop(Box::new(self.with_context(d))));
                 }
             }
-            StmtKind::Broken => return Err(self.internal(s.span, "a line that did not parse")),
+            StmtKind::Broken(_) => return Err(self.internal(s.span, "a line that did not parse")),
         }
         Ok(Flow::Normal)
     }

@@ -66,7 +66,7 @@ impl Builder<'_> {
             Some((_, body)) => body.push(stmt),
             None => match stmt.kind {
                 StmtKind::Const(c) => self.program.items.push(Item::Const(*c)),
-                StmtKind::Broken => {}
+                StmtKind::Broken(_) => {}
                 StmtKind::Var { .. } => self.diags.push(
                     Diagnostic::new(Code::E100, stmt.span, "VAR is only allowed inside a PROC or FUNC")
                         .with_help("use CONST at the top level"),

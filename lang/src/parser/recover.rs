@@ -11,13 +11,24 @@ use chumsky::input::Input;
 use chumsky::prelude::*;
 
 /// The line a broken line stands for: its block keyword with unknown parts, a declaration of its
-/// name with an unknown value, or a broken statement.
+/// name with an unknown value, or a broken statement with the names written on it.
 pub(super) fn recover_line(src: &str, line: &[(Tok, Span)]) -> Line {
     let eoi = line.last().map_or(Span::default(), |(_, s)| Span::new(s.end, s.end));
-    recovery(src).parse(line.split_token_span(eoi)).into_output().unwrap_or(Line::Stmt(StmtKind::Broken))
+    let line_ = recovery(src).parse(line.split_token_span(eoi)).into_output().flatten();
+    line_.unwrap_or_else(|| Line::Stmt(StmtKind::Broken(mentions(src, line))))
 }
 
-fn recovery<'s>(src: &'s str) -> impl Parser<'s, In<'s>, Line, extra::Err<EmptyErr>> {
+/// The names written on a line (not fields after a `.`), for [`StmtKind::Broken`].
+pub(super) fn mentions(src: &str, line: &[(Tok, Span)]) -> Box<[Ident]> {
+    let after_dot = |i: usize| i > 0 && line[i - 1].0 == Tok::Dot;
+    line.iter()
+        .enumerate()
+        .filter(|&(i, (t, _))| *t == Tok::Ident && !after_dot(i))
+        .map(|(_, (_, sp))| ident_of(src, *sp))
+        .collect()
+}
+
+fn recovery<'s>(src: &'s str) -> impl Parser<'s, In<'s>, Option<Line>, extra::Err<EmptyErr>> {
     let unknown = || Expr::new(ExprKind::Error, Span::default());
     let nameless = || Ident::new(String::new(), Span::default());
     let kw = |k: Kw| just(Tok::Kw(k));
@@ -52,6 +63,6 @@ fn recovery<'s>(src: &'s str) -> impl Parser<'s, In<'s>, Line, extra::Err<EmptyE
         var,
         constant,
     ));
-    // Any other line is one statement, and opens or closes no block.
-    block_line.or(empty().to(Line::Stmt(StmtKind::Broken))).then_ignore(any().repeated())
+    // Any other line is one statement (broken), and opens or closes no block.
+    block_line.or_not().then_ignore(any().repeated())
 }
