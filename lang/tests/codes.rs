@@ -56,6 +56,18 @@ fn e100_syntax() {
 }
 
 #[test]
+fn e100_a_semicolon_at_the_end_of_a_line_comes_with_the_lines_other_problems() {
+    // Alone on a correct line; the statement is still checked (a bare TIME is E201).
+    assert_eq!(diags(&in_main("  WAIT 1s;")), vec![(Code::E100, 2)]);
+    assert_eq!(diags(&in_main("  WAIT 1;  // comment")), vec![(Code::E201, 2), (Code::E100, 2)]);
+    // With the line's own syntax or option error, in the same round.
+    assert_eq!(diags(&in_main("  MOVJ HOME V=10mm/s;")), vec![(Code::E100, 2), (Code::E100, 2)]);
+    assert_eq!(diags(&in_main("  WAIT 1s 2s;")), vec![(Code::E100, 2), (Code::E100, 2)]);
+    // Elsewhere on a line it is a bad character, as before: one diagnostic.
+    assert_eq!(diags(&in_main("  WAIT 1s; WAIT 2s")), vec![(Code::E100, 2)]);
+}
+
+#[test]
 fn e100_unexpected_line_end_is_on_the_line_it_ends() {
     assert_eq!(diags(&in_main("  MOVJ OFFS(FK(HOME), 1mm,\n  MOVJ HOME")), vec![(Code::E100, 2)]);
     assert_eq!(diags(&in_main("  WAIT 1s +\n  MOVJ HOME")), vec![(Code::E100, 2)]);

@@ -37,6 +37,11 @@ pub struct Lexed {
     /// Every `//` comment, from its `//` to the end of its line (a line's `\r` not included), in
     /// source order. The parser does not see them; the formatter and the editor do.
     pub comments: Vec<Span>,
+    /// Every `;` that ends a line (only blanks or a comment after it), in source order: a habit
+    /// of RAPID and KRL. It makes no token, so its line is parsed as if it were not there, and the
+    /// parser reports it (E100) together with the line's own problems, or inside a foreign line's
+    /// translation (docs/language.md, 'Hints').
+    pub semicolons: Vec<Span>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -123,6 +128,10 @@ impl<'s> Lexer<'s> {
         let c = self.src[span.start..].chars().next().unwrap_or('?');
         let end = span.start + c.len_utf8();
         self.raw.bump(end - span.end);
+        if c == ';' && self.depth == 0 && self.ends_line(end) && !self.after_error(span) {
+            self.out.semicolons.push(Span::new(span.start, end));
+            return None;
+        }
         if let Some((Tok::Error, last)) = self.out.tokens.last_mut() {
             if last.end == span.start {
                 last.end = end;
@@ -138,6 +147,18 @@ impl<'s> Lexer<'s> {
         };
         self.out.diagnostics.push(d);
         Some((Tok::Error, Span::new(span.start, end)))
+    }
+
+    /// Whether only blanks or a `//` comment follow `at` on its line.
+    fn ends_line(&self, at: usize) -> bool {
+        let rest = self.src[at..].split('\n').next().unwrap_or("");
+        let rest = rest.trim_start_matches([' ', '\t', '\r']);
+        rest.is_empty() || rest.starts_with("//")
+    }
+
+    /// Whether an error token ends right where `span` starts (a run of bad characters is one).
+    fn after_error(&self, span: Span) -> bool {
+        matches!(self.out.tokens.last(), Some((Tok::Error, last)) if last.end == span.start)
     }
 
     /// A line break ends the statement, unless it is inside parentheses.
@@ -400,6 +421,20 @@ mod tests {
         assert_eq!(l.diagnostics[0].code, Code::E104);
         let neg = format!("CONST a = {}1", "-".repeat(1000));
         assert_eq!(lex(&neg).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn a_semicolon_that_ends_a_line_makes_no_token() {
+        for src in ["WAIT 1s;", "WAIT 1s;  // done", "WAIT 1s; \r\nEND"] {
+            let l = lex(src);
+            assert_eq!(l.semicolons, vec![Span::new(7, 8)], "{src:?}");
+            assert!(l.diagnostics.is_empty() && !l.tokens.iter().any(|(t, _)| *t == Tok::Error), "{src:?}");
+        }
+        // Anywhere else, and right after a bad character, it is a bad character.
+        for src in ["WAIT 1s; WAIT 2s", "MOVJ (HOME;\n)", "x = 1 @;"] {
+            let l = lex(src);
+            assert!(l.semicolons.is_empty() && l.diagnostics.len() == 1, "{src:?}");
+        }
     }
 
     #[test]

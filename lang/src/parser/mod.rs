@@ -12,7 +12,7 @@
 //!    deep the nesting — and reports every block still open (E101) at its opening keyword.
 
 use crate::ast::*;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lexer::{Kw, Lexed, Tok};
 use crate::span::Span;
 use chumsky::error::Rich;
@@ -358,6 +358,8 @@ struct Reparse<'s, L: Iterator<Item = Span>> {
     strings: &'s [String],
     /// The spans of the lexical errors, in order: a line with one gets no syntax error too.
     lexical: std::iter::Peekable<L>,
+    /// The `;`s that end lines (`Lexed::semicolons`) not yet reported: [`parse`] reports them.
+    semicolons: Vec<Span>,
 }
 
 impl<'s, L: Iterator<Item = Span>> Reparse<'s, L> {
@@ -401,6 +403,7 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
         toks,
         strings: &lexed.strings,
         lexical: lexed.diagnostics.iter().filter_map(|d| d.span).peekable(),
+        semicolons: lexed.semicolons.clone(),
     };
     let lines: Vec<(Line, Span)> = parsed
         .into_iter()
@@ -430,6 +433,12 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             Some((line, span))
         })
         .collect();
+    for at in reparse.semicolons {
+        diags.push(
+            Diagnostic::new(Code::E100, at, "unexpected character `;`")
+                .with_help("armc ends a statement at the end of its line: remove the `;`"),
+        );
+    }
     let mut program = build(src, lines, &mut diags);
     program.number();
     crate::diag::sort(&mut diags);
