@@ -1,6 +1,7 @@
 //! Hints for a line that did not parse: habits from RAPID, KRL and INFORM answered with the armc
 //! way, misspelled keywords ("did you mean"), `:=`, and reserved words used as names
-//! (docs/language.md, 'Hints').
+//! (docs/language.md, 'Hints'). A whole motion line of those languages is translated first, by
+//! `foreign.rs`; the habits here answer the lines it does not understand.
 
 use crate::check::suggest::suggest;
 use crate::diag::{Code, Diagnostic};

@@ -21,6 +21,7 @@ use chumsky::prelude::*;
 
 mod blocks;
 mod errors;
+mod foreign;
 mod hints;
 mod line;
 mod motion;
@@ -358,8 +359,17 @@ struct Reparse<'s, L: Iterator<Item = Span>> {
     strings: &'s [String],
     /// The spans of the lexical errors, in order: a line with one gets no syntax error too.
     lexical: std::iter::Peekable<L>,
-    /// The `;`s that end lines (`Lexed::semicolons`) not yet reported: [`parse`] reports them.
+    /// The `;`s that end lines (`Lexed::semicolons`) not yet reported: a foreign line's
+    /// translation takes its own, and [`parse`] reports the others.
     semicolons: Vec<Span>,
+}
+
+impl<L: Iterator<Item = Span>> Reparse<'_, L> {
+    /// The `;` that ends the line `span`, if there is one.
+    fn semicolon(&self, span: Span) -> Option<usize> {
+        let i = self.semicolons.partition_point(|s| s.start < span.start);
+        self.semicolons.get(i).is_some_and(|s| s.end <= span.end).then_some(i)
+    }
 }
 
 impl<'s, L: Iterator<Item = Span>> Reparse<'s, L> {
@@ -380,6 +390,20 @@ impl<'s, L: Iterator<Item = Span>> Reparse<'s, L> {
             self.lexical.next();
         }
         let had_lexical = self.lexical.peek().is_some_and(|s| s.start <= span.end);
+        // A motion line of RAPID or KRL: one diagnostic with the whole line in armc, which covers
+        // its `;` and the characters armc has no token for (`\WObj`), understood one by one.
+        let semicolon = self.semicolon(span);
+        if let Some(d) = foreign::translate(src, line_toks, semicolon.map(|i| self.semicolons[i])) {
+            if let Some(i) = semicolon {
+                self.semicolons.remove(i);
+            }
+            if had_lexical {
+                let inside = |s: Span| span.start <= s.start && s.end <= span.end;
+                diags.retain(|x| !(x.code == Code::E100 && x.span.is_some_and(inside)));
+            }
+            diags.push(d);
+            return Some(Line::Stmt(StmtKind::Broken(recover::mentions(src, line_toks))));
+        }
         if !had_lexical {
             if let Some(e) = errs.first() {
                 let hint = hints::line_hint(src, line_toks, Some(expects_name(e)));
@@ -414,8 +438,21 @@ pub fn parse(src: &str, lexed: &Lexed) -> Parsed {
             };
             let line = match line {
                 Line::Motion(m) => {
-                    let (kind, via, target, opts) = *m;
-                    Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
+                    // INFORM's moves share armc's keywords, so they parse: their options tell them.
+                    let semicolon = reparse.semicolon(span);
+                    match foreign::inform(src, span, &m, semicolon.map(|i| reparse.semicolons[i])) {
+                        Some(d) => {
+                            if let Some(i) = semicolon {
+                                reparse.semicolons.remove(i);
+                            }
+                            diags.push(d);
+                            Line::Stmt(StmtKind::Broken(foreign::mentions_of(&m)))
+                        }
+                        None => {
+                            let (kind, via, target, opts) = *m;
+                            Line::Stmt(motion(src, kind, via, target, opts, &mut diags))
+                        }
+                    }
                 }
                 other @ (Line::Program(_)
                 | Line::Robot(..)
