@@ -225,12 +225,19 @@ fn diagnostics_of(tag: &str, program: &str) -> Vec<(String, String, String)> {
 #[test]
 fn every_hint_answers_with_its_help_line() {
     let cases: &[(&str, &str, &str)] = &[
-        ("MOVEJ HOME", "E100", "armc's joint move is `MOVJ target VJ=50%`"),
-        ("MoveJ HOME", "E100", "armc's joint move is `MOVJ target VJ=50%`"),
-        ("MoveL HOME", "E100", "armc's straight-line move is `MOVL target V=100mm/s`"),
+        // A motion line understood whole is translated whole; one that is not gets its habit.
+        ("MOVEJ HOME", "E100", "write `MOVJ HOME`"),
+        ("MoveJ HOME", "E100", "write `MOVJ HOME`"),
+        ("MoveL HOME", "E100", "write `MOVL HOME`"),
+        (
+            "MoveL HOME, v100, z10, tool0;",
+            "E100",
+            "write `MOVL HOME V=100mm/s ZONE=10mm`: RAPID's v100 is `V=100mm/s`, z10 is `ZONE=10mm`; \
+             armc has no tool data, so `tool0` is dropped; no `;` at the end of a line",
+        ),
         ("MoveC HOME", "E100", "armc's arc is `MOVC via, target V=100mm/s`"),
-        ("PTP HOME", "E100", "armc's point-to-point move is `MOVJ target VJ=50%`"),
-        ("LIN HOME", "E100", "armc's straight-line move is `MOVL target V=100mm/s`"),
+        ("PTP HOME", "E100", "write `MOVJ HOME`"),
+        ("LIN HOME", "E100", "write `MOVL HOME`"),
         ("CIRC HOME", "E100", "armc's arc is `MOVC via, target V=100mm/s`"),
         ("MAGENT ON", "E100", "did you mean `MAGNET`?"),
         ("WIAT 1s", "E100", "did you mean `WAIT`?"),
