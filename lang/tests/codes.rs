@@ -56,6 +56,18 @@ fn e100_syntax() {
 }
 
 #[test]
+fn e100_a_semicolon_at_the_end_of_a_line_comes_with_the_lines_other_problems() {
+    // Alone on a correct line; the statement is still checked (a bare TIME is E201).
+    assert_eq!(diags(&in_main("  WAIT 1s;")), vec![(Code::E100, 2)]);
+    assert_eq!(diags(&in_main("  WAIT 1;  // comment")), vec![(Code::E201, 2), (Code::E100, 2)]);
+    // With the line's own syntax or option error, in the same round.
+    assert_eq!(diags(&in_main("  MOVJ HOME V=10mm/s;")), vec![(Code::E100, 2), (Code::E100, 2)]);
+    assert_eq!(diags(&in_main("  WAIT 1s 2s;")), vec![(Code::E100, 2), (Code::E100, 2)]);
+    // Elsewhere on a line it is a bad character, as before: one diagnostic.
+    assert_eq!(diags(&in_main("  WAIT 1s; WAIT 2s")), vec![(Code::E100, 2)]);
+}
+
+#[test]
 fn e100_unexpected_line_end_is_on_the_line_it_ends() {
     assert_eq!(diags(&in_main("  MOVJ OFFS(FK(HOME), 1mm,\n  MOVJ HOME")), vec![(Code::E100, 2)]);
     assert_eq!(diags(&in_main("  WAIT 1s +\n  MOVJ HOME")), vec![(Code::E100, 2)]);
@@ -235,6 +247,11 @@ fn w100_unused() {
     assert_eq!(diags("PROC p()\n  p()\nEND\nPROC main()\nEND\n"), vec![(Code::W100, 1)]);
     // Parameters and loop variables are not reported.
     assert_eq!(codes("PROC p(a: LENGTH)\nEND\nPROC main()\n  p(1mm)\n  FOR i = 1 TO 2 DO\n  END\nEND\n"), vec![]);
+    // A name used only on a line that did not parse is used: its one diagnostic is the line's.
+    assert_eq!(diags("CONST c = 1\nPROC main()\n  VAR x = 2\n  PRINT c, x +\nEND\n"), vec![(Code::E100, 4)]);
+    assert_eq!(diags("PROC p()\nEND\nPROC main()\n  p(1, \nEND\n"), vec![(Code::E100, 4)]);
+    // Names there that resolve to nothing are not reported either, and fields are not names.
+    assert_eq!(diags("CONST x = 1\nPROC main()\n  PRINT nowhere.x +\nEND\n"), vec![(Code::W100, 1), (Code::E100, 3)]);
 }
 
 #[test]
