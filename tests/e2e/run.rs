@@ -100,6 +100,9 @@ fn an_overloaded_arm_faults_with_exit_3() {
     ]);
     assert_eq!(o.status.code(), Some(3));
     assert!(stderr(&o).contains("lags its setpoint"), "{}", stderr(&o));
+    // The time, once: in the line's head, not again in the message.
+    let fault = stderr(&o).lines().find(|l| l.contains("lags its setpoint")).unwrap_or_default().to_string();
+    assert_eq!(fault.matches("t = ").count(), 1, "{fault}");
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(s["ok"], false);
     assert_eq!(s["fault"]["kind"], "following_error");

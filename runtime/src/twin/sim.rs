@@ -146,8 +146,8 @@ pub fn run_observed(
                     report.fault = Some(Fault {
                         kind: FaultKind::FollowingError,
                         message: format!(
-                            "{} lags its setpoint by {:.1}° (tolerance {}°) at t = {:.2} s: the arm cannot follow — too heavy a load, or too fast a move; the arm was at JOINTS({:.1}°, {:.1}°, {:.1}°)",
-                            names[k], e, tolerance, t, meas[0], meas[1], meas[2]
+                            "{} lags its setpoint by {:.1}° (tolerance {}°): the arm cannot follow — too heavy a load, or too fast a move; the arm was at JOINTS({:.1}°, {:.1}°, {:.1}°)",
+                            names[k], e, tolerance, meas[0], meas[1], meas[2]
                         ),
                         at_s: t,
                     });
