@@ -214,10 +214,19 @@ fn swing_file() -> std::path::PathBuf {
 /// `armc run --port` on an emulator started with `emulator_args`, with `extra` arguments;
 /// the exit status, stdout+stderr and the summary JSON.
 fn run_on(emulator_args: &[&str], extra: &[&str], name: &str) -> (Option<i32>, String, serde_json::Value) {
+    run_file_on(&swing_file(), emulator_args, extra, name)
+}
+
+/// [`run_on`] with another program.
+fn run_file_on(
+    file: &std::path::Path,
+    emulator_args: &[&str],
+    extra: &[&str],
+    name: &str,
+) -> (Option<i32>, String, serde_json::Value) {
     let emu = Emulator::start(emulator_args);
     let summary = common::tmp("mirror", &format!("{name}.json"));
     let _ = std::fs::remove_file(&summary);
-    let file = swing_file();
     let mut args = vec!["run", "--port", &emu.port, file.to_str().unwrap(), "--summary", summary.to_str().unwrap()];
     args.extend_from_slice(extra);
     let started = Instant::now();
@@ -276,4 +285,28 @@ fn a_mirrored_trace_has_the_twin_and_gap_columns() {
     assert!(rows.iter().all(|r| r.len() == header.len()), "ragged rows");
     let filled = rows.iter().filter(|r| !r[header.len() - 1].is_empty()).count();
     assert!(filled > rows.len() / 2, "{filled} of {} rows compared", rows.len());
+}
+
+/// The README's example of the mirror ("The twin beside the arm"), as written there: units_demo
+/// mirrored against the nominal emulated arm is ok with a small gap; against the weak arm the
+/// gap grows until a following-error check stops it, exit 3.
+#[test]
+fn the_readmes_mirror_example_does_what_the_readme_says() {
+    let _cores = Cores::RealTime.take();
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    for line in
+        ["armc run --port /dev/pts/3 examples/units_demo.arm --mirror", "--robot tests/fixtures/robots/weak-motor.toml"]
+    {
+        assert!(readme.contains(line), "the README no longer shows {line:?}: update this test with it");
+    }
+    let file = root().join("examples/units_demo.arm");
+    let (code, text, nominal) = run_file_on(&file, &["--twin"], &["--mirror"], "readme-nominal");
+    assert_eq!(code, Some(0), "{text}");
+    let worst =
+        |s: &serde_json::Value| (0..3).map(|k| s["mirror"]["max_gap_deg"][k].as_f64().unwrap()).fold(0.0, f64::max);
+    assert!(worst(&nominal) < 3.0, "the README says the gap stays within a degree or so: {nominal}");
+    let (code, text, weak) = run_file_on(&file, &["--twin", "--robot", WEAK], &["--mirror"], "readme-weak");
+    assert_eq!(code, Some(3), "{text}");
+    assert!(text.contains("lagged") || text.contains("following") || text.contains("lags"), "{text}");
+    assert!(worst(&weak) > 8.0, "the README says the gap grows to ~13°: {weak}");
 }
