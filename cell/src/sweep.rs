@@ -84,21 +84,21 @@ pub struct Timeline<'a> {
 }
 
 /// The cell as the plan leaves it: where the parts are and which one the magnet holds.
-struct Cell<'a> {
-    arm: &'a ArmShapes,
-    probe: Probe,
+pub(crate) struct Cell<'a> {
+    pub(crate) arm: &'a ArmShapes,
+    pub(crate) probe: Probe,
     /// The carried part and its pose in the tool's frame.
-    carried: Option<(usize, Pose)>,
+    pub(crate) carried: Option<(usize, Pose)>,
     reach: f32,
 }
 
 impl Cell<'_> {
-    fn new<'a>(arm: &'a ArmShapes, scene: &Scene, reach_mm: f64) -> Cell<'a> {
+    pub(crate) fn new<'a>(arm: &'a ArmShapes, scene: &Scene, reach_mm: f64) -> Cell<'a> {
         Cell { arm, probe: Probe::new(scene), carried: None, reach: (reach_mm / 1000.0) as f32 }
     }
 
     /// Switches the magnet at joints `q`: the part it picks or releases.
-    fn magnet(&mut self, on: bool, q: Joints) -> Option<usize> {
+    pub(crate) fn magnet(&mut self, on: bool, q: Joints) -> Option<usize> {
         let links = self.arm.link_poses(q);
         if !on {
             let (part, local) = self.carried.take()?;

@@ -84,6 +84,17 @@ pub struct Magnet {
     pub touch_mm: f64,
 }
 
+impl Magnet {
+    /// The largest gap (mm) from which the magnet lifts a part of `mass_kg` covering its whole
+    /// face: where its pull, `holding_force_n / (1 + gap / falloff_mm)²`, equals the part's
+    /// weight (the twin's law; at most `reach_mm`). None if it cannot lift the part even in
+    /// contact. 3 mm for a 63 g cube at 10 N and a 1 mm falloff.
+    pub fn lift_gap_mm(&self, mass_kg: f64) -> Option<f64> {
+        let ratio = self.holding_force_n / (mass_kg * 9.81);
+        (ratio > 1.0).then(|| (self.falloff_mm * (crate::math::sqrt(ratio) - 1.0)).min(self.reach_mm))
+    }
+}
+
 /// `[sensor]`: the joint sensors as the twin's controllers read them. Ideal encoders, or (with
 /// `potentiometer`) the servos' potentiometers — each reading the true angle plus Gaussian noise
 /// of `noise_deg` (standard deviation), drawn from a generator seeded by `seed` — through the

@@ -53,6 +53,7 @@ pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Di
     let joints_at = |t: f64| plan.sample(t).joints;
     let timeline = Timeline { steps: &steps, duration: plan.duration, joints_at: &joints_at };
     let hits = sweep::sweep(&arm, scene, plan.robot.magnet.touch_mm, &timeline);
+    let findings = armc_cell::magnet::check(&arm, scene, &plan.robot.magnet, &timeline);
     // One diagnostic per statement, counting its other evaluations that collided too.
     let mut by_span: HashMap<(usize, usize), usize> = HashMap::new();
     let mut out: Vec<(Diagnostic, u64)> = Vec::new();
@@ -80,6 +81,22 @@ pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Di
         by_span.insert(key, out.len());
         out.push((d, 0));
     }
+    let magnet = findings.into_iter().filter_map(|f| {
+        let seg = plan.segments.get(f.step())?;
+        let (code, help) = match &f {
+            armc_cell::magnet::Finding::NothingToLift { .. } => {
+                (Code::W306, "switch the magnet on with its face on the part's top (or within the gap it lifts from)")
+            }
+            armc_cell::magnet::Finding::Dropped { .. } => {
+                (Code::W307, "lower the part onto its place before MAGNET OFF")
+            }
+        };
+        Some(Diagnostic::new(code, seg.span, f.message()).with_help(help))
+    });
+    let mut magnet: Vec<Diagnostic> = magnet.collect();
+    // One warning per statement (a MAGNET in a loop is judged at every pass; the first tells it).
+    let mut told = std::collections::HashSet::new();
+    magnet.retain(|d| told.insert((d.code.as_str(), d.span.map(|s| (s.start, s.end)))));
     out.into_iter()
         .map(|(mut d, others)| {
             if others > 0 {
@@ -88,5 +105,6 @@ pub fn collisions(plan: &Plan, motions: &MotionProgram, scene: &Scene) -> Vec<Di
             }
             d
         })
+        .chain(magnet)
         .collect()
 }

@@ -164,3 +164,48 @@ fn a_scene_of_a_hundred_thousand_parts_is_refused_quickly() {
     assert!(stderr(&o).contains("100000 parts"), "{}", stderr(&o));
     assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
 }
+
+/// The diagnostics of `armc check --format json` on `src` in the pick-and-place cell.
+fn check_in_cell(name: &str, src: &str) -> Vec<serde_json::Value> {
+    let p = common::tmp("collide", name);
+    std::fs::write(&p, src).unwrap();
+    let o = armc(&["check", "--format", "json", p.to_str().unwrap(), "--scene", "examples/pick_and_place.scene.toml"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    v["files"][0]["diagnostics"].as_array().unwrap().clone()
+}
+
+/// A pick 12 mm above the cube's top is W306 (the magnet lifts a 63 g cube from 3 mm at 10 N);
+/// a release 40 mm above the pallet is W307; the same program done right has neither.
+#[test]
+fn check_warns_of_a_pick_too_high_and_a_release_too_high() {
+    let program = |pick_z: u32, place_z: u32| {
+        format!(
+            "PROC main()\n  MOVJ POSE(240mm, -60mm, 140mm)\n  MOVL POSE(240mm, -60mm, {pick_z}mm) V=50mm/s\n  MAGNET ON\n  \
+             WAIT 300ms\n  MOVL POSE(240mm, -60mm, 160mm) V=50mm/s\n  MOVJ POSE(220mm, 120mm, 160mm)\n  \
+             MOVL POSE(220mm, 120mm, {place_z}mm) V=50mm/s\n  MAGNET OFF\n  WAIT 300ms\n  MOVL POSE(220mm, 120mm, 160mm) V=50mm/s\nEND\n"
+        )
+    };
+    let d = check_in_cell("w306.arm", &program(102, 90));
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert_eq!((d[0]["code"].as_str(), d[0]["line"].as_u64()), (Some("W306"), Some(4)), "{d:?}");
+    let m = d[0]["message"].as_str().unwrap();
+    assert!(m.contains("part 'cube 1' is 12 mm below the face") && m.contains("lifts it from 3 mm"), "{m}");
+    // The pick right (the face on the cube's top at z = 90), the release 40 mm high: W307. The
+    // carried cube's bottom is 20 mm under the face; the pallet's top is at z = 70.
+    let d = check_in_cell("w307.arm", &program(90, 130));
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert_eq!((d[0]["code"].as_str(), d[0]["line"].as_u64()), (Some("W307"), Some(9)), "{d:?}");
+    let m = d[0]["message"].as_str().unwrap();
+    assert!(m.contains("part 'cube 1' fall 40 mm onto fixture 'pallet'"), "{m}");
+    let d = check_in_cell("right.arm", &program(90, 90));
+    assert!(d.is_empty(), "{d:?}");
+}
+
+#[test]
+fn no_example_has_a_magnet_warning() {
+    for f in arm_files("examples") {
+        let o = armc(&["check", "--format", "json", &f]);
+        let out = stdout(&o);
+        assert!(!out.contains("W306") && !out.contains("W307"), "{f}: {out}");
+    }
+}

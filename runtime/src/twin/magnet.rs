@@ -118,11 +118,10 @@ impl Magnet {
     }
 
     /// The largest gap (mm) from which the magnet lifts a part of `mass_kg` covering its whole
-    /// face, by the pull law above (where the pull equals the weight); None if it cannot lift it
-    /// even in contact.
+    /// face, by the pull law above (the description's `Magnet::lift_gap_mm`, which `check` uses
+    /// too); None if it cannot lift it even in contact.
     pub fn lift_gap_mm(&self, mass_kg: f64) -> Option<f64> {
-        let ratio = self.numbers.holding_force_n / (mass_kg * 9.81);
-        (ratio > 1.0).then(|| (self.numbers.falloff_mm * (ratio.sqrt() - 1.0)).min(self.numbers.reach_mm))
+        self.numbers.lift_gap_mm(mass_kg)
     }
 
     pub fn is_on(&self) -> bool {
