@@ -115,6 +115,40 @@ pub struct Incident {
     /// The program line running then, where known.
     pub line: Option<usize>,
     pub message: String,
+    /// For a consequence (a part pushed or knocked over by what went wrong just before), the
+    /// index of its root incident in the report's list; None for a root.
+    pub cause: Option<usize>,
+}
+
+impl IncidentKind {
+    /// Whether an incident of this kind follows from another (pushed, knocked over) rather than
+    /// being a mistake of its own.
+    pub fn is_consequence(self) -> bool {
+        match self {
+            IncidentKind::Pushed | IncidentKind::KnockedOver => true,
+            IncidentKind::Collision
+            | IncidentKind::NothingPicked
+            | IncidentKind::Dropped
+            | IncidentKind::Lost
+            | IncidentKind::Slipped => false,
+        }
+    }
+}
+
+/// How long after a root incident a consequence is still its (s).
+pub const CAUSE_S: f64 = 3.0;
+
+/// Links each consequence to its root: the latest root incident before it, within [`CAUSE_S`]
+/// (the list is in time order).
+pub fn link_causes(incidents: &mut [Incident]) {
+    for i in 0..incidents.len() {
+        if !incidents[i].kind.is_consequence() {
+            continue;
+        }
+        let t = incidents[i].t_s;
+        incidents[i].cause =
+            (0..i).rev().find(|&j| !incidents[j].kind.is_consequence() && t - incidents[j].t_s <= CAUSE_S);
+    }
 }
 
 /// How many of a scene's goals the run met.

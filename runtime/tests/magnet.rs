@@ -126,12 +126,32 @@ fn a_cube_let_go_90_mm_above_the_pedestal_is_dropped() {
     let k = kinds(&r);
     assert_eq!(k.first(), Some(&IncidentKind::Dropped), "{:?}", r.incidents);
     let d = &r.incidents[0];
-    assert!(d.message.contains("mm above") && d.message.contains("a was let go"), "{}", d.message);
-    // Named as `check` names it: the fixture by its name.
-    assert!(d.message.contains("above fixture 'place'"), "{}", d.message);
-    let h: f64 = d.message.split(" mm above").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
-    assert!((h - 90.0).abs() < 5.0, "{}", d.message);
+    // The fall measured (the cube's bottom let go at z = 160, landed on the pedestal's top at 70),
+    // onto what it landed on, named as `check` names it; told at the MAGNET OFF.
+    assert!(
+        d.message.starts_with("a was let go and fell ") && d.message.ends_with("onto fixture 'place'"),
+        "{}",
+        d.message
+    );
+    let h: f64 = d.message.split("fell ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!((h - 90.0).abs() <= 1.5, "{}", d.message);
     assert_eq!(d.line, Some(10), "the MAGNET OFF's line");
+    assert_eq!(d.cause, None, "a drop is a root");
+    // Not "pushed from where it rested" at the release point: it never rested there.
+    assert!(!kinds(&r).contains(&IncidentKind::Pushed), "{:?}", r.incidents);
+}
+
+#[test]
+fn a_cube_let_go_over_the_pedestals_edge_is_told_where_it_really_lands() {
+    // Let go 60 mm up with its centre 18 mm beyond the pedestal's edge (the pedestal spans
+    // y = 80…120): it tips off and falls to the table, 150 mm below its bottom then.
+    let r = simulate(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
+    let d = r.incidents.iter().find(|i| i.kind == IncidentKind::Dropped).expect("dropped");
+    assert!(d.message.contains("onto the table") || d.message.contains("onto fixture 'place'"), "{}", d.message);
+    let h: f64 = d.message.split("fell ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    let end = r.parts[0].end_mm;
+    // The fall is where it came to rest: its bottom then (its centre less 10 mm, if it lies flat).
+    assert!((h - (130.0 - (end[2] - 10.0))).abs() <= 12.0, "{} (ended at {end:?})", d.message);
 }
 
 #[test]
@@ -189,6 +209,13 @@ fn a_dropped_cube_that_lands_on_another_pushes_or_knocks_it() {
         "{:?}",
         r.incidents
     );
+    // One mistake, one root: what the drop did to b points at the drop.
+    for (i, inc) in r.incidents.iter().enumerate() {
+        if inc.kind.is_consequence() {
+            let root = inc.cause.expect("a consequence has its root");
+            assert!(root < i && r.incidents[root].kind == IncidentKind::Dropped, "{:?}", r.incidents);
+        }
+    }
 }
 
 #[test]

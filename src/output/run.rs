@@ -31,7 +31,7 @@ pub fn summary_json(r: &RunReport) -> Value {
     v["incidents"] = r
         .incidents
         .iter()
-        .map(|i| json!({"kind": i.kind.as_str(), "t_s": i.t_s, "line": i.line, "message": i.message}))
+        .map(|i| json!({"kind": i.kind.as_str(), "t_s": i.t_s, "line": i.line, "message": i.message, "cause": i.cause}))
         .collect();
     v["goals"] = r.goals.map_or(Value::Null, |g| json!({"met": g.met, "total": g.total}));
     v["mirror"] = r
@@ -41,10 +41,15 @@ pub fn summary_json(r: &RunReport) -> Value {
     v
 }
 
-/// One incident as the printed summary lists it: `  dropped            t = 5.71 s, line 10: …`.
+/// One incident as the printed summary lists it: `  dropped            t = 5.71 s, line 10: …`;
+/// a consequence is indented under its root (`    ↳ pushed         …`).
 pub fn incident_text(i: &Incident) -> String {
     let line = i.line.map(|l| format!(", line {l}")).unwrap_or_default();
-    format!("  {:<18} t = {:.2} s{line}: {}", i.kind.as_str().replace('_', " "), i.t_s, i.message)
+    let kind = i.kind.as_str().replace('_', " ");
+    match i.cause {
+        None => format!("  {kind:<18} t = {:.2} s{line}: {}", i.t_s, i.message),
+        Some(_) => format!("    ↳ {kind:<14} t = {:.2} s{line}: {}", i.t_s, i.message),
+    }
 }
 
 /// The printed summary's last line: `ok`, `STOPPED` (the user stopped it), `FAULT` (a fault
@@ -171,7 +176,8 @@ mod tests {
         assert_eq!(verdict_text(&r), "ok");
         r.goals = Some(Goals { met: 1, total: 2 });
         assert_eq!(verdict_text(&r), "NOT OK: goals met 1 of 2");
-        let i = Incident { kind: IncidentKind::NothingPicked, t_s: 1.5, line: Some(14), message: "m".into() };
+        let i =
+            Incident { kind: IncidentKind::NothingPicked, t_s: 1.5, line: Some(14), message: "m".into(), cause: None };
         assert_eq!(incident_text(&i), "  nothing picked     t = 1.50 s, line 14: m");
         r.incidents = vec![i.clone(), i];
         assert_eq!(verdict_text(&r), "NOT OK: 2 incidents, goals met 1 of 2");

@@ -72,6 +72,7 @@ impl Contacts {
                 t_s: t,
                 line,
                 message: format!("{} hit {} ({:.1} mm deep)", c.subject, c.object, -c.distance * 1000.0),
+                cause: None,
             });
         }
         out

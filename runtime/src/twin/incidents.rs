@@ -4,13 +4,16 @@
 //! - **nothing picked**: the magnet was switched on and went off again (or the run ended) without
 //!   a part ever coming onto its face — reported at the MAGNET ON, with the closest the face came
 //!   to a steel part and the gap from which the magnet lifts it;
-//! - **dropped**: a part let go of more than [`DROP_MM`] above whatever is under it;
+//! - **dropped**: a part let go of more than [`DROP_MM`] above whatever is under it — told at the
+//!   MAGNET OFF once it has landed, with the fall measured from its bottom then to its bottom at
+//!   rest and what it landed on;
 //! - **lost**: a part fell from the magnet while it was on (the motion or the part's weight asked
 //!   for more than the holding force), or left the cell (its centre below the table's top, or
 //!   below z = 0 without a table: it is then taken out of the run);
 //! - **slipped**: a part slid more than [`SLIP_MM`] along the magnet's face;
-//! - **pushed**: a part at rest, not on the magnet, moved more than [`PUSH_MM`] (a part dropped
-//!   onto it, or carried into it);
+//! - **pushed**: a part at rest (still for [`REST_S`]: a part just let go is not), not on the
+//!   magnet, moved more than [`PUSH_MM`] (a part dropped onto it, or carried into it); it and a
+//!   **knocked over** carry the root incident before them as their `cause`;
 //! - **knocked over**: a part came to rest tilted by more than [`TILT_DEG`].
 //!
 //! A scene without parts and fixtures is the arm alone: no part incidents then.
@@ -31,13 +34,19 @@ pub const SLIP_MM: f64 = 3.0;
 pub const PUSH_MM: f64 = 5.0;
 /// A part resting tilted this far from how it stood was knocked over (degrees).
 pub const TILT_DEG: f64 = 30.0;
-/// A part slower than this is at rest (mm/s).
+/// A part slower than this is at rest (mm/s)...
 const REST_MM_S: f64 = 5.0;
+/// ...once it has been so for this long (s): a part let go is still for an instant before it falls.
+const REST_S: f64 = 0.2;
 
 #[derive(Clone, Debug, Default)]
 struct Watched {
     /// Where it rests, while it rests untouched by the magnet.
     rest_mm: Option<[f64; 3]>,
+    /// Since when it has been slower than [`REST_MM_S`].
+    still_since: Option<f64>,
+    /// Let go above its support: told once it lands, with the fall measured.
+    drop: Option<Falling>,
     lost: bool,
     knocked: bool,
     slipped: bool,
@@ -54,6 +63,15 @@ pub struct Watch {
     /// The table's and the fixtures' colliders, with their names for people.
     solids: Vec<(ColliderHandle, String)>,
     pub incidents: Vec<Incident>,
+}
+
+/// A part let go above its support, not yet landed.
+#[derive(Clone, Debug)]
+struct Falling {
+    t: f64,
+    line: Option<usize>,
+    /// Its bottom when let go (mm).
+    bottom_mm: f64,
 }
 
 /// A MAGNET ON in effect: when and where it was switched on, whether it has picked anything, and
@@ -121,7 +139,7 @@ impl Watch {
 
     fn report(&mut self, kind: IncidentKind, t_s: f64, line: Option<usize>, message: String) {
         if self.active {
-            self.incidents.push(Incident { kind, t_s, line, message });
+            self.incidents.push(Incident { kind, t_s, line, message, cause: None });
         }
     }
 
@@ -165,11 +183,19 @@ impl Watch {
             }
             let w = &mut self.parts[i];
             if on_magnet {
-                w.rest_mm = None;
+                (w.rest_mm, w.still_since) = (None, None);
                 continue;
             }
+            w.still_since = if resting { w.still_since.or(Some(t)) } else { None };
+            let settled = w.still_since.is_some_and(|s| t - s >= REST_S);
+            if settled {
+                if let Some(d) = w.drop.take() {
+                    self.landed(arm, parts, i, d);
+                }
+            }
+            let w = &mut self.parts[i];
             match w.rest_mm {
-                None if resting => w.rest_mm = Some(at),
+                None if settled => w.rest_mm = Some(at),
                 Some(r) if armc_robot::geometry::dist(r, at) > PUSH_MM => {
                     w.rest_mm = None;
                     let d = armc_robot::geometry::dist(r, at);
@@ -216,17 +242,35 @@ impl Watch {
             }
             Event::Fell { .. } => {}
             Event::Released { part } => {
-                let p = &parts[part];
-                let (height, under) = support_below(arm, parts, &self.solids, part);
+                let (height, _) = support_below(arm, parts, &self.solids, part);
+                let w = &mut self.parts[part];
+                (w.rest_mm, w.still_since) = (None, None);
                 if height > DROP_MM {
-                    let message = match under {
-                        Some(u) => format!("{} was let go {height:.0} mm above {u}", p.name),
-                        None => format!("{} was let go with nothing under it", p.name),
-                    };
-                    self.report(IncidentKind::Dropped, t, line_at(plan, t, true), message);
+                    let z = mm(arm.world.bodies[parts[part].body].translation())[2];
+                    let d = Falling { t, line: line_at(plan, t, true), bottom_mm: z - parts[part].half_mm[2] };
+                    self.parts[part].drop = Some(d);
                 }
             }
         }
+    }
+
+    /// A dropped part has come to rest (or the run ended): the drop, told at its release, with
+    /// the fall measured from its bottom then to its bottom now and what it landed on.
+    fn landed(&mut self, arm: &Arm, parts: &[PartBody], i: usize, d: Falling) {
+        let p = &parts[i];
+        let z = mm(arm.world.bodies[p.body].translation())[2];
+        let fall = d.bottom_mm - (z - p.half_mm[2]);
+        if fall <= DROP_MM {
+            return;
+        }
+        let (below, under) = support_below(arm, parts, &self.solids, i);
+        let onto = match under {
+            Some(u) if below < DROP_MM => format!("onto {u}"),
+            Some(u) => format!("and is still {below:.0} mm above {u}"),
+            None => "with nothing under it".to_string(),
+        };
+        let message = format!("{} was let go and fell {fall:.0} mm {onto}", p.name);
+        self.report(IncidentKind::Dropped, d.t, d.line, message);
     }
 
     /// A MAGNET ON that ends (switched off, or the run's end) having picked nothing: reported at
@@ -263,6 +307,12 @@ impl Watch {
     pub fn finish(&mut self, arm: &mut Arm, magnet: &mut Magnet, parts: &[PartBody], plan: &Plan, t: f64) {
         self.observe(arm, magnet, parts, plan, t);
         self.end_of_on(magnet, parts);
+        // A part still falling at the end: told with what it fell so far.
+        for i in 0..parts.len() {
+            if let Some(d) = self.parts[i].drop.take() {
+                self.landed(arm, parts, i, d);
+            }
+        }
         // In the order they happened: a MAGNET ON that picked nothing is told at its own time.
         self.incidents.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     }

@@ -212,6 +212,7 @@ pub fn run_observed(
     // The collisions the contacts found, and what happened to the parts, in time order.
     report.incidents.extend(watch.incidents);
     report.incidents.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    crate::report::link_causes(&mut report.incidents);
     report.parts = parts
         .iter()
         .zip(end_mm)
