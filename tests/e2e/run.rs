@@ -138,3 +138,23 @@ fn prints_appear_when_the_twin_reaches_them() {
     assert!(stderr(&o).contains("placed 6 parts"));
     assert!(!stdout(&o).contains("placed 6 parts"));
 }
+
+/// docs/twin.md's sample summary ("What it reports") is what `armc run --sim` prints on the
+/// pick-and-place example today: every line, but for the wall time of the first (it varies with
+/// the machine's load).
+#[test]
+fn the_twin_docs_sample_summary_is_what_the_twin_prints() {
+    let doc = std::fs::read_to_string(root().join("docs/twin.md")).unwrap();
+    let after = doc.split("## What it reports").nth(1).expect("the section");
+    let block = after.split("```\n").nth(1).expect("the sample block");
+    let o = armc(&["run", "--sim", "examples/pick_and_place.arm"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let printed: Vec<&str> = out.lines().collect();
+    let shown: Vec<&str> = block.lines().collect();
+    assert_eq!(printed.len(), shown.len(), "docs/twin.md shows:\n{block}\narmc prints:\n{out}");
+    for (p, s) in printed.iter().zip(&shown) {
+        let head = |l: &str| l.split(" simulated in ").next().unwrap_or(l).to_string();
+        assert_eq!(head(p), head(s), "docs/twin.md shows:\n{block}\narmc prints:\n{out}");
+    }
+}
