@@ -164,13 +164,23 @@ pub const AWAY: &str = "away from HOME, moving on";
 /// A program for tests that interrupt a run: it leaves HOME, says so (a PRINT, which `armc run`
 /// passes on once the robot has played past it) and goes on moving for several seconds.
 pub fn away_and_moving(group: &str) -> PathBuf {
-    let p = tmp(group, "away_and_moving.arm");
-    let mut text = String::from("PROC main()\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
+    moving_program(group, "away_and_moving.arm", false)
+}
+
+/// [`away_and_moving`] with the magnet on from its start until just before its last move.
+pub fn away_and_moving_holding(group: &str) -> PathBuf {
+    moving_program(group, "away_and_moving_holding.arm", true)
+}
+
+fn moving_program(group: &str, name: &str, magnet: bool) -> PathBuf {
+    let p = tmp(group, name);
+    let (on, off) = if magnet { ("  MAGNET ON\n", "  MAGNET OFF\n") } else { ("", "") };
+    let mut text = format!("PROC main()\n{on}  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
     text.push_str(&format!("  PRINT \"{AWAY}\"\n"));
     for _ in 0..3 {
         text.push_str("  MOVJ JOINTS(-40deg, 90deg, -90deg)\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
     }
-    text.push_str("  MOVJ HOME\nEND\n");
+    text.push_str(&format!("{off}  MOVJ HOME\nEND\n"));
     std::fs::write(&p, text).unwrap();
     p
 }

@@ -836,14 +836,7 @@ fn a_part_held_at_ctrl_c_is_never_dropped_without_a_word() {
     let _cores = Cores::RealTime.take();
     let log = tmp("held.log");
     let emu = Emulator::start(&["--log", log.to_str().unwrap()]);
-    let program = tmp("held.arm");
-    let mut text = String::from("PROC main()\n  MAGNET ON\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
-    text.push_str(&format!("  PRINT \"{AWAY}\"\n"));
-    for _ in 0..3 {
-        text.push_str("  MOVJ JOINTS(-40deg, 90deg, -90deg)\n  MOVJ JOINTS(40deg, 90deg, -90deg)\n");
-    }
-    text.push_str("  MAGNET OFF\n  MOVJ HOME\nEND\n");
-    std::fs::write(&program, text).unwrap();
+    let program = away_and_moving_holding("serial");
     let mut run = Background::start(&["run", "--port", &emu.port, program.to_str().unwrap()]);
     assert!(run.wait_for(AWAY, Duration::from_secs(30)), "the robot never left HOME: {}", run.err);
     run.interrupt();
