@@ -147,7 +147,8 @@ fn a_cube_let_go_over_the_pedestals_edge_is_told_where_it_really_lands() {
     // y = 80…120): it tips off and falls to the table, 150 mm below its bottom then.
     let r = simulate(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
     let d = r.incidents.iter().find(|i| i.kind == IncidentKind::Dropped).expect("dropped");
-    assert!(d.message.contains("onto the table") || d.message.contains("onto fixture 'place'"), "{}", d.message);
+    // The table named as the table (as `check` names it), not as a fixture.
+    assert!(d.message.ends_with("onto the table"), "{}", d.message);
     let h: f64 = d.message.split("fell ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
     let end = r.parts[0].end_mm;
     // The fall is where it came to rest: its bottom then (its centre less 10 mm, if it lies flat).

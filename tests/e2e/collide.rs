@@ -92,6 +92,7 @@ fn the_sweep_through_the_cubes_stops_the_twin_with_a_collision() {
     assert_eq!(i["kind"], "collision");
     assert_eq!(i["line"], 8);
     assert!(i["message"].as_str().unwrap().contains("the magnet hit part 'cube 1'"), "{i}");
+    assert!(i.get("cause").is_some_and(|c| c.is_null()), "a collision is a root: {i}");
     // It stopped there, at once: well before the plan's end.
     let t = i["t_s"].as_f64().unwrap();
     assert!((s["duration_s"].as_f64().unwrap() - t).abs() < 0.002 && t < 2.5, "{s}");
