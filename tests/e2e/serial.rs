@@ -138,7 +138,7 @@ fn a_killed_emulator_ends_the_run_with_exit_3_quickly() {
     emu.child.kill().unwrap();
     let (status, err) = run.finish(Duration::from_secs(10));
     assert_eq!(status.code(), Some(3), "{err}");
-    assert!(err.contains("link lost") && err.contains("last at JOINTS"), "{err}");
+    assert!(err.contains("link lost") && err.contains("last at JOINTS") && err.contains("its magnet off"), "{err}");
     // The link is declared lost when a write fails or after 500 ms of silence: on armc's own
     // clock, within a second of the robot's last word (the message says when that was; the
     // fault's time is when the link was declared lost).
@@ -233,7 +233,7 @@ fn ctrl_c_stops_the_robot_and_exits_3() {
     run.interrupt();
     let (status, err) = run.finish(Duration::from_secs(30));
     assert_eq!(status.code(), Some(3), "{err}");
-    assert!(err.contains("stopped by Ctrl-C at tick") && err.contains("the magnet is off"), "{err}");
+    assert!(err.contains("stopped by Ctrl-C at tick") && err.contains("its magnet off"), "{err}");
 }
 
 /// Reads replies from `port` for up to `within`, until `done` says so; returns whether it did.
@@ -846,7 +846,7 @@ fn a_part_held_at_ctrl_c_is_never_dropped_without_a_word() {
     // the line there and the magnet; the run line counts the ticks played; a user's stop is no fault.
     let played = last_reported_tick(&log);
     assert!(err.contains(&format!("stopped by Ctrl-C at tick {played} of ")), "firmware at {played}: {err}");
-    assert!(err.contains("the magnet is on, and stays on") && err.contains("line "), "{err}");
+    assert!(err.contains("its magnet on: a part it holds stays on it") && err.contains("line "), "{err}");
     assert!(out.contains(&format!("{played} of ")) && out.contains("  STOPPED") && !out.contains("FAULT"), "{out}");
     // The emulator flushes its log as it polls: a run's setpoints are there before it ends.
     let (_, seen) = logged_setpoints(&log, 0);

@@ -6,7 +6,7 @@
 
 use super::handshake::{self, Outcome};
 use super::stream::Stream;
-use super::{joint_move_plan_magnet, new_session, play, Event, RunOptions, HEARTBEAT_MS, SILENCE_MS};
+use super::{joint_move_plan, new_session, play, Event, RunOptions, HEARTBEAT_MS, SILENCE_MS};
 use crate::experiment::{speed_cap, start_and_stop, Drive, Response, Sample, Test};
 use crate::motor::test_max_volts;
 use crate::report::SerialRun;
@@ -79,7 +79,7 @@ pub fn run(
     let (start, _) = start_and_stop(robot, k, sign, limit)?;
     let mut target = robot.home.joints_deg.actuated();
     target[k] = start;
-    let approach = joint_move_plan_magnet(robot, ready.commanded_deg, target.joints().to_array(), ready.magnet_on)
+    let approach = joint_move_plan(robot, ready.commanded_deg, target.joints().to_array(), ready.magnet_on)
         .map_err(|e| format!("cannot bring {} to the start of its travel: {e}", NAMES[k]))?;
     events(Event::Note(&format!("moving {} to {start:.1}°, the start of its travel", NAMES[k])));
     let stream = Stream::new(None, &approach);
@@ -252,8 +252,8 @@ fn home(link: &mut Link, robot: &Robot, opts: &RunOptions, events: &mut dyn FnMu
         return Ok(());
     }
     // The magnet as it is: the host never switches it behind the user's back.
-    let plan = joint_move_plan_magnet(robot, ready.commanded_deg, to, ready.magnet_on)
-        .map_err(|e| format!("after the test: {e}"))?;
+    let plan =
+        joint_move_plan(robot, ready.commanded_deg, to, ready.magnet_on).map_err(|e| format!("after the test: {e}"))?;
     events(Event::Note("back to HOME"));
     let stream = Stream::new(None, &plan);
     let stop = AtomicBool::new(false);

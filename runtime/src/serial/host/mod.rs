@@ -91,25 +91,10 @@ pub enum Event<'a> {
     },
 }
 
-/// A plan that takes the robot from `from` to HOME with a MOVJ at VJ=25%, after checking that
+/// A plan that takes the robot from `from` to `to` (joints, degrees) with a MOVJ at VJ=25%, the
+/// magnet on all along if `magnet` (else as the planner leaves it: off), after checking that
 /// `from` is within the limits.
-pub fn homing_plan(robot: &Robot, from: [f64; 3]) -> Result<Plan, String> {
-    joint_move_plan(robot, from, robot.home.joints_deg.to_array())
-}
-
-/// A plan that takes the robot from `from` to `to` (joints, degrees) with a MOVJ at VJ=25%,
-/// after checking that `from` is within the limits.
-pub fn joint_move_plan(robot: &Robot, from: [f64; 3], to: [f64; 3]) -> Result<Plan, String> {
-    joint_move_plan_magnet(robot, from, to, false)
-}
-
-/// [`joint_move_plan`] with the magnet on all along if `magnet`.
-pub(super) fn joint_move_plan_magnet(
-    robot: &Robot,
-    from: [f64; 3],
-    to: [f64; 3],
-    magnet: bool,
-) -> Result<Plan, String> {
+pub(super) fn joint_move_plan(robot: &Robot, from: [f64; 3], to: [f64; 3], magnet: bool) -> Result<Plan, String> {
     if let Err(b) = robot.check_limits(from) {
         return Err(format!(
             "the robot reports JOINTS({:.1}°, {:.1}°, {:.1}°), outside its limits: {}",
@@ -215,10 +200,16 @@ fn session(
     let mut serial = SerialRun { magnet_at_start: Some(ready.magnet_on), ..SerialRun::default() };
     let at = format!("JOINTS({:.1}°, {:.1}°, {:.1}°)", from[0], from[1], from[2]);
     // The magnet on before the run: never switched off unannounced (docs/protocol.md).
-    let (release, keep) = match (ready.magnet_on, opts.magnet, first_magnet(plan)) {
+    let first = first_magnet(plan);
+    let (release, keep) = match (ready.magnet_on, opts.magnet, first) {
         (false, ..) => (false, false),
         (true, HeldMagnet::Release, _) => (true, false),
-        (true, HeldMagnet::Keep, _) => (false, true),
+        (true, HeldMagnet::Keep, _) => {
+            events(Event::Note(
+                "the magnet is on (a part may be held): keeping it on until the program's first magnet statement (--keep-magnet)",
+            ));
+            (false, true)
+        }
         (true, HeldMagnet::Refuse, Some((_, true))) => {
             events(Event::Note(
                 "the magnet is on (a part may be held): it stays on, as the program's first magnet statement is MAGNET ON",
@@ -247,13 +238,8 @@ fn session(
         )));
         plan_at(robot, from, vec![MotionKind::Wait(RELEASE_S)])
     });
-    if keep && opts.magnet == HeldMagnet::Keep {
-        events(Event::Note(
-            "the magnet is on (a part may be held): keeping it on until the program's first magnet statement (--keep-magnet)",
-        ));
-    }
     let homing = if from.map(to_mdeg) != robot.home.joints_deg.to_array().map(to_mdeg) {
-        let h = joint_move_plan_magnet(robot, from, robot.home.joints_deg.to_array(), keep)
+        let h = joint_move_plan(robot, from, robot.home.joints_deg.to_array(), keep)
             .map_err(|e| format!("cannot bring the robot to HOME: {e}"))?;
         events(Event::Note(&format!("the robot stands at {at}: moving it to HOME first (MOVJ, VJ=25%)")));
         serial.brought_home = true;
@@ -261,7 +247,7 @@ fn session(
     } else {
         None
     };
-    let magnet_until = if keep { first_magnet(plan).map_or(f64::INFINITY, |(t, _)| t) } else { f64::NEG_INFINITY };
+    let magnet_until = if keep { first.map_or(f64::INFINITY, |(t, _)| t) } else { f64::NEG_INFINITY };
     let before: Vec<&Plan> = release_plan.iter().chain(homing.iter()).collect();
     let stream = Stream::with_legs(before, plan, magnet_until);
     serial.setpoints = stream.total() as usize;
@@ -428,7 +414,6 @@ fn play(
     };
     let at_s = t0.elapsed().as_secs_f64();
     let mut fault = fault;
-    let mut last = watch.last();
     if fault.is_some() {
         // Twice: a Stop lost on a noisy link would leave it to the firmware's watchdog.
         for _ in 0..2 {
@@ -439,27 +424,14 @@ fn play(
             // ticks queued before the Stop (a MAGNET ON among them) may have played since.
             if let Some(t) = stopped_report(link, session) {
                 final_deg = t.measured_mdeg.map(|v| v as f64 / 1000.0);
-                last = Some(t);
+                watch.stopped_at(t);
             }
         }
     }
     if let Some((FaultKind::StopRequested, message)) = fault.as_mut() {
-        *message = match last {
-            Some(t) => format!(
-                "stopped by Ctrl-C at tick {} of {}, {}: the robot played up to there and brakes to rest \
-                 (it was at JOINTS({:.1}°, {:.1}°, {:.1}°)); the magnet is {}",
-                t.index,
-                stream.total(),
-                watch.where_in_program(t.index),
-                final_deg[0],
-                final_deg[1],
-                final_deg[2],
-                if t.magnet { "on, and stays on: a part it holds is still held" } else { "off" }
-            ),
-            None => format!("stopped by Ctrl-C {}", watch.where_text()),
-        };
+        *message = format!("stopped by Ctrl-C {}", watch.where_text());
     }
-    serial.played = last.map_or(0, |t| t.index as usize);
+    serial.played = watch.last().map_or(0, |t| t.index as usize);
     Played { max_tracking_deg: watch.max_tracking_deg, final_deg, fault, at_s }
 }
 

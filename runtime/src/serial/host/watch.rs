@@ -79,21 +79,28 @@ impl<'s, 'a> Watch<'s, 'a> {
         }
     }
 
-    /// "at tick 120 of 560, at line 12 of the program; the robot was last at JOINTS(…)".
+    /// "at tick 120 of 560, at line 12 of the program; the robot was last at JOINTS(…)", and
+    /// whether its magnet was on (then a part it held stays on it: the firmware keeps the magnet).
     pub fn where_text(&self) -> String {
         let Some(t) = self.last else {
             return format!("before any telemetry of this run ({} ticks to play)", self.stream.total());
         };
         let j = deg(t.measured_mdeg);
         format!(
-            "at tick {} of {}, {}; the robot was last at JOINTS({:.1}°, {:.1}°, {:.1}°)",
+            "at tick {} of {}, {}; the robot was last at JOINTS({:.1}°, {:.1}°, {:.1}°), its magnet {}",
             t.index,
             self.stream.total(),
             self.where_in_program(t.index),
             j.j1,
             j.j2,
-            j.j3
+            j.j3,
+            if t.magnet { "on: a part it holds stays on it" } else { "off" }
         )
+    }
+
+    /// The robot's report once it stopped: where the run ended, for the messages after it.
+    pub fn stopped_at(&mut self, t: Telemetry) {
+        self.last = Some(t);
     }
 
     /// The last telemetry report of this session.
