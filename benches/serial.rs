@@ -7,7 +7,7 @@
 use armc_fw_core::frame::{encode, Receiver, MAX_FRAME};
 use armc_fw_core::protocol::{Command, Reply, Setpoint, MAX_SETPOINTS_PER_FRAME};
 use armc_robot::Robot;
-use armc_runtime::serial::emulator::{serve, Options};
+use armc_runtime::serial::emulator::{serve_in_thread, Options};
 use std::io::{Read, Write};
 use std::time::Duration;
 
@@ -36,14 +36,7 @@ fn main() {
 
 /// The emulator in a thread of this process; returns its port.
 fn emulator() -> String {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let robot = Robot::default_robot();
-        let _ = serve(&robot, Options::default(), &mut |p| {
-            let _ = tx.send(p.to_string());
-        });
-    });
-    rx.recv().unwrap()
+    serve_in_thread(Robot::default_robot(), Options::default()).expect("the emulator starts")
 }
 
 /// One Heartbeat → Ack round trip through `armc emulate`'s server on a pseudo-terminal.

@@ -8,7 +8,7 @@
 
 use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_robot::Robot;
-use armc_runtime::serial::emulator::{serve, Options};
+use armc_runtime::serial::emulator::{serve_in_thread, Options};
 use armc_runtime::serial::host;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -52,14 +52,7 @@ fn main() {
 
 /// The emulator in a thread of this process; returns its port.
 fn emulator() -> String {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let robot = Robot::default_robot();
-        let _ = serve(&robot, Options::default(), &mut |p| {
-            let _ = tx.send(p.to_string());
-        });
-    });
-    rx.recv().expect("the emulator starts")
+    serve_in_thread(Robot::default_robot(), Options::default()).expect("the emulator starts")
 }
 
 /// The host's peak heap (above what was in use when it started) while it streams a program

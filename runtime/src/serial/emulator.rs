@@ -177,6 +177,18 @@ impl Board for PtyBoard {
     }
 }
 
+/// [`serve`] on a thread of this process, for benchmarks: the pseudo-terminal's path once it is
+/// ready (None if it could not start). It serves until the process ends.
+pub fn serve_in_thread(robot: Robot, options: Options) -> Option<String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = serve(&robot, options, &mut |p| {
+            let _ = tx.send(p.to_string());
+        });
+    });
+    rx.recv().ok()
+}
+
 /// Serves until the process is killed (or the terminal or the log fails). `ready` receives the
 /// path of the port to open, once it can be opened. The loop is the firmware's own
 /// (`armc_fw_core::app`).
