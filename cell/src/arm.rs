@@ -1,6 +1,6 @@
 //! The arm's collision shapes: every link's solids from its SimTwo model (lumped into links as
 //! the robot description's `[twin]` says, exactly as the twin builds its bodies) and the
-//! electromagnet's cylinder under the tool, posed for any joint angles. `armc check` sweeps
+//! electromagnet's cylinder under the tool with the bracket that holds it, posed for any joint angles. `armc check` sweeps
 //! them along a plan ([`crate::sweep`]); the twin gives its links colliders of the same shapes.
 //!
 //! Units are the model's: metres, in `f32` as parry (and rapier) compute.
@@ -69,9 +69,15 @@ pub struct Piece {
 }
 
 impl Piece {
+    /// The magnet's bracket (not its body: the bracket picks nothing).
+    pub fn is_bracket(&self) -> bool {
+        self.link == Link::Magnet && self.solid == BRACKET
+    }
+
     /// "the forearm (solid 'elbow')", "the magnet".
     pub fn describe(&self) -> String {
         match self.link {
+            Link::Magnet if self.is_bracket() => "the magnet's bracket".into(),
             Link::Magnet => "the magnet".into(),
             Link::Turntable | Link::UpperArm | Link::Forearm | Link::Tool => {
                 format!("the {} (solid '{}')", self.link.name(), self.solid)
@@ -90,6 +96,12 @@ pub struct ArmShapes {
     /// The magnet's face radius (m).
     pub magnet_radius: f32,
 }
+
+/// The solid name of the magnet's bracket.
+pub const BRACKET: &str = "bracket";
+
+/// The magnet bracket's thickness (m).
+const BRACKET_M: f32 = 0.005;
 
 fn m(mm: f64) -> f32 {
     (mm / 1000.0) as f32
@@ -148,6 +160,20 @@ impl ArmShapes {
         let magnet = Pose::from_translation(tcp_local + Vector::new(0.0, 0.0, h / 2.0));
         for (shape, local) in octagonal_prism(r, h, magnet) {
             pieces.push(Piece { link: Link::Magnet, solid: "magnet".into(), shape, local, motion: Motion::Rigid });
+        }
+        // Its bracket: a plate as wide as the face along the magnet's top, from the wrist pin
+        // (the tool's pivot, where the model's tool solids are) to the magnet's body.
+        let length = tcp_local.x - r;
+        if length > 0.0 {
+            let half = Vector::new(length / 2.0, r, BRACKET_M / 2.0);
+            let at = Vector::new(length / 2.0, 0.0, tcp_local.z + h - BRACKET_M / 2.0);
+            pieces.push(Piece {
+                link: Link::Magnet,
+                solid: BRACKET.into(),
+                shape: SharedShape::cuboid(half.x, half.y, half.z),
+                local: Pose::from_translation(at),
+                motion: Motion::Rigid,
+            });
         }
         Ok(ArmShapes { pieces, d: [d1, d2, d3], tcp_local, magnet_radius: r })
     }

@@ -145,6 +145,7 @@ impl Probe {
         let allowed = match piece {
             Some(p) => {
                 p.link == Link::Magnet
+                    && !p.is_bracket()
                     && touch
                     && o.part.is_some()
                     && rules.magnet_may_touch.is_some_and(|m| m.is_none() || m == o.part)

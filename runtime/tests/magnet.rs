@@ -7,7 +7,7 @@ use armc_lang::{compile, eval, RobotChoice, SourceFile};
 use armc_planner::build::plan;
 use armc_planner::plan::Plan;
 use armc_runtime::report::{IncidentKind, RunReport};
-use armc_runtime::twin::sim::{run, Options};
+use armc_runtime::twin::sim::{run, run_observed, Options, PartPose};
 
 fn planned(src: &str) -> Plan {
     let file = SourceFile::new("t.arm", src);
@@ -24,6 +24,30 @@ fn run_plan(p: &Plan, scene: &Scene) -> RunReport {
 
 fn simulate(src: &str, scene: &str) -> RunReport {
     run_plan(&planned(src), &Scene::from_toml(scene, "test scene").unwrap())
+}
+
+/// What a run showed at each trace row: the time, the magnet, the TCP (mm) and the parts.
+struct Seen {
+    t: f64,
+    magnet: bool,
+    tcp_mm: [f64; 3],
+    parts: Vec<PartPose>,
+}
+
+/// As [`simulate`], with every row's magnet, TCP and part poses.
+fn simulate_seen(p: &Plan, scene: &str) -> (RunReport, Vec<Seen>) {
+    let scene = Scene::from_toml(scene, "test scene").unwrap();
+    let rows = std::cell::RefCell::new(Vec::new());
+    let mut on_row = |r: &armc_runtime::report::TraceRow| {
+        rows.borrow_mut().push(Seen { t: r.t, magnet: r.magnet, tcp_mm: r.tcp_mm, parts: Vec::new() })
+    };
+    let mut on_parts = |poses: &[PartPose]| {
+        if let Some(last) = rows.borrow_mut().last_mut() {
+            last.parts = poses.to_vec();
+        }
+    };
+    let r = run_observed(p, &scene, Options::default(), &mut on_row, Some(&mut on_parts), &mut |_, _| {}).unwrap();
+    (r, rows.into_inner())
 }
 
 /// A table, a pedestal at (240, 0) and another at (240, 100), tops at z = 70; then `parts`.
@@ -122,7 +146,10 @@ fn a_magnet_switched_on_far_from_every_part_picked_nothing() {
 
 #[test]
 fn a_cube_let_go_90_mm_above_the_pedestal_is_dropped() {
-    let r = simulate(&transfer(PICK, [240.0, 100.0, 180.0], 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
+    let (r, seen) = simulate_seen(
+        &planned(&transfer(PICK, [240.0, 100.0, 180.0], 0.0, 0.0)),
+        &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)),
+    );
     let k = kinds(&r);
     assert_eq!(k.first(), Some(&IncidentKind::Dropped), "{:?}", r.incidents);
     let d = &r.incidents[0];
@@ -134,7 +161,12 @@ fn a_cube_let_go_90_mm_above_the_pedestal_is_dropped() {
         d.message
     );
     let h: f64 = d.message.split("fell ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
-    assert!((h - 90.0).abs() <= 1.5, "{}", d.message);
+    // The fall as the run measured it: the cube's bottom at the first row with the magnet off
+    // after it was on, and where it ended.
+    let off = seen.windows(2).find(|w| w[0].magnet && !w[1].magnet).map(|w| &w[1]).expect("a MAGNET OFF");
+    let fall = off.parts[0].center_mm[2] - r.parts[0].end_mm[2];
+    assert!((h - fall).abs() <= 1.0, "told {h} mm, measured {fall:.1} mm: {}", d.message);
+    assert!((h - 90.0).abs() <= 3.0, "the plan let it go 90 mm above the pedestal: {}", d.message);
     assert_eq!(d.line, Some(10), "the MAGNET OFF's line");
     assert_eq!(d.cause, None, "a drop is a root");
     // Not "pushed from where it rested" at the release point: it never rested there.
@@ -237,4 +269,271 @@ fn a_magnet_switched_on_too_high_is_told_at_the_magnet_on_with_the_gap_and_the_l
     assert!(i.message.contains("a came no closer than") && i.message.contains("below the face"), "{}", i.message);
     assert!(i.message.contains("the magnet lifts it from 3 mm"), "{}", i.message);
     assert!(i.message.starts_with("MAGNET ON at (240, 0, "), "{}", i.message);
+}
+
+/// The magnet on a rig: its colliders on a kinematic tool whose motion the test prescribes, and
+/// one steel cube on the face, in a world stepped as the twin steps it.
+mod rig {
+    use armc_cell::arm::ArmShapes;
+    use armc_robot::Robot;
+    use armc_runtime::twin::arm::{physics_world, FIXTURES, PARTS};
+    use armc_runtime::twin::magnet::{self, Event, Magnet, Mount, PartBody};
+    use rapier3d::prelude::*;
+
+    pub struct Rig {
+        pub world: PhysicsWorld,
+        pub magnet: Magnet,
+        pub parts: Vec<PartBody>,
+        pub tool: RigidBodyHandle,
+        tcp_local: Vector,
+        /// The tool's position (m) and speed (m/s).
+        pos: Vector,
+        vel: Vector,
+        pub t: f64,
+        dt: f64,
+    }
+
+    /// The face at 200 mm, a 20 mm cube of `mass_g` on it (its top on the face), the magnet on.
+    pub fn with_part(holding_force_n: f64, mass_g: f64) -> Rig {
+        off_centre(holding_force_n, mass_g, 0.0)
+    }
+
+    /// As [`with_part`], the cube `dx_mm` off the face's centre.
+    pub fn off_centre(holding_force_n: f64, mass_g: f64, dx_mm: f64) -> Rig {
+        let mut robot = Robot::default_robot();
+        robot.magnet.holding_force_n = holding_force_n;
+        let shapes = ArmShapes::from_robot(&robot).unwrap();
+        let mut world = physics_world(&robot);
+        // The rig's tool is driven far faster than the arm ever moves (the twin caps speeds at
+        // 4 m/s, far above the arm's 0.25 m/s).
+        world.integration_parameters.normalized_max_linear_velocity = 1.0e5;
+        let tcp_local = shapes.tcp_local();
+        let pos = Vector::new(0.0, 0.0, 0.2) - tcp_local;
+        let tool = world.insert_body(RigidBodyBuilder::kinematic_position_based().translation(pos));
+        for c in magnet::colliders(&shapes, &robot.magnet, PARTS) {
+            world.insert_collider(c, Some(tool));
+        }
+        let body =
+            world.insert_body(RigidBodyBuilder::dynamic().translation(Vector::new((dx_mm / 1000.0) as f32, 0.0, 0.19)));
+        let c =
+            ColliderBuilder::cuboid(0.01, 0.01, 0.01).mass((mass_g / 1000.0) as f32).friction(0.8).collision_groups(
+                InteractionGroups::new(PARTS, PARTS | FIXTURES | magnet::GROUP, InteractionTestMode::And),
+            );
+        let collider = world.insert_collider(c, Some(body));
+        let parts = vec![PartBody {
+            name: "cube".into(),
+            body,
+            collider,
+            half_mm: [10.0; 3],
+            start_mm: [0.0, 0.0, 190.0],
+            magnetic: true,
+            mass_kg: mass_g / 1000.0,
+        }];
+        let mount = Mount { tool, tcp_local, own_bodies: vec![tool] };
+        // A step of no time: the scene queries see the bodies (the magnet's first cast finds the
+        // cube) before anything moves.
+        world.integration_parameters.dt = 0.0;
+        world.step();
+        world.integration_parameters.dt = (1.0 / robot.twin.physics_hz) as f32;
+        let mut magnet = Magnet::new(robot.magnet, mount, &parts);
+        magnet.switch(true, 0.0);
+        let dt = 1.0 / robot.twin.physics_hz;
+        Rig { world, magnet, parts, tool, tcp_local, pos, vel: Vector::ZERO, t: 0.0, dt }
+    }
+
+    impl Rig {
+        /// One physics step with the tool accelerating at `accel` (m/s²).
+        pub fn step(&mut self, accel: Vector) {
+            let dt = self.dt as f32;
+            self.vel += accel * dt;
+            self.pos += self.vel * dt;
+            self.world.bodies[self.tool].set_next_kinematic_translation(self.pos);
+            self.magnet.step(&mut self.world, &self.parts, self.t);
+            self.world.step();
+            self.t += self.dt;
+        }
+
+        /// The cube's place in the face's frame (mm): x, y along the face, z its top's height
+        /// above the face (negative: below it).
+        pub fn cube_on_face_mm(&self) -> [f64; 3] {
+            let face = self.pos + self.tcp_local;
+            let c = self.world.bodies[self.parts[0].body].translation() - face;
+            [c.x as f64 * 1000.0, c.y as f64 * 1000.0, c.z as f64 * 1000.0 + 10.0]
+        }
+
+        /// Whether the cube left the face since the last call.
+        pub fn fell(&mut self) -> bool {
+            self.magnet.take_events().iter().any(|(_, e)| matches!(e, Event::Fell { .. }))
+        }
+    }
+}
+
+/// The tool's acceleration along `dir` (m/s²) at which the cube came off the face (or, with
+/// `slide`, slid 0.5 mm along it): at rest for 0.2 s, then ramping from 0 to twice `expect` in 2 s.
+fn rig_limit(force_n: f64, mass_g: f64, dir: rapier3d::prelude::Vector, expect: f64, slide: bool) -> Option<f64> {
+    let mut r = rig::with_part(force_n, mass_g);
+    while r.t < 0.2 {
+        r.step(dir * 0.0);
+    }
+    assert!(!r.fell(), "{force_n} N holds {mass_g} g at rest");
+    while r.t < 2.2 {
+        let a = expect * (r.t - 0.2);
+        r.step(dir * a as f32);
+        let off = if slide { r.cube_on_face_mm()[0].hypot(r.cube_on_face_mm()[1]) > 0.5 } else { r.fell() };
+        if off {
+            return Some(a);
+        }
+        // Whatever the motion, the face never sinks into the part.
+        assert!(r.cube_on_face_mm()[2] <= 0.5, "the cube's top {:?} mm above the face", r.cube_on_face_mm());
+    }
+    None
+}
+
+const G: f64 = 9.81;
+
+#[test]
+fn on_the_rig_a_part_comes_off_where_its_inertia_beats_the_pull() {
+    let up = rapier3d::prelude::Vector::Z;
+    for f in [5.0, 10.0, 20.0] {
+        let m = 0.1;
+        let expect = (f - m * G) / m; // F − m·g = m·a
+        let a = rig_limit(f, 100.0, up, expect, false).expect("it comes off");
+        println!("{f} N: off at {a:.1} m/s² (the model {expect:.1})");
+        assert!((a / expect - 1.0).abs() <= 0.10, "{f} N: off at {a:.1} m/s², the model {expect:.1}");
+    }
+}
+
+#[test]
+fn on_the_rig_a_part_slides_where_its_inertia_beats_the_grip() {
+    let side = rapier3d::prelude::Vector::X;
+    let friction = armc_robot::Robot::default_robot().magnet.friction;
+    for f in [5.0, 10.0, 20.0] {
+        let m = 0.1;
+        let expect = friction * (f - m * G) / m; // m·a = friction · (F − m·g)
+        let a = rig_limit(f, 100.0, side, expect, true).expect("it slides");
+        println!("{f} N: slid at {a:.1} m/s² (the model {expect:.1})");
+        assert!((a / expect - 1.0).abs() <= 0.15, "{f} N: slid at {a:.1} m/s², the model {expect:.1}");
+    }
+}
+
+#[test]
+fn on_the_rig_the_heaviest_part_held_at_rest_weighs_the_holding_force() {
+    for f in [3.0, 5.0, 10.0, 20.0] {
+        // Held for a second, or not: halve the interval 10 times.
+        let held = |mass_g: f64| {
+            let mut r = rig::with_part(f, mass_g);
+            let mut fell = false;
+            while r.t < 1.0 {
+                r.step(rapier3d::prelude::Vector::ZERO);
+                fell |= r.fell();
+            }
+            !fell
+        };
+        let (mut lo, mut hi) = (10.0, 3000.0);
+        assert!(held(lo) && !held(hi));
+        for _ in 0..10 {
+            let mid = (lo + hi) / 2.0;
+            if held(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let model = f / G * 1000.0;
+        println!("{f} N holds {lo:.0} g at rest (the model {model:.0} g)");
+        assert!((lo / model - 1.0).abs() <= 0.10, "{f} N holds up to {lo:.0} g; the model {model:.0} g");
+    }
+}
+
+/// A pick and place at 20 mm/s and a fifth of the acceleration, the magnet on at the part.
+fn slow_transfer(pick: [f64; 3], place: [f64; 3]) -> String {
+    let p = |v: [f64; 3], dz: f64| format!("POSE({}mm, {}mm, {}mm)", v[0], v[1], v[2] + dz);
+    let l = "V=20mm/s ACC=20%";
+    format!(
+        "PROC main()\n  MOVJ {above}\n  MOVL {pick} {l}\n  MAGNET ON\n  WAIT 300ms\n  MOVL {above} {l}\n  \
+         MOVL {over} {l}\n  MOVL {place} {l}\n  MAGNET OFF\n  WAIT 300ms\n  MOVL {over} {l}\nEND\n",
+        above = p(pick, 30.0),
+        pick = p(pick, 0.0),
+        over = p(place, 30.0),
+        place = p(place, 0.0),
+    )
+}
+
+#[test]
+fn a_weak_magnet_carries_four_fifths_of_its_holding_force_and_loses_a_tenth_more() {
+    let mut p = planned(&slow_transfer(PICK, PLACE));
+    p.robot.magnet.holding_force_n = 3.0;
+    let model_g = 3.0 / G * 1000.0;
+    let carried = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 0.8 * model_g)), "s").unwrap());
+    assert!(carried.ok(), "{:?} {:?}", carried.fault, carried.incidents);
+    assert!(dist(carried.parts[0].end_mm, [240.0, 100.0, 80.0]) < 3.0, "{:?}", carried.parts[0]);
+    let lost = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 1.1 * model_g)), "s").unwrap());
+    assert_eq!(kinds(&lost).first(), Some(&IncidentKind::Lost), "{:?}", lost.incidents);
+    assert!(dist(lost.parts[0].end_mm, [240.0, 0.0, 80.0]) < 2.0, "it stays on its stand: {:?}", lost.parts[0]);
+    assert!(lost.fault.is_none(), "a lost part is not the arm's fault: {:?}", lost.fault);
+}
+
+#[test]
+fn the_face_stops_on_a_held_part_never_more_than_half_a_millimetre_in() {
+    let (r, seen) =
+        simulate_seen(&planned(&transfer(PICK, PLACE, 0.0, 0.0)), &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
+    assert!(r.ok(), "{:?}", r.incidents);
+    let mut held_rows = 0;
+    for s in seen.iter().filter(|s| s.magnet) {
+        let c = s.parts[0].center_mm;
+        // The cube under the face (its top within 3 mm of it): its top at most 0.5 mm above it.
+        if (c[0] - s.tcp_mm[0]).hypot(c[1] - s.tcp_mm[1]) < 5.0 && (c[2] + 10.0 - s.tcp_mm[2]).abs() < 3.0 {
+            held_rows += 1;
+            let into = c[2] + 10.0 - s.tcp_mm[2];
+            assert!(into <= 0.5, "t = {:.2} s: the face {into:.2} mm inside the cube", s.t);
+        }
+    }
+    assert!(held_rows > 100, "the cube was on the face for {held_rows} rows");
+}
+
+#[test]
+fn the_magnets_body_and_bracket_move_with_the_arm() {
+    use armc_cell::arm::{ArmShapes, Link};
+    use armc_runtime::twin::{arm::Arm, magnet};
+    let robot = armc_robot::Robot::default_robot();
+    let shapes = ArmShapes::from_robot(&robot).unwrap();
+    let mut arm = Arm::build(&robot).unwrap();
+    // Turn the base and drop the arm a while, motors free: it moves away from HOME.
+    for _ in 0..300 {
+        arm.drive([2.0, -1.0, 1.0]);
+        arm.step();
+    }
+    let q = arm.coordinates().joints_deg();
+    assert!((q[0]).abs() > 5.0, "the arm moved: {q:?}");
+    let links = shapes.link_poses(q);
+    let want: Vec<_> =
+        shapes.pieces.iter().filter(|p| p.link == Link::Magnet).map(|p| shapes.pose_of(p, &links)).collect();
+    let got: Vec<_> = arm
+        .world
+        .colliders
+        .iter()
+        .filter(|(_, c)| c.collision_groups().memberships == magnet::GROUP)
+        .map(|(_, c)| *c.position())
+        .collect();
+    assert_eq!(got.len(), want.len(), "the magnet's body (four boxes) and its bracket");
+    assert!(shapes.pieces.iter().any(|p| p.is_bracket()));
+    for (g, w) in got.iter().zip(&want) {
+        let d = (g.translation - w.translation).length() * 1000.0;
+        assert!(d < 1.0, "a magnet collider {d:.2} mm from where check has it");
+    }
+}
+
+#[test]
+fn a_part_the_motors_cannot_lift_is_their_stall_not_a_magnet_failure() {
+    // 800 g: the magnet holds 1 kg, the forearm's motor stalls under it.
+    let r = simulate(&transfer(PICK, PLACE, 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 800.0)));
+    let fault = r.fault.as_ref().expect("a fault");
+    assert_eq!(fault.kind, armc_runtime::report::FaultKind::FollowingError);
+    assert!(
+        fault.message.contains("its motor is stalled") && fault.message.contains("a (800 g) on the magnet"),
+        "{}",
+        fault.message
+    );
+    assert!(r.incidents.is_empty(), "no magnet incident: {:?}", r.incidents);
+    assert!(r.parts[0].held, "the part is still on the magnet");
 }

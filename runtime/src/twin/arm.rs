@@ -18,7 +18,8 @@ use armc_robot::{Actuated, Joints, Robot};
 use rapier3d::prelude::*;
 
 /// Collision groups: the arm's own colliders give it mass and shape but touch nothing (the
-/// program was checked; self-contacts of a linkage would only fight the joints).
+/// program was checked; self-contacts of a linkage would only fight the joints) — but the
+/// magnet's, which touch the parts (`super::magnet::GROUP`).
 pub const ARM: Group = Group::GROUP_1;
 pub const PARTS: Group = Group::GROUP_2;
 pub const FIXTURES: Group = Group::GROUP_3;
@@ -26,6 +27,9 @@ pub const FIXTURES: Group = Group::GROUP_3;
 /// Solver iterations per physics step: at 900 Hz one keeps the joints (reduced coordinates)
 /// exact and the parts' contacts steady, and the twin runs over 100 times faster than real time.
 pub const SOLVER_ITERATIONS: usize = 1;
+
+/// The natural frequency of the contacts' softness (Hz; rapier's default is 30).
+pub const CONTACT_HZ: f32 = 300.0;
 
 pub struct Arm {
     pub world: PhysicsWorld,
@@ -58,6 +62,22 @@ fn v(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x as f32, y as f32, z as f32)
 }
 
+/// An empty world as the twin steps it: gravity, the description's physics rate, the solver's
+/// settings for centimetre-sized parts.
+pub fn physics_world(robot: &Robot) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = (1.0 / robot.twin.physics_hz) as f32;
+    // Centimetre-sized parts: contact tolerances scale with this (0.005 of it).
+    world.integration_parameters.length_unit = 0.01;
+    world.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
+    // Stiff contacts: a part hanging from the magnet's face by its pull, or resting on a stand,
+    // sinks into it by hundredths of a millimetre, not the millimetre of rapier's default.
+    world.integration_parameters.contact_softness.natural_frequency = CONTACT_HZ;
+    world.integration_parameters.static_contact_softness.natural_frequency = 2.0 * CONTACT_HZ;
+    world
+}
+
 impl Arm {
     /// Builds the arm at HOME from the description and its twin model.
     pub fn build(robot: &Robot) -> Result<Arm, String> {
@@ -69,12 +89,7 @@ impl Arm {
         if home != [0.0, 90.0, -90.0] {
             return Err("the twin builds the arm at HOME = JOINTS(0°, 90°, −90°) (upper arm upright, forearm level), as its model is drawn".into());
         }
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
-        world.integration_parameters.dt = (1.0 / robot.twin.physics_hz) as f32;
-        // Centimetre-sized parts: contact tolerances scale with this (0.005 of it).
-        world.integration_parameters.length_unit = 0.01;
-        world.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
+        let mut world = physics_world(robot);
         let turn = Rotation::from_rotation_z(robot.twin.model_turn_deg.to_radians() as f32);
 
         // Each link's frame: at its pivot at HOME, axes parallel to the world's.
@@ -106,9 +121,14 @@ impl Arm {
             }
         }
         let tcp_local = v(g.tool_dx_mm / 1000.0, 0.0, g.tool_dz_mm / 1000.0);
-        // The electromagnet: its mass at the magnet's face.
+        // The electromagnet: its mass at the magnet's face, its body and bracket colliders that
+        // the parts touch.
         let magnet = MassProperties::new(tcp_local, (robot.magnet.mass_g / 1000.0) as f32, Vector::ZERO);
         world.bodies[tool].set_additional_mass_properties(magnet, true);
+        let shapes = armc_cell::arm::ArmShapes::new(robot, &model)?;
+        for c in super::magnet::colliders(&shapes, &robot.magnet, PARTS) {
+            world.insert_collider(c, Some(tool));
+        }
 
         // The chain: revolute joints with the description's limits, around HOME.
         let minus_y = Vector::new(0.0, -1.0, 0.0);
@@ -172,6 +192,15 @@ impl Arm {
     pub fn tool_tilt_deg(&self) -> f64 {
         let x = self.rot(self.turntable).inverse() * (self.rot(self.tool) * Vector::X);
         (x.z as f64).atan2(x.x as f64).to_degrees()
+    }
+
+    /// Where the magnet is: the tool, the TCP in its frame, and the arm's bodies.
+    pub fn magnet_mount(&self) -> super::magnet::Mount {
+        super::magnet::Mount {
+            tool: self.tool,
+            tcp_local: self.tcp_local,
+            own_bodies: vec![self.base, self.turntable, self.upper_arm, self.forearm, self.tool],
+        }
     }
 
     /// The TCP (the magnet's face) in millimetres.

@@ -152,7 +152,7 @@ impl Watch {
         if let Some(on) = self.on.as_mut().filter(|on| !on.picked) {
             on.watch(arm.tcp_mm(), parts, arm);
         }
-        if let (Some(i), Some(d)) = (magnet.held(), magnet.slid_mm(arm, parts)) {
+        if let (Some(i), Some(d)) = (magnet.held(), magnet.slid_mm(&arm.world, parts)) {
             if d > SLIP_MM && !self.parts[i].slipped {
                 self.parts[i].slipped = true;
                 let message = format!(

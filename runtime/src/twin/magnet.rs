@@ -1,34 +1,28 @@
-//! The electromagnet: a force, not a weld.
+//! The electromagnet: a force and a face, not a weld.
 //!
-//! The face is a square (`[magnet] face_mm`) at the TCP, facing down the tool's −z. While the
-//! magnet is on and holds nothing, a box the size of the face is cast from inside the tool along
-//! that direction, `reach_mm` beyond the face: the first thing it meets is the only candidate, so
-//! the magnet never pulls through another part, a fixture or the table. If that first thing is a
-//! steel part at a gap `g`, the part is pulled toward the face (at its centre of mass, the tool
-//! feeling the reaction) with
+//! The magnet's body and its bracket are colliders of the tool (the same shapes `armc check`
+//! sweeps, `armc_cell::arm`), and they touch the parts: a part pressed against the face pushes
+//! back, and a part hangs from the face on its contacts. The face is a square (`[magnet]
+//! face_mm`) at the TCP, facing down the tool's −z. While the magnet is on, a box the size of the
+//! face is cast from inside the tool along that direction, `reach_mm` beyond the face: the first
+//! thing it meets is the only candidate, so the magnet never pulls through another part, a
+//! fixture or the table. If that first thing is a steel part at a gap `g`, the part is pulled
+//! toward the face (at its centre of mass, the tool feeling the reaction) with
 //!
 //! ```text
 //! F = holding_force_n · overlap / (1 + g / falloff_mm)²
 //! ```
 //!
 //! where `overlap` is the share of the face over the part's top, so a part 9 mm off a 20 mm face
-//! feels 55 % of the pull. The part rises if `F` beats its weight and whatever holds it down, and
-//! comes to the face: a part switched on under from a few millimetres away jumps up to it.
-//!
-//! On the face (gap within a tenth of `falloff_mm`; a part that rose that last bit is set on the
-//! face) the part is held where it touched it — a magnet does not centre a part — by a joint that
-//! is as strong as the magnet and no stronger:
-//! - along the face's normal a one-sided stop (the face) and a stiff spring toward it whose force
-//!   is capped at the contact pull `F(0)`: a motion (or a weight) that asks for more pulls the
-//!   part off the face; once it is more than half `falloff_mm` away the joint is gone and the
-//!   force law above takes over again — the part falls, unless the pull catches it;
-//! - along the face, friction: a stiff spring holds the part's place on the face with a force
-//!   capped at `friction · (F(0) − weight)` (the weight taken as if the face were level); a swing
-//!   or a stop that asks for more stretches it past that cap, and the place moves: the part slid
-//!   (slipped), and sticks again where it is once the motion asks for less;
-//! - its orientation is locked (the face is flat and wide enough not to let it tip).
+//! feels 55 % of the pull. Nothing else holds a part: on the face it stays while the pull beats
+//! its weight and what the motion asks (`F(0) > m·(g + a)`, the face's contact pushing back with
+//! the rest), and its contact's friction (`friction`) holds it along the face up to
+//! `friction · (F(0) − m·g)`; beyond, it slides, or comes off — and a millimetre below the face
+//! the pull is a quarter, so a part pulled off falls unless it is light enough to be caught.
+//! A part is on the face while its gap is under a quarter of `falloff_mm`, and has left it when
+//! the gap passes half of it.
 
-use super::arm::Arm;
+use armc_cell::arm::{ArmShapes, Link};
 use armc_robot::description::Magnet as MagnetNumbers;
 use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::prelude::*;
@@ -60,28 +54,65 @@ pub enum Event {
     Released { part: usize },
 }
 
+/// Where the magnet is: the body that carries it, its face's centre in that body's frame, and
+/// the bodies its cast looks through (the arm's own).
+#[derive(Clone, Debug)]
+pub struct Mount {
+    pub tool: RigidBodyHandle,
+    /// The face's centre (the TCP) in the tool's frame (m).
+    pub tcp_local: Vector,
+    pub own_bodies: Vec<RigidBodyHandle>,
+}
+
+/// The collision group of the magnet's colliders: they touch the parts, nothing else.
+pub const GROUP: Group = Group::GROUP_4;
+
+/// The magnet's colliders, in the tool's frame: its body and bracket as [`ArmShapes`] has them,
+/// touching parts only, with the face's friction (the lower of it and a part's), weightless (the
+/// tool carries the magnet's mass).
+pub fn colliders(shapes: &ArmShapes, numbers: &MagnetNumbers, parts: Group) -> Vec<Collider> {
+    shapes
+        .pieces
+        .iter()
+        .filter(|p| p.link == Link::Magnet)
+        .map(|p| {
+            ColliderBuilder::new(p.shape.clone())
+                .position(p.local)
+                .density(0.0)
+                .friction(numbers.friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(InteractionGroups::new(GROUP, parts, InteractionTestMode::And))
+                .build()
+        })
+        .collect()
+}
+
+/// The steel part first in front of the face: its index, its gap (mm, negative if pressed into
+/// the face), the share of the face over it, and the middle of that patch brought down to the
+/// part's centre (world, m).
+#[derive(Clone, Copy)]
+struct Front {
+    part: usize,
+    gap_mm: f64,
+    overlap: f64,
+    centre: Vector,
+}
+
 struct Hold {
     part: usize,
-    joint: ImpulseJointHandle,
     /// The part's pose in the tool's frame when it came onto the face.
     at_pick: Pose,
-    /// Where friction holds it on the face now, from there (m, along the tool's x and y).
-    anchor: [f32; 2],
-    /// How far the friction spring stretches at the grip (m), its stiffness and damping.
-    stretch_m: f32,
-    stiffness: f32,
-    damping: f32,
 }
 
 pub struct Magnet {
     numbers: MagnetNumbers,
+    mount: Mount,
     on: bool,
     hold: Option<Hold>,
-    /// The part pulled during the last step (not yet on the face), if any.
+    /// The part pulled during the last step (not on the face), if any.
     pulled: Option<usize>,
     /// The bodies the magnet pushed a force on last step: their forces are reset before the next.
     forced: Vec<RigidBodyHandle>,
-    arm_bodies: [RigidBodyHandle; 5],
     part_of: HashMap<ColliderHandle, usize>,
     events: Vec<(f64, Event)>,
 }
@@ -96,14 +127,14 @@ fn overlap_1d(x: f64, a: f64, b: f64) -> f64 {
 }
 
 impl Magnet {
-    pub fn new(numbers: MagnetNumbers, arm: &Arm, parts: &[PartBody]) -> Magnet {
+    pub fn new(numbers: MagnetNumbers, mount: Mount, parts: &[PartBody]) -> Magnet {
         Magnet {
             numbers,
+            mount,
             on: false,
             hold: None,
             pulled: None,
             forced: Vec::new(),
-            arm_bodies: [arm.base, arm.turntable, arm.upper_arm, arm.forearm, arm.tool],
             part_of: parts.iter().enumerate().map(|(i, p)| (p.collider, i)).collect(),
             events: Vec::new(),
         }
@@ -139,9 +170,9 @@ impl Magnet {
     }
 
     /// How far (mm) the held part has slid along the face since it came onto it.
-    pub fn slid_mm(&self, arm: &Arm, parts: &[PartBody]) -> Option<f64> {
+    pub fn slid_mm(&self, world: &PhysicsWorld, parts: &[PartBody]) -> Option<f64> {
         let h = self.hold.as_ref()?;
-        let now = arm.world.bodies[arm.tool].position().inverse() * *arm.world.bodies[parts[h.part].body].position();
+        let now = world.bodies[self.mount.tool].position().inverse() * *world.bodies[parts[h.part].body].position();
         let d = now.translation - h.at_pick.translation;
         Some((d.x as f64).hypot(d.y as f64) * 1000.0)
     }
@@ -152,7 +183,7 @@ impl Magnet {
     }
 
     /// Switches the magnet at time `t`; off lets go of the part it holds.
-    pub fn switch(&mut self, on: bool, arm: &mut Arm, t: f64) {
+    pub fn switch(&mut self, on: bool, t: f64) {
         if on == self.on {
             return;
         }
@@ -160,144 +191,124 @@ impl Magnet {
         self.events.push((t, Event::Switched { on }));
         if !on {
             if let Some(h) = self.hold.take() {
-                arm.world.remove_impulse_joint(h.joint);
                 self.events.push((t, Event::Released { part: h.part }));
             }
         }
     }
 
-    /// Before a physics step at time `t`: the magnet's force on the part in front of it, or the
-    /// watch over the part it holds.
-    pub fn step(&mut self, arm: &mut Arm, parts: &[PartBody], t: f64) {
+    /// Before a physics step at time `t`: the magnet's pull on the part in front of it, and
+    /// whether that part is on the face.
+    pub fn step(&mut self, world: &mut PhysicsWorld, parts: &[PartBody], t: f64) {
         for h in self.forced.drain(..) {
-            if let Some(b) = arm.world.bodies.get_mut(h) {
+            if let Some(b) = world.bodies.get_mut(h) {
+                // (The motors drive the arm's links other than the tool: nothing else's lost.)
                 b.reset_forces(false);
+                b.reset_torques(false);
             }
         }
         self.pulled = None;
         if !self.on {
             return;
         }
-        let tool_pose = *arm.world.bodies[arm.tool].position();
-        let tcp = arm.tcp_mm().map(metres);
-        let face = Vector::new(tcp[0], tcp[1], tcp[2]);
+        let tool = self.mount.tool;
+        let tool_pose = *world.bodies[tool].position();
+        let face = tool_pose.transform_point(self.mount.tcp_local);
         let down = tool_pose.rotation * Vector::new(0.0, 0.0, -1.0);
+        let front = self.in_front(world, parts, tool_pose, face, down);
+        // The held part has left the face: pulled off, slid off, or something came between.
         if let Some(h) = &self.hold {
-            let part = &parts[h.part];
-            let now = tool_pose.inverse() * *arm.world.bodies[part.body].position();
-            let off_face_mm = (h.at_pick.translation.z - now.translation.z) as f64 * 1000.0;
-            if off_face_mm > self.numbers.falloff_mm / 2.0 {
-                let (part, joint) = (h.part, h.joint);
-                arm.world.remove_impulse_joint(joint);
+            let gone = match front {
+                Some(f) => f.part != h.part || f.gap_mm > self.numbers.falloff_mm / 2.0,
+                None => true,
+            };
+            if gone {
+                let part = h.part;
                 self.hold = None;
                 self.events.push((t, Event::Fell { part }));
-            } else {
-                // Friction: the spring holding the part's place on the face stretches at most as
-                // far as its force is capped (the grip); beyond, the place itself moves — it slid.
-                let d = now.translation - h.at_pick.translation;
-                let (dx, dy) = (d.x - h.anchor[0], d.y - h.anchor[1]);
-                let stretch = dx.hypot(dy);
-                if stretch > h.stretch_m {
-                    let k = 1.0 - h.stretch_m / stretch;
-                    let h = self.hold.as_mut().expect("held");
-                    h.anchor = [h.anchor[0] + dx * k, h.anchor[1] + dy * k];
-                    if let Some(j) = arm.world.impulse_joints.get_mut(h.joint, true) {
-                        for (axis, target) in [(JointAxis::LinX, h.anchor[0]), (JointAxis::LinY, h.anchor[1])] {
-                            j.data.set_motor_position(axis, target, h.stiffness, h.damping);
-                        }
-                    }
-                }
-                return;
             }
         }
-        // The first thing in front of the face.
-        let back_mm = 5.0;
-        let half = metres(self.numbers.face_mm / 2.0);
-        let shape = Cuboid::new(Vector::new(half, half, metres(0.05)));
-        let start = Pose::from_parts(face - down * metres(back_mm), tool_pose.rotation);
-        let arm_bodies = self.arm_bodies;
-        let not_the_arm = move |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|b| !arm_bodies.contains(&b));
-        let filter = QueryFilter::default().exclude_sensors().predicate(&not_the_arm);
-        let options = ShapeCastOptions::with_max_time_of_impact(metres(back_mm + self.numbers.reach_mm));
-        let Some((hit, cast)) = arm.world.cast_shape(&start, down, &shape, options, filter) else { return };
-        let Some(&i) = self.part_of.get(&hit) else { return };
-        if !parts[i].magnetic {
-            return;
-        }
-        let gap_mm = cast.time_of_impact as f64 * 1000.0 - back_mm;
-        let part = &parts[i];
-        let part_pose = *arm.world.bodies[part.body].position();
-        // The face's centre in the part's frame: how much of the face is over the part's top.
-        let c = part_pose.inverse().transform_point(face);
-        let a = self.numbers.face_mm / 2.0;
-        let overlap = overlap_1d(c.x as f64 * 1000.0, a, part.half_mm[0])
-            * overlap_1d(c.y as f64 * 1000.0, a, part.half_mm[1])
-            / (4.0 * a * a);
-        if overlap <= 0.0 {
-            return;
-        }
-        if gap_mm <= self.numbers.falloff_mm / 10.0 {
-            self.attach(arm, parts, i, gap_mm, down, overlap, t);
-            return;
-        }
+        let Some(Front { part: i, gap_mm, overlap, centre }) = front else { return };
         let f = down * -(self.pull_n(gap_mm, overlap) as f32);
-        let b = &mut arm.world.bodies[part.body];
-        b.add_force(f, true);
-        arm.world.bodies[arm.tool].add_force_at_point(-f, face, true);
-        self.forced.extend([part.body, arm.tool]);
-        self.pulled = Some(i);
+        // At the part's centre of mass, turning it as a pull at the middle of the patch would
+        // (the patch's offset along the part's top only: a pull at the top itself makes the
+        // solver's hanging part jitter).
+        let body = &mut world.bodies[parts[i].body];
+        let lever = centre - body.center_of_mass();
+        body.add_force(f, true);
+        body.add_torque(lever.cross(f), true);
+        world.bodies[tool].add_force_at_point(-f, face, true);
+        self.forced.extend([parts[i].body, tool]);
+        if self.hold.is_none() && gap_mm <= self.numbers.falloff_mm / 4.0 {
+            let at_pick = tool_pose.inverse() * *world.bodies[parts[i].body].position();
+            self.hold = Some(Hold { part: i, at_pick });
+            self.events.push((t, Event::Picked { part: i }));
+        }
+        if self.hold.is_none() {
+            self.pulled = Some(i);
+        }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn attach(&mut self, arm: &mut Arm, parts: &[PartBody], i: usize, gap_mm: f64, down: Vector, overlap: f64, t: f64) {
+    /// The steel part first in front of the face, if the face is over it.
+    fn in_front(
+        &self,
+        world: &PhysicsWorld,
+        parts: &[PartBody],
+        tool_pose: Pose,
+        face: Vector,
+        down: Vector,
+    ) -> Option<Front> {
+        // A box of the face's size, its bottom `back_mm` inside the magnet: a thick one (parry's
+        // cast of a sheet a tenth of a millimetre thin can miss a face by millimetres).
+        let (back_mm, half_z_mm) = (5.0, 2.0);
+        let half = metres(self.numbers.face_mm / 2.0);
+        let shape = Cuboid::new(Vector::new(half, half, metres(half_z_mm)));
+        let start = Pose::from_parts(face - down * metres(back_mm + half_z_mm), tool_pose.rotation);
+        let own = &self.mount.own_bodies;
+        let not_the_arm = |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|b| !own.contains(&b));
+        let filter = QueryFilter::default().exclude_sensors().predicate(&not_the_arm);
+        let options = ShapeCastOptions::with_max_time_of_impact(metres(back_mm + self.numbers.reach_mm));
+        let (hit, cast) = world.cast_shape(&start, down, &shape, options, filter)?;
+        let &i = self.part_of.get(&hit)?;
         let part = &parts[i];
-        let tool_pose = *arm.world.bodies[arm.tool].position();
-        let tcp = arm.tcp_mm().map(metres);
-        let face = Vector::new(tcp[0], tcp[1], tcp[2]);
-        {
-            // The last fraction of a millimetre: set it on the face, moving with the tool.
-            let b = &mut arm.world.bodies[part.body];
-            if gap_mm > 0.0 {
-                let p = *b.position();
-                b.set_position(Pose::from_parts(p.translation - down * metres(gap_mm), p.rotation), true);
-            }
+        if !part.magnetic {
+            return None;
         }
-        let v = arm.world.bodies[arm.tool].velocity_at_point(face);
-        arm.world.bodies[part.body].set_linvel(v, true);
-        let part_pose = *arm.world.bodies[part.body].position();
-        let face_local = tool_pose.inverse() * Pose::from_translation(face);
-        let frame2 = part_pose.inverse() * tool_pose * face_local;
-        let contact = self.pull_n(0.0, overlap);
-        let weight = part.mass_kg * 9.81;
-        let grip = (self.numbers.friction * (contact - weight)).max(0.0);
-        // The spring toward the face: about 0.1 mm of sag under the full pull.
-        let stiffness = contact / 1.0e-4;
-        let damping = 2.0 * (stiffness * part.mass_kg).sqrt();
-        let joint = GenericJointBuilder::new(JointAxesMask::ANG_AXES)
-            .local_frame1(face_local)
-            .local_frame2(frame2)
-            .limits(JointAxis::LinZ, [-1.0, 0.0])
-            .motor_model(JointAxis::LinZ, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinZ, 0.0, stiffness as f32, damping as f32)
-            .motor_max_force(JointAxis::LinZ, contact as f32)
-            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, 0.0, stiffness as f32, damping as f32)
-            .motor_max_force(JointAxis::LinX, grip as f32)
-            .motor_model(JointAxis::LinY, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinY, 0.0, stiffness as f32, damping as f32)
-            .motor_max_force(JointAxis::LinY, grip as f32)
-            .build();
-        let handle = arm.world.insert_impulse_joint(arm.tool, part.body, joint);
-        self.hold = Some(Hold {
-            part: i,
-            joint: handle,
-            at_pick: tool_pose.inverse() * part_pose,
-            anchor: [0.0; 2],
-            stretch_m: (grip / stiffness) as f32,
-            stiffness: stiffness as f32,
-            damping: damping as f32,
-        });
-        self.events.push((t, Event::Picked { part: i }));
+        // The face's centre in the part's frame: how much of the face is over the part's top, and
+        // the middle of that patch, where the pull acts.
+        let pose = *world.bodies[part.body].position();
+        let c = pose.inverse().transform_point(face);
+        let a = self.numbers.face_mm / 2.0;
+        let [hx, hy, _] = part.half_mm;
+        let (cx, cy) = (c.x as f64 * 1000.0, c.y as f64 * 1000.0);
+        let overlap = overlap_1d(cx, a, hx) * overlap_1d(cy, a, hy) / (4.0 * a * a);
+        if overlap <= 0.0 {
+            return None;
+        }
+        let (x0, x1) = ((cx - a).max(-hx), (cx + a).min(hx));
+        let (y0, y1) = ((cy - a).max(-hy), (cy + a).min(hy));
+        let centre = pose.transform_point(Vector::new(metres((x0 + x1) / 2.0), metres((y0 + y1) / 2.0), 0.0));
+        // The gap: the cast found the part, rays measure it (exact on a box, where a cast between
+        // two boxes can be off by millimetres near contact) — from the face down to the part, at
+        // the patch's middle and near its corners.
+        let shape = world.colliders[hit].shape();
+        let dir = pose.rotation.inverse() * down;
+        let back = metres(back_mm);
+        let inset = |lo: f64, hi: f64| (lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo));
+        let ((xa, xb), (ya, yb)) = (inset(x0, x1), inset(y0, y1));
+        let mid = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let gap_mm = [mid, (xa, ya), (xa, yb), (xb, ya), (xb, yb)]
+            .into_iter()
+            .filter_map(|(x, y)| {
+                // Where the face is over (x, y) of the part's frame: the face's plane through c.
+                let on_face = Vector::new(metres(x), metres(y), c.z);
+                let along = (on_face - c).dot(dir);
+                let origin = on_face - dir * (along + back);
+                shape.cast_local_ray(&Ray::new(origin, dir), metres(back_mm + self.numbers.reach_mm), true)
+            })
+            .map(|toi| toi as f64 * 1000.0 - back_mm)
+            .reduce(f64::min)
+            .unwrap_or(cast.time_of_impact as f64 * 1000.0 - back_mm);
+        Some(Front { part: i, gap_mm, overlap, centre })
     }
 }
 

@@ -89,7 +89,11 @@ pub fn run_observed(
         )
         .mass((p.mass_g / 1000.0) as f32)
         .friction(0.8)
-        .collision_groups(InteractionGroups::new(PARTS, PARTS | FIXTURES, InteractionTestMode::And));
+        .collision_groups(InteractionGroups::new(
+            PARTS,
+            PARTS | FIXTURES | super::magnet::GROUP,
+            InteractionTestMode::And,
+        ));
         let collider = arm.world.insert_collider(c, Some(body));
         parts.push(PartBody {
             name: p.name.clone(),
@@ -112,11 +116,13 @@ pub fn run_observed(
     let end = plan.duration + SETTLE_S;
     let steps = (end * physics_hz).ceil() as u64;
     let tolerance = robot.motion.following_error_deg;
-    let mut magnet = Magnet::new(robot.magnet, &arm, &parts);
+    let mut magnet = Magnet::new(robot.magnet, arm.magnet_mount(), &parts);
     let mut watch = Watch::new(scene, &parts, solids);
     let mut sensors = crate::servo_loop::Sensors::new(robot);
 
     let mut volts = [0.0; 3];
+    // The motors' currents at the last physics step.
+    let mut amps = [0.0; 3];
     let mut report = RunReport::start(Backend::Sim(SimRun { physics_steps: 0 }), plan);
     let mut max_tcp_error_mm: f64 = 0.0;
     let mut physics_steps = 0;
@@ -143,10 +149,12 @@ pub fn run_observed(
                 report.max_tracking_error_deg[k] = report.max_tracking_error_deg[k].max((s.joints[k] - meas[k]).abs());
                 if e > tolerance && report.fault.is_none() {
                     let names = ["j1", "j2", "φ"];
+                    let motor = (volts[k], amps[k], c.speed[k] * robot.motor.gear_ratio[k]);
+                    let why = lag_cause(robot, motor, magnet.held().map(|i| &parts[i]));
                     report.fault = Some(Fault {
                         kind: FaultKind::FollowingError,
                         message: format!(
-                            "{} lags its setpoint by {:.1}° (tolerance {}°): the arm cannot follow — too heavy a load, or too fast a move; the arm was at JOINTS({:.1}°, {:.1}°, {:.1}°)",
+                            "{} lags its setpoint by {:.1}° (tolerance {}°): {why}; the arm was at JOINTS({:.1}°, {:.1}°, {:.1}°)",
                             names[k], e, tolerance, meas[0], meas[1], meas[2]
                         ),
                         at_s: t,
@@ -155,11 +163,12 @@ pub fn run_observed(
             }
             let tcp = arm.tcp_mm();
             max_tcp_error_mm = max_tcp_error_mm.max(armc_robot::geometry::dist(tcp, robot.fk(s.joints)));
-            magnet.switch(s.magnet, &mut arm, t);
+            magnet.switch(s.magnet, t);
             watch.observe(&mut arm, &mut magnet, &parts, plan, t);
             // Every column of the row is of this instant: the motors' currents as the new
             // voltages meet the measured speeds.
             let out = arm.drive(volts);
+            amps = out.map(|o| o.i);
             last_row = TraceRow {
                 t,
                 cmd_deg: s.joints,
@@ -186,9 +195,9 @@ pub fn run_observed(
                 }
             }
         } else {
-            arm.drive(volts);
+            amps = arm.drive(volts).map(|o| o.i);
         }
-        magnet.step(&mut arm, &parts, t);
+        magnet.step(&mut arm.world, &parts, t);
         arm.step();
         physics_steps += 1;
         report.duration_s = t + dt;
@@ -225,6 +234,28 @@ pub fn run_observed(
         })
         .collect();
     Ok(report)
+}
+
+/// Why a coordinate lags, from its motor's voltage, current and shaft speed (rad/s): stalled —
+/// at full voltage or its current limit and hardly turning (under the part the magnet holds, if
+/// it holds one) — or the motion asks too much.
+fn lag_cause(robot: &armc_robot::Robot, (volts, amps, shaft): (f64, f64, f64), held: Option<&PartBody>) -> String {
+    let m = &robot.motor;
+    let turning = shaft.abs() > 0.2 * crate::motor::top_speed(robot);
+    let limit = if turning {
+        return "the arm cannot follow — too heavy a load, or too fast a move".into();
+    } else if amps.abs() >= 0.98 * m.current_limit_a {
+        format!("at its current limit ({} A)", m.current_limit_a)
+    } else if volts.abs() >= 0.98 * m.supply_v {
+        format!("at full voltage ({} V)", m.supply_v)
+    } else {
+        return "the arm cannot follow — too heavy a load, or too fast a move".into();
+    };
+    let load = match held {
+        Some(p) => format!("the load, with {} ({:.0} g) on the magnet", p.name, p.mass_kg * 1000.0),
+        None => "the load".into(),
+    };
+    format!("its motor is stalled — {limit} it cannot carry {load}")
 }
 
 fn part_poses(arm: &Arm, parts: &[PartBody]) -> Vec<PartPose> {
