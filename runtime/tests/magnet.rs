@@ -176,36 +176,73 @@ fn a_cube_let_go_90_mm_above_the_pedestal_is_dropped() {
 #[test]
 fn a_cube_let_go_over_the_pedestals_edge_is_told_where_it_really_lands() {
     // Let go 60 mm up with its centre 18 mm beyond the pedestal's edge (the pedestal spans
-    // y = 80…120): it tips off and falls to the table, 150 mm below its bottom then.
-    let r = simulate(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
+    // y = 80…120): it tips off and falls to the table, about 150 mm below its bottom then.
+    let (r, seen) = simulate_seen(
+        &planned(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0)),
+        &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)),
+    );
     let d = r.incidents.iter().find(|i| i.kind == IncidentKind::Dropped).expect("dropped");
     // The table named as the table (as `check` names it), not as a fixture.
     assert!(d.message.ends_with("onto the table"), "{}", d.message);
     let h: f64 = d.message.split("fell ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    // The fall measured: its bottom at the release, to its lowest point at rest on the table.
+    let off = seen.windows(2).find(|w| w[0].magnet && !w[1].magnet).map(|w| &w[1]).expect("a MAGNET OFF");
     let end = r.parts[0].end_mm;
-    // The fall is where it came to rest: its bottom then (its centre less 10 mm, if it lies flat).
-    assert!((h - (130.0 - (end[2] - 10.0))).abs() <= 12.0, "{} (ended at {end:?})", d.message);
+    assert!(end[2] < 20.0, "it lies on the table: {end:?}");
+    let fall = (off.parts[0].center_mm[2] - 10.0) - 0.0;
+    assert!((h - fall).abs() <= 1.0, "told {h} mm, measured {fall:.1} mm: {}", d.message);
+}
+
+/// The time span of the plan's segment of line `line` (its first, if it has several).
+fn line_span(p: &Plan, line: usize) -> (f64, f64) {
+    let s = p.segments.iter().find(|s| s.line == line).expect("a segment of that line");
+    (s.t_start, s.t_end)
 }
 
 #[test]
-fn a_part_heavier_than_the_holding_force_is_lost() {
+fn a_part_heavier_than_the_holding_force_is_lost_as_the_lift_begins() {
     // 1.5 kg of steel: 14.7 N of weight against the 10 N the magnet holds.
-    let r = simulate(&transfer(PICK, PLACE, 0.0, 0.0), &cell(&cube("a", [240.0, 0.0, 80.0], 1500.0)));
-    assert!(
-        kinds(&r).contains(&IncidentKind::Lost) || kinds(&r).contains(&IncidentKind::NothingPicked),
-        "{:?}",
-        r.incidents
-    );
+    let p = planned(&transfer(PICK, PLACE, 0.0, 0.0));
+    let r = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 1500.0)), "s").unwrap());
+    assert_eq!(kinds(&r), [IncidentKind::Lost], "{:?}", r.incidents);
+    let lost = &r.incidents[0];
+    let head = "a fell from the magnet: it weighs 14.7 N (1500 g), the magnet held it with ";
+    let held: f64 = lost.message.strip_prefix(head).and_then(|r| r.split(' ').next()).expect(&lost.message).parse().unwrap();
+    // 10 N times the share of the face over the cube (the arm stops within a millimetre of its
+    // centre).
+    assert!((9.0..=10.0).contains(&held), "{}", lost.message);
+    assert!(lost.message.ends_with("N — its weight is more than the pull"), "{}", lost.message);
+    // Told on the lift (line 7), when the face rose half a millimetre and the part stayed (the
+    // arm first had to pull the face off it against the magnet's pull).
+    let (start, end) = line_span(&p, 7);
+    assert_eq!(lost.line, Some(7));
+    assert!(lost.t_s >= start && lost.t_s < end, "t = {} (the lift: {start}…{end})", lost.t_s);
+    assert_eq!(lost.cause, None);
     assert!(dist(r.parts[0].end_mm, [240.0, 0.0, 80.0]) < 2.0, "it stays where it was: {:?}", r.parts[0]);
+    assert!(r.fault.is_none(), "{:?}", r.fault);
 }
 
 #[test]
 fn a_weak_magnet_lets_the_cube_slip_on_a_fast_swing() {
     let mut p = planned(&transfer(PICK, PLACE, 0.0, 0.0));
     p.robot.magnet.holding_force_n = 0.8; // grip 0.4 · (0.8 − 0.62) N: 1.1 m/s² of sideways pull
-    let r = run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 63.0)), "s").unwrap());
-    let k = kinds(&r);
-    assert_eq!(k.first(), Some(&IncidentKind::Slipped), "{:?}", r.incidents);
+    let (r, seen) = simulate_seen(&p, &cell(&cube("a", [240.0, 0.0, 80.0], 63.0)));
+    let slip = r.incidents.first().expect("an incident");
+    assert_eq!(slip.kind, IncidentKind::Slipped, "{:?}", r.incidents);
+    // On the swing from the pick to the place (line 8), as the part slid past 3 mm on the face.
+    let (start, end) = line_span(&p, 8);
+    assert_eq!(slip.line, Some(8));
+    assert!(slip.t_s >= start && slip.t_s <= end, "t = {} (the swing: {start}…{end})", slip.t_s);
+    let told: f64 = slip.message.split("slid ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    let at = seen.iter().find(|s| s.t >= slip.t_s).expect("a row at the slip");
+    let on_face = |s: &Seen| {
+        let c = s.parts[0].center_mm;
+        (c[0] - s.tcp_mm[0]).hypot(c[1] - s.tcp_mm[1])
+    };
+    // The cube was picked with its centre under the face's; told where it then was on it.
+    let slid = on_face(at) - on_face(seen.iter().find(|s| s.magnet).unwrap());
+    assert!(told >= 3.0 && (told - slid).abs() <= 1.5, "told {told} mm, measured {slid:.1} mm: {}", slip.message);
+    assert!(slip.message.starts_with("a slid "), "{}", slip.message);
     let mut p = planned(&transfer(PICK, PLACE, 0.0, 0.0));
     p.robot.magnet.holding_force_n = 10.0;
     assert!(run_plan(&p, &Scene::from_toml(&cell(&cube("a", [240.0, 0.0, 80.0], 63.0)), "s").unwrap()).ok());
@@ -234,9 +271,20 @@ fn a_part_falling_off_a_scene_without_a_table_is_lost() {
 #[test]
 fn a_dropped_cube_that_lands_on_another_pushes_or_knocks_it() {
     let parts = cube("a", [240.0, 0.0, 80.0], 63.0) + &cube("b", [240.0, 100.0, 80.0], 63.0);
-    let r = simulate(&transfer(PICK, [240.0, 112.0, 180.0], 0.0, 0.0), &cell(&parts));
+    let (r, seen) = simulate_seen(&planned(&transfer(PICK, [240.0, 112.0, 180.0], 0.0, 0.0)), &cell(&parts));
     let k = kinds(&r);
     assert_eq!(k.first(), Some(&IncidentKind::Dropped), "{:?}", r.incidents);
+    // A part knocked over rests as tilted as it is told (a, bounced off b onto the table).
+    assert!(k.contains(&IncidentKind::KnockedOver), "{:?}", r.incidents);
+    let last = seen.last().unwrap();
+    for inc in r.incidents.iter().filter(|i| i.kind == IncidentKind::KnockedOver) {
+        let i = if inc.message.starts_with("a ") { 0 } else { 1 };
+        let [x, y, _, _] = last.parts[i].rotation;
+        // The angle between the part's up and the world's: cos = 1 − 2(x² + y²) for a unit quaternion.
+        let tilt = (1.0 - 2.0 * (x * x + y * y)).clamp(-1.0, 1.0).acos().to_degrees();
+        let told: f64 = inc.message.split("tilted ").nth(1).and_then(|r| r.split('°').next()).unwrap().parse().unwrap();
+        assert!((told - tilt).abs() <= 2.0, "told {told}°, measured {tilt:.1}°: {}", inc.message);
+    }
     assert!(
         k.iter().any(|k| matches!(k, IncidentKind::Pushed | IncidentKind::KnockedOver | IncidentKind::Lost)),
         "{:?}",
@@ -536,4 +584,23 @@ fn a_part_the_motors_cannot_lift_is_their_stall_not_a_magnet_failure() {
     );
     assert!(r.incidents.is_empty(), "no magnet incident: {:?}", r.incidents);
     assert!(r.parts[0].held, "the part is still on the magnet");
+}
+#[test]
+fn a_cube_dropped_beside_another_pushes_it_as_far_as_it_went_and_names_the_drop_its_cause() {
+    // Let go over the pedestal's edge, it tips off onto the table beside b and shoves it.
+    let parts = cube("a", [240.0, 0.0, 80.0], 63.0) + &cube("b", [240.0, 155.0, 10.0], 63.0);
+    let r = simulate(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0), &cell(&parts));
+    let drop = r.incidents.iter().position(|i| i.kind == IncidentKind::Dropped).expect("dropped");
+    let push = r.incidents.iter().find(|i| i.kind == IncidentKind::Pushed).expect("pushed");
+    assert_eq!(push.cause, Some(drop), "{:?}", r.incidents);
+    assert_eq!(r.incidents[drop].cause, None);
+    assert!(push.t_s >= r.incidents[drop].t_s, "{:?}", r.incidents);
+    // How far it went, measured: where it rested to where it ended.
+    let b = &r.parts[1];
+    let went = dist(b.start_mm, b.end_mm);
+    let told: f64 = push.message.split("pushed ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!(went > 5.0 && (told - went).abs() <= 1.0, "told {told} mm, measured {went:.1} mm: {}", push.message);
+    let to = format!("to ({:.0}, {:.0}, {:.0}) mm", b.end_mm[0], b.end_mm[1], b.end_mm[2]);
+    assert!(push.message.starts_with("b was pushed ") && push.message.contains("rested at (240, 155, 10) mm"), "{}", push.message);
+    assert!(push.message.ends_with(&to), "{} (ended {:?})", push.message, b.end_mm);
 }

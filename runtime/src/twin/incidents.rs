@@ -12,8 +12,9 @@
 //!   below z = 0 without a table: it is then taken out of the run);
 //! - **slipped**: a part slid more than [`SLIP_MM`] along the magnet's face;
 //! - **pushed**: a part at rest (still for [`REST_S`]: a part just let go is not), not on the
-//!   magnet, moved more than [`PUSH_MM`] (a part dropped onto it, or carried into it); it and a
-//!   **knocked over** carry the root incident before them as their `cause`;
+//!   magnet, moved more than [`PUSH_MM`] (a part dropped onto it, or carried into it) — told at
+//!   the time it was moved once it rests again, with where it went; it and a **knocked over**
+//!   carry the root incident before them as their `cause`;
 //! - **knocked over**: a part came to rest tilted by more than [`TILT_DEG`].
 //!
 //! A scene without parts and fixtures is the arm alone: no part incidents then.
@@ -47,6 +48,8 @@ struct Watched {
     still_since: Option<f64>,
     /// Let go above its support: told once it lands, with the fall measured.
     drop: Option<Falling>,
+    /// Moved from where it rested: told once it rests again, with how far it went.
+    push: Option<Pushing>,
     lost: bool,
     knocked: bool,
     slipped: bool,
@@ -72,6 +75,14 @@ struct Falling {
     line: Option<usize>,
     /// Its bottom when let go (mm).
     bottom_mm: f64,
+}
+
+/// A part moved from where it rested, not yet at rest again.
+#[derive(Clone, Debug)]
+struct Pushing {
+    t: f64,
+    line: Option<usize>,
+    from_mm: [f64; 3],
 }
 
 /// A MAGNET ON in effect: when and where it was switched on, whether it has picked anything, and
@@ -173,6 +184,7 @@ impl Watch {
             let tilt = (up.z as f64).clamp(-1.0, 1.0).acos().to_degrees();
             let on_magnet = magnet.held() == Some(i) || magnet.pulled() == Some(i);
             if at[2] < self.floor_mm {
+                self.pushed(i, p, at);
                 self.parts[i].lost = true;
                 let below = if self.floor_mm == 0.0 { "z = 0" } else { "the table's top" };
                 let message =
@@ -192,18 +204,14 @@ impl Watch {
                 if let Some(d) = w.drop.take() {
                     self.landed(arm, parts, i, d);
                 }
+                self.pushed(i, p, at);
             }
             let w = &mut self.parts[i];
             match w.rest_mm {
                 None if settled => w.rest_mm = Some(at),
                 Some(r) if armc_robot::geometry::dist(r, at) > PUSH_MM => {
                     w.rest_mm = None;
-                    let d = armc_robot::geometry::dist(r, at);
-                    let message = format!(
-                        "{} was pushed {d:.0} mm from where it rested at ({:.0}, {:.0}, {:.0}) mm",
-                        p.name, r[0], r[1], r[2]
-                    );
-                    self.report(IncidentKind::Pushed, t, line_at(plan, t, false), message);
+                    w.push = Some(Pushing { t, line: line_at(plan, t, false), from_mm: r });
                 }
                 _ => {}
             }
@@ -232,11 +240,19 @@ impl Watch {
                 }
                 self.parts[part].slipped = false;
             }
-            Event::Fell { part } if !self.parts[part].fell => {
+            Event::Fell { part, pull_n } if !self.parts[part].fell => {
                 self.parts[part].fell = true;
+                let p = &parts[part];
+                let weight = p.mass_kg * 9.81;
+                let why = if weight >= pull_n {
+                    "its weight is more than the pull"
+                } else {
+                    "the motion asked for more than the pull less its weight"
+                };
                 let message = format!(
-                    "{} fell from the magnet: the motion or its weight asked for more than the holding force",
-                    parts[part].name
+                    "{} fell from the magnet: it weighs {weight:.1} N ({:.0} g), the magnet held it with {pull_n:.1} N — {why}",
+                    p.name,
+                    p.mass_kg * 1000.0
                 );
                 self.report(IncidentKind::Lost, t, line_at(plan, t, false), message);
             }
@@ -271,6 +287,18 @@ impl Watch {
         };
         let message = format!("{} was let go and fell {fall:.0} mm {onto}", p.name);
         self.report(IncidentKind::Dropped, d.t, d.line, message);
+    }
+
+    /// A pushed part at rest again at `at` (or lost there, or there at the run's end): told at
+    /// the time it was moved, with the distance it went.
+    fn pushed(&mut self, i: usize, p: &PartBody, at: [f64; 3]) {
+        let Some(push) = self.parts[i].push.take() else { return };
+        let (r, d) = (push.from_mm, armc_robot::geometry::dist(push.from_mm, at));
+        let message = format!(
+            "{} was pushed {d:.0} mm from where it rested at ({:.0}, {:.0}, {:.0}) mm, to ({:.0}, {:.0}, {:.0}) mm",
+            p.name, r[0], r[1], r[2], at[0], at[1], at[2]
+        );
+        self.report(IncidentKind::Pushed, push.t, push.line, message);
     }
 
     /// A MAGNET ON that ends (switched off, or the run's end) having picked nothing: reported at
@@ -308,10 +336,11 @@ impl Watch {
         self.observe(arm, magnet, parts, plan, t);
         self.end_of_on(magnet, parts);
         // A part still falling at the end: told with what it fell so far.
-        for i in 0..parts.len() {
+        for (i, p) in parts.iter().enumerate() {
             if let Some(d) = self.parts[i].drop.take() {
                 self.landed(arm, parts, i, d);
             }
+            self.pushed(i, p, mm(arm.world.bodies[p.body].translation()));
         }
         // In the order they happened: a MAGNET ON that picked nothing is told at its own time.
         self.incidents.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));

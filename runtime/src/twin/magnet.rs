@@ -48,8 +48,9 @@ pub enum Event {
     Switched { on: bool },
     /// A part came onto the face.
     Picked { part: usize },
-    /// A part left the face while the magnet was on (pulled off by the motion or its weight).
-    Fell { part: usize },
+    /// A part left the face while the magnet was on (pulled off by the motion or its weight);
+    /// `pull_n` is what the magnet held it with on the face.
+    Fell { part: usize, pull_n: f64 },
     /// The magnet let go of a part it held (switched off).
     Released { part: usize },
 }
@@ -100,6 +101,8 @@ struct Front {
 
 struct Hold {
     part: usize,
+    /// The share of the face over it when it came onto the face.
+    overlap: f64,
     /// The part's pose in the tool's frame when it came onto the face.
     at_pick: Pose,
 }
@@ -222,9 +225,9 @@ impl Magnet {
                 None => true,
             };
             if gone {
-                let part = h.part;
+                let (part, pull_n) = (h.part, self.pull_n(0.0, h.overlap));
                 self.hold = None;
-                self.events.push((t, Event::Fell { part }));
+                self.events.push((t, Event::Fell { part, pull_n }));
             }
         }
         let Some(Front { part: i, gap_mm, overlap, centre }) = front else { return };
@@ -240,7 +243,7 @@ impl Magnet {
         self.forced.extend([parts[i].body, tool]);
         if self.hold.is_none() && gap_mm <= self.numbers.falloff_mm / 4.0 {
             let at_pick = tool_pose.inverse() * *world.bodies[parts[i].body].position();
-            self.hold = Some(Hold { part: i, at_pick });
+            self.hold = Some(Hold { part: i, overlap, at_pick });
             self.events.push((t, Event::Picked { part: i }));
         }
         if self.hold.is_none() {
