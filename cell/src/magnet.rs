@@ -78,11 +78,9 @@ pub fn check(arm: &ArmShapes, scene: &Scene, magnet: &Magnet, timeline: &Timelin
             }
         }
         if !on {
-            if let Some(f) = fall(&mut cell, scene, magnet, q, k) {
-                out.push(f);
-                continue;
-            }
+            out.extend(fall(&cell, scene, magnet, q, k));
         }
+        // Let go, the part lands where it falls: the rest of the check sees it there.
         cell.magnet(on, q);
     }
     out
@@ -118,41 +116,17 @@ fn nothing_to_lift(cell: &Cell, scene: &Scene, magnet: &Magnet, q: armc_robot::J
 }
 
 /// W307 at a MAGNET OFF at joints `q`: the carried part's fall onto what is under it, if more
-/// than the touch depth. Leaves the part where it lands (on what is under it).
-fn fall(cell: &mut Cell, scene: &Scene, magnet: &Magnet, q: armc_robot::Joints, step: usize) -> Option<Finding> {
+/// than the touch depth.
+fn fall(cell: &Cell, scene: &Scene, magnet: &Magnet, q: armc_robot::Joints, step: usize) -> Option<Finding> {
     let (part, local) = cell.carried?;
-    let links = cell.arm.link_poses(q);
-    let pose = links[3] * local;
-    let o = cell.probe.part(part)?;
-    let aabb = o.shape.compute_aabb(&pose);
-    // The highest top under the part's footprint: the table, a fixture or another part.
-    let under = cell
-        .probe
-        .objects
-        .iter()
-        .filter(|x| x.part != Some(part))
-        .map(|x| (x.shape.compute_aabb(&x.pose), &x.describe))
-        .filter(|(b, _)| {
-            b.mins.x < aabb.maxs.x
-                && b.maxs.x > aabb.mins.x
-                && b.mins.y < aabb.maxs.y
-                && b.maxs.y > aabb.mins.y
-                && b.maxs.z <= aabb.mins.z + 1e-4
-        })
-        .max_by(|a, b| a.0.maxs.z.total_cmp(&b.0.maxs.z));
-    let (top, onto) = match under {
-        Some((b, name)) => (mm(b.maxs.z), name.clone()),
-        None => (scene.floor_mm(), "nothing (it leaves the cell)".to_string()),
-    };
-    let fall_mm = mm(aabb.mins.z) - top;
+    let pose = cell.arm.link_poses(q)[3] * local;
+    let bottom = mm(cell.probe.part(part)?.shape.compute_aabb(&pose).mins.z);
+    let (top, onto) = cell.under(part, pose);
+    let onto = onto.unwrap_or_else(|| "nothing (it leaves the cell)".to_string());
+    let fall_mm = bottom - top;
     if fall_mm <= magnet.touch_mm {
         return None;
     }
     let name = scene.parts.get(part).map_or_else(String::new, |p| p.name.clone());
-    // It lands there: the rest of the check sees it where it fell.
-    cell.magnet(false, q);
-    let mut landed = pose;
-    landed.translation.z -= (fall_mm / 1000.0) as f32;
-    cell.probe.set_part_pose(part, landed);
     Some(Finding::Dropped { step, part: name, fall_mm, onto })
 }

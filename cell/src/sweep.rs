@@ -90,19 +90,27 @@ pub(crate) struct Cell<'a> {
     /// The carried part and its pose in the tool's frame.
     pub(crate) carried: Option<(usize, Pose)>,
     reach: f32,
+    /// Where a part with nothing under it would land: the scene's floor (mm).
+    floor_mm: f64,
 }
 
 impl Cell<'_> {
     pub(crate) fn new<'a>(arm: &'a ArmShapes, scene: &Scene, reach_mm: f64) -> Cell<'a> {
-        Cell { arm, probe: Probe::new(scene), carried: None, reach: (reach_mm / 1000.0) as f32 }
+        let reach = (reach_mm / 1000.0) as f32;
+        Cell { arm, probe: Probe::new(scene), carried: None, reach, floor_mm: scene.floor_mm() }
     }
 
     /// Switches the magnet at joints `q`: the part it picks or releases.
     pub(crate) fn magnet(&mut self, on: bool, q: Joints) -> Option<usize> {
         let links = self.arm.link_poses(q);
         if !on {
+            // Let go, it lands on what is under it (W307 tells a fall higher than a touch).
             let (part, local) = self.carried.take()?;
-            self.probe.set_part_pose(part, links[3] * local);
+            let mut pose = links[3] * local;
+            let (top_mm, _) = self.under(part, pose);
+            let bottom = self.probe.part(part)?.shape.compute_aabb(&pose).mins.z;
+            pose.translation.z -= (bottom - (top_mm / 1000.0) as f32).max(0.0);
+            self.probe.set_part_pose(part, pose);
             return Some(part);
         }
         if self.carried.is_some() {
@@ -126,6 +134,33 @@ impl Cell<'_> {
         let pose = self.probe.part(part)?.pose;
         self.carried = Some((part, links[3].inverse() * pose));
         Some(part)
+    }
+}
+
+impl Cell<'_> {
+    /// The highest top (mm) under part `part` posed at `pose` — the table, a fixture or another
+    /// part, as `check` names it — or the scene's floor and `None` with nothing under it.
+    pub(crate) fn under(&self, part: usize, pose: Pose) -> (f64, Option<String>) {
+        let Some(o) = self.probe.part(part) else { return (self.floor_mm, None) };
+        let aabb = o.shape.compute_aabb(&pose);
+        let top = self
+            .probe
+            .objects
+            .iter()
+            .filter(|x| x.part != Some(part))
+            .map(|x| (x.shape.compute_aabb(&x.pose), &x.describe))
+            .filter(|(b, _)| {
+                b.mins.x < aabb.maxs.x
+                    && b.maxs.x > aabb.mins.x
+                    && b.mins.y < aabb.maxs.y
+                    && b.maxs.y > aabb.mins.y
+                    && b.maxs.z <= aabb.mins.z + 1e-4
+            })
+            .max_by(|a, b| a.0.maxs.z.total_cmp(&b.0.maxs.z));
+        match top {
+            Some((b, name)) => (b.maxs.z as f64 * 1000.0, Some(name.clone())),
+            None => (self.floor_mm, None),
+        }
     }
 }
 

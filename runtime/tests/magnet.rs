@@ -207,7 +207,8 @@ fn a_part_heavier_than_the_holding_force_is_lost_as_the_lift_begins() {
     assert_eq!(kinds(&r), [IncidentKind::Lost], "{:?}", r.incidents);
     let lost = &r.incidents[0];
     let head = "a fell from the magnet: it weighs 14.7 N (1500 g), the magnet held it with ";
-    let held: f64 = lost.message.strip_prefix(head).and_then(|r| r.split(' ').next()).expect(&lost.message).parse().unwrap();
+    let held: f64 =
+        lost.message.strip_prefix(head).and_then(|r| r.split(' ').next()).expect(&lost.message).parse().unwrap();
     // 10 N times the share of the face over the cube (the arm stops within a millimetre of its
     // centre).
     assert!((9.0..=10.0).contains(&held), "{}", lost.message);
@@ -601,6 +602,10 @@ fn a_cube_dropped_beside_another_pushes_it_as_far_as_it_went_and_names_the_drop_
     let told: f64 = push.message.split("pushed ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
     assert!(went > 5.0 && (told - went).abs() <= 1.0, "told {told} mm, measured {went:.1} mm: {}", push.message);
     let to = format!("to ({:.0}, {:.0}, {:.0}) mm", b.end_mm[0], b.end_mm[1], b.end_mm[2]);
-    assert!(push.message.starts_with("b was pushed ") && push.message.contains("rested at (240, 155, 10) mm"), "{}", push.message);
+    assert!(
+        push.message.starts_with("b was pushed ") && push.message.contains("rested at (240, 155, 10) mm"),
+        "{}",
+        push.message
+    );
     assert!(push.message.ends_with(&to), "{} (ended {:?})", push.message, b.end_mm);
 }

@@ -210,3 +210,19 @@ fn no_example_has_a_magnet_warning() {
         assert!(!out.contains("W306") && !out.contains("W307"), "{f}: {out}");
     }
 }
+
+/// A cube let go 40 mm above the pallet lands there for the rest of the check: the magnet
+/// leaving sideways does not run into it where it was let go (W307, no E305); the next pick, 12 mm
+/// high, is W306.
+#[test]
+fn a_part_let_go_high_lands_where_it_falls_for_the_rest_of_the_check() {
+    let src = "PROC main()\n  MOVJ POSE(240mm, -60mm, 140mm)\n  MOVL POSE(240mm, -60mm, 90mm) V=50mm/s\n  MAGNET ON\n  \
+               WAIT 300ms\n  MOVL POSE(240mm, -60mm, 160mm) V=50mm/s\n  MOVJ POSE(220mm, 120mm, 160mm)\n  \
+               MOVL POSE(220mm, 120mm, 130mm) V=50mm/s\n  MAGNET OFF\n  WAIT 300ms\n  MOVJ POSE(240mm, -90mm, 140mm)\n  \
+               MOVL POSE(240mm, -90mm, 102mm) V=50mm/s\n  MAGNET ON\n  WAIT 300ms\n  MOVL POSE(240mm, -90mm, 140mm) V=50mm/s\n  \
+               MAGNET OFF\nEND\n";
+    let d = check_in_cell("lands.arm", src);
+    let codes: Vec<(&str, u64)> =
+        d.iter().map(|d| (d["code"].as_str().unwrap(), d["line"].as_u64().unwrap())).collect();
+    assert_eq!(codes, [("W307", 9), ("W306", 13)], "{d:?}");
+}

@@ -8,6 +8,8 @@ mod devtools;
 
 mod check;
 mod collide;
+#[cfg(unix)]
+mod docs;
 mod experiment;
 mod files;
 mod goals;
