@@ -115,21 +115,101 @@ pub fn description_reader() -> armc_robot::ReadText {
 /// An input or output file of a command, with what it is for ("the program", "--trace").
 pub type Named<'a> = (&'a str, &'a Path);
 
-/// Refuses an output that is one of the inputs (compared as canonical paths), before anything
-/// is written: the message says which.
-pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> Result<(), String> {
-    let inputs: Vec<(&str, &Path, PathBuf)> =
-        inputs.iter().filter_map(|(name, p)| Some((*name, *p, std::fs::canonicalize(p).ok()?))).collect();
+/// What a file is, for comparing paths: the same file however it is named (a canonical path,
+/// and on Unix the device and inode, which a hard link shares); for a file that does not exist
+/// yet, its folder's canonical path and its name.
+#[derive(Clone, Debug, PartialEq)]
+enum Identity {
+    Existing { canonical: PathBuf, inode: Option<(u64, u64)> },
+    New(PathBuf),
+}
+
+impl Identity {
+    fn of(path: &Path) -> Option<Identity> {
+        match std::fs::canonicalize(path) {
+            Ok(canonical) => Some(Identity::Existing { inode: inode(&canonical), canonical }),
+            Err(_) => {
+                let name = path.file_name()?;
+                let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+                Some(Identity::New(std::fs::canonicalize(parent).ok()?.join(name)))
+            }
+        }
+    }
+
+    fn same(&self, other: &Identity) -> bool {
+        match (self, other) {
+            (Identity::Existing { canonical: a, inode: i }, Identity::Existing { canonical: b, inode: j }) => {
+                a == b || (i.is_some() && i == j)
+            }
+            (Identity::New(a), Identity::New(b)) => a == b,
+            _ => false,
+        }
+    }
+}
+
+#[cfg(unix)]
+fn inode(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+#[cfg(not(unix))]
+fn inode(_: &Path) -> Option<(u64, u64)> {
+    None
+}
+
+/// The terminal's own streams, which an output may name (`--summary /dev/stdout`).
+fn is_stream(path: &Path) -> bool {
+    ["/dev/stdout", "/dev/stderr", "/dev/fd/1", "/dev/fd/2"].iter().any(|s| path == Path::new(s))
+}
+
+/// Windows' reserved device names (`COM3`, `NUL`, `LPT1.txt`, …): not files on Windows.
+pub fn is_reserved_on_windows(path: &Path) -> bool {
+    let Some(stem) = path.file_name().and_then(|n| n.to_str()).map(|n| n.split('.').next().unwrap_or(n)) else {
+        return false;
+    };
+    let s = stem.trim_end().to_ascii_uppercase();
+    ["CON", "PRN", "AUX", "NUL"].contains(&s.as_str())
+        || ((s.starts_with("COM") || s.starts_with("LPT")) && s.len() == 4 && s.as_bytes()[3].is_ascii_digit())
+}
+
+/// Refuses, before anything is written, an output that would destroy an input or another
+/// output: one that is an input (the same file by any name: a hard link, a symbolic link, `./`),
+/// two outputs naming one file, an output that is the robot's serial `port`, and one that is not
+/// a regular file (a device, a FIFO, a folder; the terminal's `/dev/stdout` and `/dev/stderr`
+/// excepted; on Windows its reserved names such as `COM3`). The message names both files.
+pub fn check_outputs(inputs: &[Named], outputs: &[Named], port: Option<&Path>) -> Result<(), String> {
+    let known: Vec<(&str, &Path, Identity)> =
+        inputs.iter().filter_map(|(name, p)| Some((*name, *p, Identity::of(p)?))).collect();
+    let port = port.and_then(|p| Some((p, Identity::of(p)?)));
+    let mut seen: Vec<(&str, &Path, Identity)> = Vec::new();
     for (flag, out) in outputs {
-        // An output that does not exist yet is no input.
-        let Ok(canonical) = std::fs::canonicalize(out) else { continue };
-        if let Some((name, path, _)) = inputs.iter().find(|(_, _, c)| *c == canonical) {
+        if is_stream(out) {
+            continue;
+        }
+        let shown = out.display();
+        if cfg!(windows) && is_reserved_on_windows(out) {
+            return Err(format!("{flag} {shown} is a device name on Windows, not a file: refusing to write to it"));
+        }
+        let Some(id) = Identity::of(out) else { continue };
+        if let Some((p, _)) = port.as_ref().filter(|(_, pid)| pid.same(&id)) {
+            return Err(format!("{flag} {shown} is the robot's serial port {}: refusing to write to it", p.display()));
+        }
+        if let Some((name, path, _)) = known.iter().find(|(_, _, k)| k.same(&id)) {
+            return Err(format!("{flag} {shown} is {name} {}: refusing to write over an input", path.display()));
+        }
+        if let Some((other, path, _)) = seen.iter().find(|(_, _, k)| k.same(&id)) {
             return Err(format!(
-                "{flag} {} is {name} {}: refusing to write over an input",
-                out.display(),
+                "{flag} {shown} and {other} {} name one file: one would replace the other",
                 path.display()
             ));
         }
+        if let Ok(m) = std::fs::metadata(out) {
+            if !m.is_file() {
+                return Err(format!("{flag} {shown} is {}: armc writes only regular files", kind_of(&m)));
+            }
+        }
+        seen.push((flag, out, id));
     }
     Ok(())
 }
@@ -170,8 +250,61 @@ mod tests {
         std::fs::write(&f, "x").unwrap();
         let other = tmp("out.csv");
         let same = f.parent().unwrap().join(".").join("p.arm");
-        assert!(check_outputs(&[("the program", &f)], &[("-o", &other)]).is_ok());
-        let e = check_outputs(&[("the program", &f)], &[("-o", &other), ("--plot", &same)]).unwrap_err();
+        assert!(check_outputs(&[("the program", &f)], &[("-o", &other)], None).is_ok());
+        let e = check_outputs(&[("the program", &f)], &[("-o", &other), ("--plot", &same)], None).unwrap_err();
         assert!(e.starts_with("--plot ") && e.contains("is the program"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_hard_link_or_a_symbolic_link_to_an_input_is_the_input() {
+        let f = tmp("linked.arm");
+        std::fs::write(&f, "x").unwrap();
+        let hard = tmp("hard.arm");
+        let soft = tmp("soft.arm");
+        let _ = std::fs::remove_file(&hard);
+        let _ = std::fs::remove_file(&soft);
+        std::fs::hard_link(&f, &hard).unwrap();
+        std::os::unix::fs::symlink(&f, &soft).unwrap();
+        for out in [&hard, &soft] {
+            let e = check_outputs(&[("the program", &f)], &[("--trace", out)], None).unwrap_err();
+            assert!(e.contains("is the program") && e.contains("refusing to write over an input"), "{e}");
+        }
+    }
+
+    #[test]
+    fn two_outputs_naming_one_file_are_refused_whether_it_exists_or_not() {
+        let new = tmp("new-out.json");
+        let _ = std::fs::remove_file(&new);
+        let again = new.parent().unwrap().join(".").join("new-out.json");
+        let e = check_outputs(&[], &[("--trace", &new), ("--summary", &again)], None).unwrap_err();
+        assert!(e.starts_with("--summary ") && e.contains("and --trace") && e.contains("name one file"), "{e}");
+        std::fs::write(&new, "{}").unwrap();
+        assert!(check_outputs(&[], &[("--trace", &new), ("--summary", &again)], None).is_err());
+        assert!(check_outputs(&[], &[("--trace", &new), ("--summary", &tmp("other.json"))], None).is_ok());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_fifos_folders_and_the_port_are_no_outputs_but_the_terminal_is() {
+        let dir = tmp("x").parent().unwrap().to_path_buf();
+        let e = check_outputs(&[], &[("--summary", Path::new("/dev/null"))], None).unwrap_err();
+        assert!(e.contains("is a device"), "{e}");
+        let e = check_outputs(&[], &[("-o", &dir)], None).unwrap_err();
+        assert!(e.contains("is a directory"), "{e}");
+        let port = Path::new("/dev/null");
+        let e = check_outputs(&[], &[("--trace", port)], Some(port)).unwrap_err();
+        assert!(e.contains("is the robot's serial port"), "{e}");
+        assert!(check_outputs(&[], &[("--summary", Path::new("/dev/stdout"))], None).is_ok());
+    }
+
+    #[test]
+    fn windows_reserved_names_are_known() {
+        for n in ["COM3", "nul", "NUL.txt", "lpt1.csv", "con"] {
+            assert!(is_reserved_on_windows(Path::new(n)), "{n}");
+        }
+        for n in ["COM10", "common.csv", "null", "summary.json", "COMX"] {
+            assert!(!is_reserved_on_windows(Path::new(n)), "{n}");
+        }
     }
 }

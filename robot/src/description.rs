@@ -209,6 +209,12 @@ impl Robot {
         Ok(robot)
     }
 
+    /// Where a file the description names (its twin model) is, if the description came from a
+    /// file (a built-in one names built-in files).
+    pub fn file_path(&self, name: &str) -> Option<PathBuf> {
+        self.origin.as_ref().map(|o| o.dir.join(name))
+    }
+
     /// The text of a file the description names (its twin model): next to the description's
     /// file, read by the reader that read it, or built in.
     pub fn read_file(&self, name: &str) -> Result<String, LoadError> {

@@ -2,7 +2,7 @@
 
 use super::args::{PlanFormat, ProgramOpts};
 use super::exit::ExitCode;
-use super::program::{check_outputs, load_plan_in_cell, robot_file};
+use super::program::{load_plan_in_cell, Guard};
 use super::render::print_io;
 use armc::output::{mcap, plan as out, plot};
 use armc_planner::plan::Plan;
@@ -17,11 +17,10 @@ pub fn plan(
     (plot_path, window): (Option<&Path>, plot::Window),
     program: &ProgramOpts,
 ) -> ExitCode {
-    let mut inputs = vec![("the program", path)];
-    inputs.extend(robot_file(program.robot.as_deref()).map(|p| ("the robot description", p)));
     let outputs: Vec<_> =
         [("-o", output), ("--plot", plot_path)].into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
-    if let Err(status) = check_outputs("plan", &inputs, &outputs) {
+    let guard = Guard { command: "plan", outputs, inputs: Vec::new(), port: None };
+    if let Err(status) = guard.check_command_line(path, program) {
         return status;
     }
     // An MCAP file holds the samples: the JSON segments do not go into one.
@@ -30,14 +29,14 @@ pub fn plan(
         eprintln!("armc plan: -o {} writes the plan's samples as MCAP; --format json cannot go into it", p.display());
         return ExitCode::UsageOrIo;
     }
-    // A plot's name and window are checked, after the outputs (none may be an input), before anything is planned, so nothing is lost.
+    // A plot's name and window are checked before anything is planned, so nothing is lost.
     if let Some(p) = plot_path {
         if let Err(e) = plot::format_of(p).and_then(|_| window.check()) {
             eprintln!("armc plan: {e}");
             return ExitCode::UsageOrIo;
         }
     }
-    let (plan, scene) = match load_plan_in_cell(path, program, false) {
+    let (plan, scene) = match load_plan_in_cell(path, program, false, &guard) {
         Ok(p) => p,
         Err(status) => return status,
     };

@@ -31,7 +31,8 @@ pub fn run_port(
     window: plot::Window,
     program: &ProgramOpts,
 ) -> ExitCode {
-    if let Err(status) = outputs.check(path, None, program) {
+    let guard = outputs.guard(Some(Path::new(port)));
+    if let Err(status) = guard.check_command_line(path, program) {
         return status;
     }
     // The plot's name and window are checked before anything is planned or moves.
@@ -41,7 +42,7 @@ pub fn run_port(
             return ExitCode::UsageOrIo;
         }
     }
-    let plan = match load_plan(path, program) {
+    let plan = match load_plan(path, program, &guard) {
         Ok(p) => p,
         Err(status) => return status,
     };

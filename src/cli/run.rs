@@ -1,9 +1,8 @@
 //! `armc run`: what both backends share — the inputs and outputs of a run, the trace as it is
 //! made, and the summary at the end.
 
-use super::args::ProgramOpts;
 use super::exit::ExitCode;
-use super::program::{check_outputs, robot_file};
+use super::program::Guard;
 use super::render::print_io;
 use armc::output::mcap::{self, McapTrace};
 use armc::output::run::{summary_json, trace_header, trace_line, trace_line_mirrored};
@@ -122,16 +121,14 @@ impl Summary {
 }
 
 impl RunOutputs {
-    /// Refuses outputs onto the program, the scene or the robot description.
-    pub fn check(&self, program: &Path, scene: Option<&Path>, opts: &ProgramOpts) -> Result<(), ExitCode> {
-        let mut inputs = vec![("the program", program)];
-        inputs.extend(scene.map(|p| ("the scene", p)));
-        inputs.extend(robot_file(opts.robot.as_deref()).map(|p| ("the robot description", p)));
+    /// The guard of these outputs (see [`Guard`]): none may be an input, another output, a
+    /// device or the robot's `port`.
+    pub fn guard<'a>(&'a self, port: Option<&'a Path>) -> Guard<'a> {
         let outputs: Vec<_> = [("--trace", &self.trace), ("--summary", &self.summary), ("--plot", &self.plot)]
             .into_iter()
             .filter_map(|(f, p)| Some((f, p.as_deref()?)))
             .collect();
-        check_outputs("run", &inputs, &outputs)
+        Guard { command: "run", outputs, inputs: Vec::new(), port }
     }
 
     /// Opens the trace (its start written: see [`open_trace`]) and the summary before a run, so

@@ -23,7 +23,8 @@ pub fn run_sim(
     realtime: bool,
     program: &ProgramOpts,
 ) -> ExitCode {
-    if let Err(status) = outputs.check(path, program.scene.as_deref(), program) {
+    let guard = outputs.guard(None);
+    if let Err(status) = guard.check_command_line(path, program) {
         return status;
     }
     // The plot's name and window are checked before anything is planned or run.
@@ -33,7 +34,7 @@ pub fn run_sim(
             return ExitCode::UsageOrIo;
         }
     }
-    let (plan, scene) = match load_plan_in_cell(path, program, true) {
+    let (plan, scene) = match load_plan_in_cell(path, program, true, &guard) {
         Ok((p, s)) => (p, s.unwrap_or_default()),
         Err(status) => return status,
     };

@@ -4,7 +4,7 @@
 
 use super::args::ProgramOpts;
 use super::exit::ExitCode;
-use super::program::{check_outputs, load_plan_in_cell, read_program, robot_file};
+use super::program::{load_plan_in_cell, read_program, Guard};
 use super::render::{print_io, print_plain};
 use super::sim::{print_summary, twin_run};
 use armc::files;
@@ -40,12 +40,11 @@ fn view_or_exit(path: &Path, opts: &ViewOpts, program: &ProgramOpts) -> Result<E
         // Served: written only where -o says.
         (None, true) => None,
     };
-    let mut inputs = vec![("the program", path)];
-    inputs.extend(program.scene.as_deref().map(|p| ("the scene", p)));
-    inputs.extend(robot_file(program.robot.as_deref()).map(|p| ("the robot description", p)));
-    inputs.extend(opts.trace.as_deref().map(|p| ("the trace", p)));
     let outputs: Vec<files::Named> = output.as_deref().map(|o| ("the page", o)).into_iter().collect();
-    check_outputs("view", &inputs, &outputs)?;
+    let inputs: Vec<files::Named> = opts.trace.as_deref().map(|p| ("the trace", p)).into_iter().collect();
+    let guard = Guard { command: "view", outputs, inputs, port: None };
+    // What the command line names, before the trace is read or anything runs.
+    guard.check_command_line(path, program)?;
     // The trace is read before anything runs: a bad one fails at once.
     let rows = match &opts.trace {
         Some(p) => Some(read_trace(p)?),
@@ -55,7 +54,7 @@ fn view_or_exit(path: &Path, opts: &ViewOpts, program: &ProgramOpts) -> Result<E
         true => Some(bind(opts.addr.as_deref().unwrap_or(DEFAULT_ADDR))?),
         false => None,
     };
-    let (plan, scene) = load_plan_in_cell(path, program, true).map(|(p, s)| (p, s.unwrap_or_default()))?;
+    let (plan, scene) = load_plan_in_cell(path, program, true, &guard).map(|(p, s)| (p, s.unwrap_or_default()))?;
     let source = read_program(path).map_err(|e| {
         print_plain(&Diagnostic::whole_file(Code::E001, e.to_string()));
         ExitCode::UsageOrIo

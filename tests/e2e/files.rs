@@ -136,3 +136,87 @@ fn run_refuses_to_write_over_its_program_or_scene() {
     assert_eq!(std::fs::read_to_string(&p).unwrap(), text);
     assert_eq!(std::fs::read_to_string(&scene).unwrap(), scene_text);
 }
+
+/// A cell with its own robot description and model beside the program, which names them with
+/// `ROBOT` and `SCENE`: (folder, the program, every file and its text).
+fn cell_folder(tag: &str) -> (std::path::PathBuf, std::path::PathBuf, Vec<(std::path::PathBuf, String)>) {
+    let dir = tmp(tag);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for (from, to) in [
+        ("examples/pick_and_place.scene.toml", "cell.toml"),
+        ("robots/eezybot-mk2.toml", "arm.toml"),
+        ("robots/eezybot-mk2.simtwo.xml", "eezybot-mk2.simtwo.xml"),
+    ] {
+        let text = std::fs::read_to_string(root().join(from)).unwrap();
+        std::fs::write(dir.join(to), &text).unwrap();
+        files.push((dir.join(to), text));
+    }
+    let program = dir.join("p.arm");
+    let text = "PROGRAM p\nROBOT \"arm.toml\"\nSCENE \"cell.toml\"\nPROC main()\n  MOVJ HOME\nEND\n";
+    std::fs::write(&program, text).unwrap();
+    files.push((program.clone(), text.to_string()));
+    (dir, program, files)
+}
+
+/// Every file the program reads is an input, named by the command line or not: its `SCENE`, its
+/// `ROBOT`, that description's twin model — for `run`, `plan` and `view`.
+#[test]
+fn outputs_are_refused_over_the_files_the_program_names() {
+    let (dir, program, files) = cell_folder("named");
+    let p = program.to_str().unwrap();
+    let at = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    for (args, said) in [
+        (vec!["run", "--sim", p, "--trace", &at("cell.toml")], "--trace"),
+        (vec!["run", "--sim", p, "--summary", &at("arm.toml")], "--summary"),
+        (vec!["run", "--sim", p, "--summary", &at("eezybot-mk2.simtwo.xml")], "--summary"),
+        (vec!["plan", p, "-o", &at("cell.toml")], "-o"),
+        (vec!["view", p, "-o", &at("cell.toml")], "the page"),
+    ] {
+        let o = armc(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let what = ["the scene", "the robot description", "the robot's twin model"];
+        assert!(
+            stderr(&o).contains(said) && what.iter().any(|w| stderr(&o).contains(&format!(" is {w} "))),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    for (f, text) in &files {
+        assert_eq!(&std::fs::read_to_string(f).unwrap(), text, "{} unchanged", f.display());
+    }
+}
+
+#[test]
+fn a_hard_link_to_the_program_and_two_outputs_on_one_file_are_refused() {
+    let (dir, program, files) = cell_folder("links");
+    let p = program.to_str().unwrap();
+    let hard = dir.join("hard.arm");
+    std::fs::hard_link(&program, &hard).unwrap();
+    let o = armc(&["run", "--sim", p, "--trace", hard.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the program"), "{}", stderr(&o));
+    let out = dir.join("out.json");
+    let again = dir.join(".").join("out.json");
+    let o = armc(&["run", "--sim", p, "--trace", out.to_str().unwrap(), "--summary", again.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("name one file"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing written");
+    for (f, text) in &files {
+        assert_eq!(&std::fs::read_to_string(f).unwrap(), text);
+    }
+}
+
+/// The robot's line is no file: a trace or summary naming the port (or any device) is refused
+/// before anything is sent.
+#[test]
+fn the_serial_port_is_no_output() {
+    let emu = Emulator::start(&[]);
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm", "--trace", &emu.port]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("--trace {} is the robot's serial port", emu.port)), "{}", stderr(&o));
+    let o = armc(&["run", "--sim", "examples/units_demo.arm", "--summary", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a device"), "{}", stderr(&o));
+}
