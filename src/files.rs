@@ -214,6 +214,73 @@ pub fn check_outputs(inputs: &[Named], outputs: &[Named], port: Option<&Path>) -
     Ok(())
 }
 
+/// A file written whole or not at all: its bytes go to a temporary file beside the target (a
+/// symbolic link followed to its file first), which takes the target's permissions if it exists
+/// and is renamed over it by [`Replacement::commit`]; dropped uncommitted, it is removed and the
+/// target is as it was. The terminal's streams (`/dev/stdout`) are written directly.
+pub struct Replacement {
+    target: PathBuf,
+    /// The temporary file, or `None` for a stream written directly.
+    temp: Option<PathBuf>,
+    file: Option<std::fs::File>,
+}
+
+impl Replacement {
+    /// Creates the temporary file now (a folder that cannot be written fails here, before any
+    /// work is done).
+    pub fn create(path: &Path) -> std::io::Result<Replacement> {
+        if is_stream(path) {
+            let file = std::fs::OpenOptions::new().write(true).open(path)?;
+            return Ok(Replacement { target: path.to_path_buf(), temp: None, file: Some(file) });
+        }
+        // A symbolic link is replaced at its file, not turned into a file of its own.
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let temp = dir.join(format!(".{name}.{}.armc-part", std::process::id()));
+        let file = std::fs::File::create(&temp)?;
+        if let Ok(m) = std::fs::metadata(&target) {
+            let _ = std::fs::set_permissions(&temp, m.permissions());
+        }
+        Ok(Replacement { target, temp: Some(temp), file: Some(file) })
+    }
+
+    /// The file to write to.
+    pub fn file(&mut self) -> &mut std::fs::File {
+        self.file.as_mut().expect("a replacement's file is there until it is committed")
+    }
+
+    /// Puts the complete file in place of the target.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let file = self.file.take().expect("committed once");
+        file.sync_all().or_else(|e| if self.temp.is_none() { Ok(()) } else { Err(e) })?;
+        drop(file);
+        match self.temp.take() {
+            Some(temp) => std::fs::rename(&temp, &self.target).inspect_err(|_| {
+                let _ = std::fs::remove_file(&temp);
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Replacement {
+    fn drop(&mut self) {
+        if let Some(temp) = self.temp.take() {
+            self.file.take();
+            let _ = std::fs::remove_file(temp);
+        }
+    }
+}
+
+/// Writes `bytes` as the whole of `path`, through a [`Replacement`].
+pub fn write_whole(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut r = Replacement::create(path)?;
+    r.file().write_all(bytes)?;
+    r.commit()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,5 +373,35 @@ mod tests {
         for n in ["COM10", "common.csv", "null", "summary.json", "COMX"] {
             assert!(!is_reserved_on_windows(Path::new(n)), "{n}");
         }
+    }
+
+    #[test]
+    fn a_replacement_is_whole_or_nothing_and_keeps_a_links_target_and_mode() {
+        use std::io::Write;
+        let f = tmp("whole.json");
+        std::fs::write(&f, "old").unwrap();
+        // Dropped before it is committed: the old file stays, and no temporary file is left.
+        let mut r = Replacement::create(&f).unwrap();
+        r.file().write_all(b"half").unwrap();
+        drop(r);
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
+        let dir = f.parent().unwrap();
+        let leftovers = || std::fs::read_dir(dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".armc-part")).count();
+        assert_eq!(leftovers(), 0);
+        write_whole(&f, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "new");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o640)).unwrap();
+            let link = tmp("whole-link.json");
+            let _ = std::fs::remove_file(&link);
+            std::os::unix::fs::symlink(&f, &link).unwrap();
+            write_whole(&link, b"through the link").unwrap();
+            assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+            assert_eq!(std::fs::read_to_string(&f).unwrap(), "through the link");
+            assert_eq!(std::fs::metadata(&f).unwrap().permissions().mode() & 0o777, 0o640);
+        }
+        assert_eq!(leftovers(), 0);
     }
 }

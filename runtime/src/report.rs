@@ -23,6 +23,9 @@ pub enum FaultKind {
     NoProgress,
     /// The twin: the arm, or the part it carries, hit something.
     Collision,
+    /// The run could not start: the twin could not be built, the port could not be opened, the
+    /// robot did not answer.
+    NotStarted,
 }
 
 impl FaultKind {
@@ -37,6 +40,7 @@ impl FaultKind {
             FaultKind::OutsideLimits => "outside_limits",
             FaultKind::NoProgress => "no_progress",
             FaultKind::Collision => "collision",
+            FaultKind::NotStarted => "not_started",
         }
     }
 
@@ -244,6 +248,13 @@ pub struct RunReport {
 impl RunReport {
     /// The report of a run of `plan` on `backend` before anything has happened: the arm at
     /// HOME, nothing measured, no fault.
+    /// A run that could not start, and why: its summary says so (`ok: false`).
+    pub fn not_started(backend: Backend, plan: &armc_planner::plan::Plan, why: String) -> RunReport {
+        let mut r = RunReport::start(backend, plan);
+        r.fault = Some(Fault { kind: FaultKind::NotStarted, message: why, at_s: 0.0 });
+        r
+    }
+
     pub fn start(backend: Backend, plan: &armc_planner::plan::Plan) -> RunReport {
         RunReport {
             backend,

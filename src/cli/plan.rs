@@ -68,21 +68,26 @@ pub fn plan(
 
 /// The plan as CSV samples or JSON segments, to the file or stdout (a closed pipe is no error).
 fn write_text(plan: &Plan, format: PlanFormat, dt: f64, output: Option<&Path>) -> Result<(), ExitCode> {
-    let mut sink: Box<dyn Write> = match output {
-        Some(p) => match std::fs::File::create(p) {
-            Ok(f) => Box::new(std::io::BufWriter::new(f)),
-            Err(e) => {
-                print_io(format!("cannot write {}: {e}", p.display()));
-                return Err(ExitCode::UsageOrIo);
-            }
-        },
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    // A file is written beside its place and put there whole.
+    let mut file = match output.map(armc::files::Replacement::create).transpose() {
+        Ok(f) => f,
+        Err(e) => {
+            print_io(format!("cannot write {}: {e}", output.map(|p| p.display().to_string()).unwrap_or_default()));
+            return Err(ExitCode::UsageOrIo);
+        }
     };
-    let written = match format {
-        PlanFormat::Csv => out::write_csv(plan, dt, &mut sink),
-        PlanFormat::Json => writeln!(sink, "{}", out::to_json(plan)),
+    let written = {
+        let mut sink: Box<dyn Write> = match file.as_mut() {
+            Some(f) => Box::new(std::io::BufWriter::new(f.file())),
+            None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+        };
+        match format {
+            PlanFormat::Csv => out::write_csv(plan, dt, &mut sink),
+            PlanFormat::Json => writeln!(sink, "{}", out::to_json(plan)),
+        }
+        .and_then(|_| sink.flush())
     }
-    .and_then(|_| sink.flush());
+    .and_then(|_| file.map_or(Ok(()), armc::files::Replacement::commit));
     if let Err(e) = written {
         if e.kind() != std::io::ErrorKind::BrokenPipe {
             let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
@@ -99,7 +104,10 @@ fn write_mcap(plan: &Plan, dt: f64, path: &Path) -> Result<(), ExitCode> {
         print_io(format!("cannot write {}: {e}", path.display()));
         ExitCode::UsageOrIo
     };
-    let file = std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
-    let mut file = mcap::write_plan(plan, dt, std::io::BufWriter::new(file)).map_err(|e| fail(mcap::error_text(&e)))?;
-    file.flush().map_err(|e| fail(e.to_string()))
+    let mut whole = armc::files::Replacement::create(path).map_err(|e| fail(e.to_string()))?;
+    let mut file =
+        mcap::write_plan(plan, dt, std::io::BufWriter::new(whole.file())).map_err(|e| fail(mcap::error_text(&e)))?;
+    file.flush().map_err(|e| fail(e.to_string()))?;
+    drop(file);
+    whole.commit().map_err(|e| fail(e.to_string()))
 }

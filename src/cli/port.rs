@@ -8,6 +8,7 @@ use super::run::RunOutputs;
 use armc::output::plot;
 use armc::output::run::mirror_text;
 use armc_runtime::mirror::Mirror;
+use armc_runtime::report::RunReport;
 use armc_runtime::serial::host::{self, Event};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -116,6 +117,15 @@ pub fn run_port(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    let (result, summary) = match (result, summary) {
+        // A run that failed to start says so in its own summary: an earlier one's `ok` never stays.
+        (Err(e), Some(s)) => {
+            let backend = armc_runtime::report::Backend::Serial(Default::default());
+            let _ = s.write(&RunReport::not_started(backend, &plan, e.to_string()));
+            (Err(e), None)
+        }
+        other => other,
+    };
     let mut report = match result {
         Ok(r) => r,
         Err(e) => {

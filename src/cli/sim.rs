@@ -66,7 +66,14 @@ pub fn run_sim(
         None,
     ) {
         Ok(r) => r,
-        Err(status) => return status,
+        Err((status, why)) => {
+            // A run that failed says so in its own summary: an earlier one's `ok` never stays.
+            if let Some(s) = summary {
+                let backend = armc_runtime::report::Backend::Sim(armc_runtime::report::SimRun { physics_steps: 0 });
+                let _ = s.write(&RunReport::not_started(backend, &plan, why));
+            }
+            return status;
+        }
     };
     if let Some(Err(status)) = trace.map(|t| t.finish(Some(&report))) {
         return status;
@@ -95,14 +102,15 @@ pub fn run_sim(
 
 /// The plan on the twin in its scene, with the progress bar and the program's PRINTs as they
 /// are reached: `on_row` sees every trace row, `on_parts` (if given) the parts' poses after it.
-/// The report and the wall time it took, or the exit status (the twin could not be built).
+/// The report and the wall time it took, or the exit status and why (the twin could not be
+/// built).
 pub(super) fn twin_run(
     plan: &Plan,
     scene: &Scene,
     realtime: bool,
     on_row: &mut dyn FnMut(&TraceRow),
     on_parts: Option<sim::OnParts>,
-) -> Result<(RunReport, f64), ExitCode> {
+) -> Result<(RunReport, f64), (ExitCode, String)> {
     let bar = progress_bar("twin", 1000);
     let prints: Vec<(f64, String)> =
         plan.prints().map(|(t, p)| (t, armc::output::diag::escape_controls(p).into_owned())).collect();
@@ -133,8 +141,9 @@ pub(super) fn twin_run(
     match result {
         Ok(r) => Ok((r, started.elapsed().as_secs_f64())),
         Err(e) => {
-            print_plain(&Diagnostic::whole_file(Code::E500, format!("cannot build the twin: {e}")));
-            Err(ExitCode::UsageOrIo)
+            let why = format!("cannot build the twin: {e}");
+            print_plain(&Diagnostic::whole_file(Code::E500, why.clone()));
+            Err((ExitCode::UsageOrIo, why))
         }
     }
 }

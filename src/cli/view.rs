@@ -71,7 +71,8 @@ fn view_or_exit(path: &Path, opts: &ViewOpts, program: &ProgramOpts) -> Result<E
         false,
         &mut |row| twin.borrow_mut().row(row),
         Some(&mut |poses| twin.borrow_mut().parts(poses)),
-    )?;
+    )
+    .map_err(|(status, _)| status)?;
     let twin = twin.into_inner();
     print_summary(path, &report, wall, robot.motion.following_error_deg);
     if let Some(f) = &report.fault {
@@ -95,7 +96,7 @@ fn view_or_exit(path: &Path, opts: &ViewOpts, program: &ProgramOpts) -> Result<E
     let data = view::data(&inputs).map_err(internal)?;
     let page = view::page(&title, &data);
     if let Some(o) = &output {
-        std::fs::write(o, &page).map_err(|e| {
+        armc::files::write_whole(o, page.as_bytes()).map_err(|e| {
             print_io(format!("cannot write {}: {e}", o.display()));
             ExitCode::UsageOrIo
         })?;

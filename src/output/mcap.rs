@@ -170,6 +170,12 @@ impl<W: Write + Seek> McapTrace<W> {
         Ok(())
     }
 
+    /// Ends the chunk being written and flushes it: a reader (with the end-magic check off)
+    /// reads every message up to here even if the file is never finished.
+    pub fn flush(&mut self) -> Result<(), McapError> {
+        self.writer.flush()
+    }
+
     /// Writes the summary section and the footer: the file is complete.
     pub fn finish(mut self) -> Result<W, McapError> {
         self.writer.finish()?;

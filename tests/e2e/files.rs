@@ -220,3 +220,45 @@ fn the_serial_port_is_no_output() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("is a device"), "{}", stderr(&o));
 }
+
+/// A run that fails says so in its own summary, and leaves the earlier run's trace as it was:
+/// an ok run, then the same program whose robot's twin model has gone.
+#[test]
+fn a_failing_run_after_an_ok_one_leaves_its_own_summary_and_the_old_trace() {
+    let (dir, program, _) = cell_folder("failing");
+    // No scene: `check` does not need the model, the twin does.
+    std::fs::write(&program, "PROGRAM p\nROBOT \"arm.toml\"\nPROC main()\n  MOVJ HOME\nEND\n").unwrap();
+    let (p, trace, summary) = (program.to_str().unwrap(), dir.join("t.csv"), dir.join("s.json"));
+    let args = ["run", "--sim", p, "--trace", trace.to_str().unwrap(), "--summary", summary.to_str().unwrap()];
+    let o = armc(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json = |f: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap()
+    };
+    assert_eq!(json(&summary)["ok"], true);
+    let first_trace = std::fs::read_to_string(&trace).unwrap();
+    std::fs::remove_file(dir.join("eezybot-mk2.simtwo.xml")).unwrap();
+    let o = armc(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let s = json(&summary);
+    assert_eq!(s["ok"], false, "{s}");
+    assert_eq!(s["fault"]["kind"], "not_started", "{s}");
+    assert!(s["fault"]["message"].as_str().unwrap().starts_with("cannot build the twin"), "{s}");
+    assert_eq!(std::fs::read_to_string(&trace).unwrap(), first_trace, "the earlier trace stays");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| Some(e.ok()?.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n.ends_with(".armc-part"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_summary_is_never_written_over_a_file_that_is_not_one() {
+    let notes = tmp("notes.txt");
+    std::fs::write(&notes, "my notes\n").unwrap();
+    let o = armc(&["run", "--sim", "examples/units_demo.arm", "--summary", notes.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds something other than a run's summary"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes\n");
+}

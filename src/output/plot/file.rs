@@ -61,7 +61,7 @@ pub fn write(svg: &str, path: &Path) -> Result<(), String> {
         #[cfg(not(feature = "png"))]
         Format::Png => return Err(no_png(path)),
     };
-    std::fs::write(path, bytes).map_err(|e| e.to_string())
+    crate::files::write_whole(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// The SVG as a PNG of the same size in pixels, its text set in a sans-serif font of the system
