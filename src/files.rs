@@ -386,7 +386,12 @@ mod tests {
         drop(r);
         assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
         let dir = f.parent().unwrap();
-        let leftovers = || std::fs::read_dir(dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".armc-part")).count();
+        let leftovers = || {
+            std::fs::read_dir(dir)
+                .unwrap()
+                .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".armc-part"))
+                .count()
+        };
         assert_eq!(leftovers(), 0);
         write_whole(&f, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&f).unwrap(), "new");

@@ -570,6 +570,14 @@ fn the_magnets_body_and_bracket_move_with_the_arm() {
         let d = (g.translation - w.translation).length() * 1000.0;
         assert!(d < 1.0, "a magnet collider {d:.2} mm from where check has it");
     }
+    let h = robot.magnet.height_mm as f32 / 1000.0;
+    // And the face is the TCP.
+    let face = got[0].transform_point(rapier3d::prelude::Vector::new(0.0, 0.0, -h / 2.0));
+    let tcp = arm.tcp_mm();
+    let d = ((face.x * 1000.0) as f64 - tcp[0])
+        .hypot((face.y * 1000.0) as f64 - tcp[1])
+        .hypot((face.z * 1000.0) as f64 - tcp[2]);
+    assert!(d < 0.5, "the face {d:.2} mm from the TCP");
 }
 
 #[test]
@@ -588,8 +596,9 @@ fn a_part_the_motors_cannot_lift_is_their_stall_not_a_magnet_failure() {
 }
 #[test]
 fn a_cube_dropped_beside_another_pushes_it_as_far_as_it_went_and_names_the_drop_its_cause() {
-    // Let go over the pedestal's edge, it tips off onto the table beside b and shoves it.
-    let parts = cube("a", [240.0, 0.0, 80.0], 63.0) + &cube("b", [240.0, 155.0, 10.0], 63.0);
+    // Let go over the pedestal's edge, a 200 g cube tips off onto the table beside b (10 g) and
+    // shoves it.
+    let parts = cube("a", [240.0, 0.0, 80.0], 200.0) + &cube("b", [240.0, 155.0, 10.0], 10.0);
     let r = simulate(&transfer(PICK, [240.0, 138.0, 150.0], 0.0, 0.0), &cell(&parts));
     let drop = r.incidents.iter().position(|i| i.kind == IncidentKind::Dropped).expect("dropped");
     let push = r.incidents.iter().find(|i| i.kind == IncidentKind::Pushed).expect("pushed");

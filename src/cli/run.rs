@@ -49,8 +49,15 @@ struct TraceStart {
 enum Sink {
     /// Lines are written whole: kept in `pending` and written together, at most
     /// [`CSV_BUFFER`] bytes or [`TRACE_FLUSH_S`] of run time apart.
-    Csv { file: std::fs::File, pending: String, since: f64 },
-    Mcap { trace: Box<McapTrace<Output>>, since: f64 },
+    Csv {
+        file: std::fs::File,
+        pending: String,
+        since: f64,
+    },
+    Mcap {
+        trace: Box<McapTrace<Output>>,
+        since: f64,
+    },
 }
 
 impl Trace {

@@ -68,17 +68,18 @@ pub struct Mount {
 /// The collision group of the magnet's colliders: they touch the parts, nothing else.
 pub const GROUP: Group = Group::GROUP_4;
 
-/// The magnet's colliders, in the tool's frame: its body and bracket as [`ArmShapes`] has them,
-/// touching parts only, with the face's friction (the lower of it and a part's), weightless (the
-/// tool carries the magnet's mass).
+/// The magnet's colliders, in the tool's frame: its body and bracket as [`ArmShapes`] has them
+/// (the body a cylinder as wide as the face, four boxes), touching parts only, with the face's
+/// friction (the lower of it and a part's), weightless (the tool carries the magnet's mass).
 pub fn colliders(shapes: &ArmShapes, numbers: &MagnetNumbers, parts: Group) -> Vec<Collider> {
     shapes
         .pieces
         .iter()
         .filter(|p| p.link == Link::Magnet)
-        .map(|p| {
-            ColliderBuilder::new(p.shape.clone())
-                .position(p.local)
+        .map(|p| (p.shape.clone(), p.local))
+        .map(|(shape, local)| {
+            ColliderBuilder::new(shape)
+                .position(local)
                 .density(0.0)
                 .friction(numbers.friction as f32)
                 .friction_combine_rule(CoefficientCombineRule::Min)
@@ -217,7 +218,12 @@ impl Magnet {
         let tool_pose = *world.bodies[tool].position();
         let face = tool_pose.transform_point(self.mount.tcp_local);
         let down = tool_pose.rotation * Vector::new(0.0, 0.0, -1.0);
-        let front = self.in_front(world, parts, tool_pose, face, down);
+        // The part on the face is measured where it is (parry's cast, box against box, now and
+        // then misses a part touching the face); otherwise the first thing in front of it.
+        let front = match &self.hold {
+            Some(h) => self.measure(world, parts, h.part, face, down, None),
+            None => self.in_front(world, parts, tool_pose, face, down),
+        };
         // The held part has left the face: pulled off, slid off, or something came between.
         if let Some(h) = &self.hold {
             let gone = match front {
@@ -272,6 +278,21 @@ impl Magnet {
         let options = ShapeCastOptions::with_max_time_of_impact(metres(back_mm + self.numbers.reach_mm));
         let (hit, cast) = world.cast_shape(&start, down, &shape, options, filter)?;
         let &i = self.part_of.get(&hit)?;
+        self.measure(world, parts, i, face, down, Some(cast.time_of_impact as f64 * 1000.0 - back_mm))
+    }
+
+    /// Part `i` in front of the face, if the face is over it and it is steel: the share of the
+    /// face over it and its gap, measured by rays (`cast_gap_mm` if none meets it).
+    fn measure(
+        &self,
+        world: &PhysicsWorld,
+        parts: &[PartBody],
+        i: usize,
+        face: Vector,
+        down: Vector,
+        cast_gap_mm: Option<f64>,
+    ) -> Option<Front> {
+        let back_mm = 5.0;
         let part = &parts[i];
         if !part.magnetic {
             return None;
@@ -290,10 +311,10 @@ impl Magnet {
         let (x0, x1) = ((cx - a).max(-hx), (cx + a).min(hx));
         let (y0, y1) = ((cy - a).max(-hy), (cy + a).min(hy));
         let centre = pose.transform_point(Vector::new(metres((x0 + x1) / 2.0), metres((y0 + y1) / 2.0), 0.0));
-        // The gap: the cast found the part, rays measure it (exact on a box, where a cast between
-        // two boxes can be off by millimetres near contact) — from the face down to the part, at
-        // the patch's middle and near its corners.
-        let shape = world.colliders[hit].shape();
+        // The gap, measured by rays (exact on a box, where a cast between two boxes can be off by
+        // millimetres near contact) from the face down to the part, at the patch's middle and
+        // near its corners.
+        let shape = world.colliders[part.collider].shape();
         let dir = pose.rotation.inverse() * down;
         let back = metres(back_mm);
         let inset = |lo: f64, hi: f64| (lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo));
@@ -310,7 +331,7 @@ impl Magnet {
             })
             .map(|toi| toi as f64 * 1000.0 - back_mm)
             .reduce(f64::min)
-            .unwrap_or(cast.time_of_impact as f64 * 1000.0 - back_mm);
+            .or(cast_gap_mm)?;
         Some(Front { part: i, gap_mm, overlap, centre })
     }
 }
