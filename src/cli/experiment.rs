@@ -64,7 +64,7 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     let test = Test { joint: usize::from(joint - 1), drive, duration_s };
     let response = match (&opts.port, opts.sim) {
         (None, true) => on_twin(&robot, &test),
-        (Some(port), false) => on_port(port, opts.baud, &robot, &test, &mut |e| {
+        (Some(port), false) => on_port(port, opts.baud, &robot, &test, super::stop::flag(), &mut |e| {
             if let host::Event::Note(n) = e {
                 eprintln!("armc experiment: {n}")
             }

@@ -2,6 +2,22 @@
 //! output and the exit status apart. The writers of files are in [`armc::output`], the reading
 //! of inputs in [`armc::files`].
 
+/// Terminal output that never panics: after a hangup (the terminal gone: EIO) or into a closed
+/// pipe, a line that cannot be written is dropped. (These shadow std's macros in every command.)
+macro_rules! println {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+macro_rules! eprintln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 mod args;
 mod check;
 mod collide;
@@ -15,6 +31,7 @@ mod program;
 mod render;
 mod run;
 mod sim;
+mod stop;
 mod view;
 
 use args::{Cli, Command, ExperimentCommand};
@@ -22,6 +39,10 @@ use clap::Parser;
 pub use exit::ExitCode;
 
 pub fn main() -> ExitCode {
+    // First: a stop request (Ctrl-C, SIGTERM, a closed terminal) is the commands' to handle.
+    if let Err(e) = stop::install() {
+        eprintln!("armc: cannot catch Ctrl-C and stop signals: {e}");
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

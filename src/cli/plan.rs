@@ -78,8 +78,8 @@ fn write_text(plan: &Plan, format: PlanFormat, dt: f64, output: Option<&Path>) -
     };
     let written = {
         let mut sink: Box<dyn Write> = match file.as_mut() {
-            Some(f) => Box::new(std::io::BufWriter::new(f.file())),
-            None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+            Some(f) => Box::new(std::io::BufWriter::new(Stoppable(f.file()))),
+            None => Box::new(std::io::BufWriter::new(Stoppable(std::io::stdout().lock()))),
         };
         match format {
             PlanFormat::Csv => out::write_csv(plan, dt, &mut sink),
@@ -89,6 +89,9 @@ fn write_text(plan: &Plan, format: PlanFormat, dt: f64, output: Option<&Path>) -
     }
     .and_then(|_| file.map_or(Ok(()), armc::files::Replacement::commit));
     if let Err(e) = written {
+        if super::stop::requested() {
+            return Err(stopped(output));
+        }
         if e.kind() != std::io::ErrorKind::BrokenPipe {
             let target = output.map(|p| p.display().to_string()).unwrap_or_else(|| "stdout".into());
             print_io(format!("cannot write {target}: {e}"));
@@ -105,9 +108,63 @@ fn write_mcap(plan: &Plan, dt: f64, path: &Path) -> Result<(), ExitCode> {
         ExitCode::UsageOrIo
     };
     let mut whole = armc::files::Replacement::create(path).map_err(|e| fail(e.to_string()))?;
-    let mut file =
-        mcap::write_plan(plan, dt, std::io::BufWriter::new(whole.file())).map_err(|e| fail(mcap::error_text(&e)))?;
-    file.flush().map_err(|e| fail(e.to_string()))?;
-    drop(file);
-    whole.commit().map_err(|e| fail(e.to_string()))
+    let written = mcap::write_plan(plan, dt, std::io::BufWriter::new(Stoppable(Seekable(whole.file()))))
+        .map_err(|e| mcap::error_text(&e))
+        .and_then(|mut file| file.flush().map_err(|e| e.to_string()));
+    match written {
+        Ok(()) => whole.commit().map_err(|e| fail(e.to_string())),
+        Err(_) if super::stop::requested() => Err(stopped(Some(path))),
+        Err(e) => Err(fail(e)),
+    }
+}
+
+/// A writer that fails once a stop is requested: a plan being written ends there.
+struct Stoppable<W>(W);
+
+impl<W: Write> Write for Stoppable<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if super::stop::requested() {
+            // (Not `Interrupted`: `write_all` retries that.)
+            return Err(std::io::Error::other("stopped"));
+        }
+        self.0.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl<W: std::io::Seek> std::io::Seek for Stoppable<W> {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+/// A file borrowed as a writer that seeks (the MCAP writer's `W`).
+struct Seekable<'a>(&'a mut std::fs::File);
+
+impl Write for Seekable<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl std::io::Seek for Seekable<'_> {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+/// A plan stopped while it was written: the file is not put in place (an earlier one stays).
+fn stopped(output: Option<&Path>) -> ExitCode {
+    match output {
+        Some(p) => eprintln!("armc plan: stopped by {}: {} not written", super::stop::cause(), p.display()),
+        None => eprintln!("armc plan: stopped by {}", super::stop::cause()),
+    }
+    ExitCode::ExecutionFault
 }

@@ -11,7 +11,6 @@ use armc_runtime::mirror::Mirror;
 use armc_runtime::report::RunReport;
 use armc_runtime::serial::host::{self, Event};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How `run --port` runs: clearing a latched fault first, mirroring the twin.
 #[derive(Clone, Copy, Debug, Default)]
@@ -67,8 +66,13 @@ pub fn run_port(
         Ok(o) => o,
         Err(status) => return status,
     };
-    static STOP: AtomicBool = AtomicBool::new(false);
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    // Without the handler, Ctrl-C would kill the host with no Stop sent: the arm only has its
+    // watchdog then.
+    if !super::stop::installed() {
+        eprintln!("armc run: Ctrl-C and stop signals cannot be caught here: refusing to drive the arm without a way to stop it");
+        return ExitCode::UsageOrIo;
+    }
+    let stop = super::stop::flag();
     let bar = progress_bar("robot", 1);
     let magnet = match (opts.release_part, opts.keep_magnet) {
         (true, _) => host::HeldMagnet::Release,
@@ -77,7 +81,7 @@ pub fn run_port(
     };
     let host_opts = host::RunOptions { clear_fault: opts.clear_fault, magnet };
     let mut trouble_told = false;
-    let result = host::run(port, baud, &plan, &host_opts, &STOP, &mut |e| match e {
+    let result = host::run(port, baud, &plan, &host_opts, stop, &mut |e| match e {
         Event::Note(t) => say(&bar, &format!("armc run: {t}")),
         Event::Print(t) => say(&bar, &armc::output::diag::escape_controls(t)),
         Event::Progress { done, total, tracking_deg } => {
@@ -111,6 +115,11 @@ pub fn run_port(
             }
         }
     });
+    // The host says Ctrl-C; the stop may have come from SIGTERM or a closed terminal.
+    let mut result = result;
+    if let Ok(r) = result.as_mut() {
+        super::stop::name_the_cause(r);
+    }
     if let Some(Err(status)) = trace.map(|t| t.finish(result.as_ref().ok())) {
         return status;
     }

@@ -51,7 +51,7 @@ pub fn run_sim(
     };
     let mut rows = Vec::new();
     let keep_rows = outputs.plot.is_some();
-    let (report, wall) = match twin_run(
+    let (mut report, wall) = match twin_run(
         &plan,
         &scene,
         realtime,
@@ -75,6 +75,7 @@ pub fn run_sim(
             return status;
         }
     };
+    super::stop::name_the_cause(&mut report);
     if let Some(Err(status)) = trace.map(|t| t.finish(Some(&report))) {
         return status;
     }
@@ -119,7 +120,7 @@ pub(super) fn twin_run(
     let result = sim::run_observed(
         plan,
         scene,
-        sim::Options { realtime },
+        sim::Options { realtime, stop: Some(super::stop::flag()) },
         &mut |row| {
             while next_print < prints.len() && prints[next_print].0 <= row.t {
                 say(&bar, &prints[next_print].1);

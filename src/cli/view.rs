@@ -131,7 +131,7 @@ fn bind(addr: &str) -> Result<std::net::TcpListener, ExitCode> {
     })
 }
 
-/// Serves the page until the process is stopped (Ctrl-C): GET of `/` or `/index.html`; anything
+/// Serves the page until a stop is asked for (Ctrl-C, SIGTERM, a closed terminal): GET of `/` or `/index.html`; anything
 /// else is 404. One connection at a time, each given a few seconds to say what it wants.
 fn serve(listener: std::net::TcpListener, page: &[u8]) -> ExitCode {
     match listener.local_addr() {
@@ -142,8 +142,25 @@ fn serve(listener: std::net::TcpListener, page: &[u8]) -> ExitCode {
         }
     }
     let _ = std::io::stdout().flush();
-    for stream in listener.incoming() {
-        let Ok(mut stream) = stream else { continue };
+    // The accept loop wakes every 50 ms to see whether a stop was asked for.
+    if let Err(e) = listener.set_nonblocking(true) {
+        eprintln!("armc view: cannot serve: {e}");
+        return ExitCode::UsageOrIo;
+    }
+    loop {
+        if super::stop::requested() {
+            eprintln!("armc view: stopped serving ({})", super::stop::cause());
+            return ExitCode::Success;
+        }
+        let mut stream = match listener.accept() {
+            Ok((s, _)) => s,
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                continue;
+            }
+            Err(_) => continue,
+        };
+        let _ = stream.set_nonblocking(false);
         let _ = stream.set_read_timeout(Some(std::time::Duration::from_secs(5)));
         let _ = stream.set_write_timeout(Some(std::time::Duration::from_secs(30)));
         let request = read_request(&stream);
@@ -158,7 +175,6 @@ fn serve(listener: std::net::TcpListener, page: &[u8]) -> ExitCode {
         );
         let _ = stream.write_all(head.as_bytes()).and_then(|_| stream.write_all(body)).and_then(|_| stream.flush());
     }
-    ExitCode::Success
 }
 
 /// The request line of an HTTP request, its headers read and dropped (at most 16 KiB in all).

@@ -20,6 +20,8 @@ mod plot;
 mod robustness;
 mod run;
 mod serial;
+#[cfg(unix)]
+mod signals;
 mod view;
 mod view_cli;
 mod warnings;

@@ -21,6 +21,9 @@ pub const SETTLE_S: f64 = 0.3;
 pub struct Options {
     /// Pace the simulation to the wall clock.
     pub realtime: bool,
+    /// Set from elsewhere (a stop request): the run ends at the next controller period with a
+    /// `stop_requested` fault, its files finished as after any other fault.
+    pub stop: Option<&'static std::sync::atomic::AtomicBool>,
 }
 
 fn mm(v: Vector) -> [f64; 3] {
@@ -184,6 +187,14 @@ pub fn run_observed(
                 f(&part_poses(&arm, &parts));
             }
             progress(t, end);
+            if options.stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst)) && report.fault.is_none() {
+                let line = incidents::line_at(plan, t, false).map(|l| format!(", at line {l}")).unwrap_or_default();
+                report.fault = Some(Fault {
+                    kind: FaultKind::StopRequested,
+                    message: format!("stopped by a stop request at t = {t:.2} s{line}"),
+                    at_s: t,
+                });
+            }
             if report.fault.is_some() {
                 report.duration_s = t;
                 break;

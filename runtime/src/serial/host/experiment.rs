@@ -26,12 +26,14 @@ const END_GRACE_MS: u64 = 2000;
 
 const NAMES: [&str; 3] = ["j1", "j2", "φ"];
 
-/// Runs `test` on the robot at `path`; `events` sees notes and telemetry as a run's would.
+/// Runs `test` on the robot at `path`; `events` sees notes and telemetry as a run's would. Once
+/// `stop` is set the robot is told to stop and the experiment ends with an error that says so.
 pub fn run(
     path: &str,
     baud: u32,
     robot: &Robot,
     test: &Test,
+    stop: &AtomicBool,
     events: &mut dyn FnMut(Event),
 ) -> Result<Response, String> {
     let k = test.joint;
@@ -83,13 +85,12 @@ pub fn run(
         .map_err(|e| format!("cannot bring {} to the start of its travel: {e}", NAMES[k]))?;
     events(Event::Note(&format!("moving {} to {start:.1}°, the start of its travel", NAMES[k])));
     let stream = Stream::new(None, &approach);
-    let stop = AtomicBool::new(false);
     let mut serial = SerialRun::default();
-    let played = play(&mut link, session, &stream, &approach, &stop, events, &mut serial, Instant::now());
+    let played = play(&mut link, session, &stream, &approach, stop, events, &mut serial, Instant::now());
     if let Some((_, message)) = played.fault {
         return Err(format!("the move to the start of the travel failed: {message}"));
     }
-    let samples = step(&mut link, session, k, drive, duration_ms as u16, test.duration_s)?;
+    let samples = step(&mut link, session, k, drive, duration_ms as u16, test.duration_s, stop)?;
     let mut response = response(path, test, &samples)?;
     response.capped = capped;
     // Back to HOME in a session of its own (the test's stream index is spent).
@@ -151,6 +152,7 @@ fn step(
     drive: TestDrive,
     duration_ms: u16,
     duration_s: f64,
+    stop: &AtomicBool,
 ) -> Result<Vec<armc_fw_core::protocol::TestSample>, String> {
     let path = link.path.to_string();
     let mut beat = Instant::now();
@@ -175,6 +177,10 @@ fn step(
     let bound = Duration::from_secs_f64(duration_s) + Duration::from_millis(END_GRACE_MS);
     let mut samples = Vec::new();
     loop {
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            let _ = link.send(&Command::Stop);
+            return Err(format!("stopped: the robot at {path} was told to stop during the motor test"));
+        }
         if asked.elapsed() > bound {
             let _ = link.send(&Command::Stop);
             return Err(format!("the robot at {path} did not end its motor test in time"));
