@@ -34,6 +34,12 @@ pub const MAX_FIXTURES: usize = 1000;
 pub const MAX_MM: f64 = 100_000.0;
 /// No part weighs more than this (g): 1 t.
 pub const MAX_MASS_G: f64 = 1.0e6;
+/// No size is smaller than this (mm), no part lighter than this (g): a typo, not a part.
+pub const MIN_MM: f64 = 0.1;
+pub const MIN_MASS_G: f64 = 0.1;
+/// Parts that overlap each other or a fixture by more than this where the scene puts them are
+/// refused (E501): the twin would fling them apart at its first step (mm).
+pub const OVERLAP_MM: f64 = 0.1;
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -60,9 +66,10 @@ pub struct Scene {
 #[serde(deny_unknown_fields)]
 pub struct Table {
     /// x, y.
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub size_mm: [f64; 2],
     /// x, y of its centre.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "armc_robot::strict::array")]
     pub center_mm: [f64; 2],
     #[serde(default = "default_thickness")]
     pub thickness_mm: f64,
@@ -76,7 +83,9 @@ fn default_thickness() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct Fixture {
     pub name: String,
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub size_mm: [f64; 3],
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub center_mm: [f64; 3],
 }
 
@@ -84,8 +93,10 @@ pub struct Fixture {
 #[serde(deny_unknown_fields)]
 pub struct Part {
     pub name: String,
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub size_mm: [f64; 3],
     pub mass_g: f64,
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub center_mm: [f64; 3],
     /// Steel (the magnet pulls it) or not (it only blocks the magnet's pull); steel by default.
     #[serde(default = "yes")]
@@ -101,6 +112,7 @@ fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 pub struct Goal {
     pub part: String,
+    #[serde(deserialize_with = "armc_robot::strict::array")]
     pub center_mm: [f64; 3],
     pub tolerance_mm: f64,
 }
@@ -112,6 +124,13 @@ impl Scene {
         let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
         let scene: Scene = toml::from_str(text).map_err(|e| format!("scene {source}: {}", e.to_string().trim()))?;
         scene.validate().map_err(|e| format!("scene {source}: {e}"))?;
+        // An empty file is a mistake (a save that failed, the wrong file); an empty cell says so by
+        // its name at least (`name = "the arm alone"`).
+        if scene == Scene::default() {
+            return Err(format!(
+                "scene {source}: it states nothing — no table, fixture, part or name (an empty file is no cell)"
+            ));
+        }
         Ok(scene)
     }
 
@@ -160,6 +179,34 @@ impl Scene {
         0.0
     }
 
+    /// Parts that overlap another part, a fixture or the table by more than [`OVERLAP_MM`] where
+    /// the scene puts them: the first such pair, "part 'a' and part 'b' overlap by 3.0 mm".
+    /// Touching is no overlap: parts rest on the table, on fixtures and on each other.
+    pub fn overlap(&self) -> Option<String> {
+        let depth = |a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])| {
+            (0..3).map(|k| (a.1[k] + b.1[k]) / 2.0 - (a.0[k] - b.0[k]).abs()).fold(f64::INFINITY, f64::min)
+        };
+        let solids: Vec<(String, Fixture)> =
+            self.solids().enumerate().map(|(i, f)| (self.solid_name(i, &f), f)).collect();
+        for (i, p) in self.parts.iter().enumerate() {
+            let a = (p.center_mm, p.size_mm);
+            let others = self.parts[i + 1..]
+                .iter()
+                .map(|q| (Scene::part_name(&q.name), (q.center_mm, q.size_mm)))
+                .chain(solids.iter().map(|(n, f)| (n.clone(), (f.center_mm, f.size_mm))));
+            for (name, b) in others {
+                let d = depth(a, b);
+                if d > OVERLAP_MM {
+                    return Some(format!(
+                        "{} and {name} overlap by {d:.1} mm where the scene puts them",
+                        Scene::part_name(&p.name)
+                    ));
+                }
+            }
+        }
+        None
+    }
+
     /// Checks sizes, masses, positions, names and goals, naming what is wrong.
     pub fn validate(&self) -> Result<(), String> {
         if self.parts.len() > MAX_PARTS {
@@ -176,16 +223,16 @@ impl Scene {
             .map(|f| ("fixture", f.name, f.size_mm, f.center_mm))
             .chain(self.parts.iter().map(|p| ("part", p.name.clone(), p.size_mm, p.center_mm)));
         for (kind, name, size, center) in boxes {
-            if size.iter().any(|s| !(s.is_finite() && *s > 0.0 && *s <= MAX_MM)) {
-                return Err(format!("{kind} '{name}': size_mm must be positive and at most {MAX_MM} mm"));
+            if size.iter().any(|s| !(s.is_finite() && *s >= MIN_MM && *s <= MAX_MM)) {
+                return Err(format!("{kind} '{name}': size_mm must lie within {MIN_MM}..{MAX_MM} mm"));
             }
             if center.iter().any(|c| !(c.is_finite() && c.abs() <= MAX_MM)) {
                 return Err(format!("{kind} '{name}': center_mm must be finite and within {MAX_MM} mm"));
             }
         }
         for (i, p) in self.parts.iter().enumerate() {
-            if !(p.mass_g.is_finite() && p.mass_g > 0.0 && p.mass_g <= MAX_MASS_G) {
-                return Err(format!("part '{}': mass_g must be positive and at most {MAX_MASS_G} g", p.name));
+            if !(p.mass_g.is_finite() && p.mass_g >= MIN_MASS_G && p.mass_g <= MAX_MASS_G) {
+                return Err(format!("part '{}': mass_g must lie within {MIN_MASS_G}..{MAX_MASS_G} g", p.name));
             }
             if p.name.trim().is_empty() {
                 return Err(format!("part {}: name must not be empty", i + 1));

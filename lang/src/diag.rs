@@ -50,7 +50,9 @@ pub enum Code {
     E403,
     E404,
     E500,
+    E501,
     W100,
+    W101,
     W301,
     W303,
     W304,
@@ -90,7 +92,9 @@ impl Code {
             E403 => "E403",
             E404 => "E404",
             E500 => "E500",
+            E501 => "E501",
             W100 => "W100",
+            W101 => "W101",
             W301 => "W301",
             W303 => "W303",
             W304 => "W304",
@@ -173,7 +177,81 @@ impl Diagnostic {
     }
 }
 
+/// A message's numbers as a person writes them: a number of more than 12 digits (a value of
+/// 1e308 printed in full, or 1e-308 as a fraction) in exponent form with at most 6 significant
+/// digits, `1e308`; every other number, and the text around it, as it is.
+pub fn plain_numbers(text: &str) -> std::borrow::Cow<'_, str> {
+    let b = text.as_bytes();
+    let mut out = String::new();
+    let (mut i, mut copied) = (0, 0);
+    while i < b.len() {
+        if !b[i].is_ascii_digit() || (i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'.')) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < b.len() && b[i].is_ascii_digit() {
+            i += 1;
+        }
+        if i + 1 < b.len() && b[i] == b'.' && b[i + 1].is_ascii_digit() {
+            i += 1;
+            while i < b.len() && b[i].is_ascii_digit() {
+                i += 1;
+            }
+        }
+        let digits = b[start..i].iter().filter(|c| c.is_ascii_digit()).count();
+        if digits <= 12 {
+            continue;
+        }
+        let Ok(v) = text[start..i].parse::<f64>() else { continue };
+        let e = format!("{v:.5e}");
+        let (mantissa, exponent) = e.split_once('e').unwrap_or((&e, "0"));
+        let mantissa =
+            if mantissa.contains('.') { mantissa.trim_end_matches('0').trim_end_matches('.') } else { mantissa };
+        out.push_str(&text[copied..start]);
+        out.push_str(&format!("{mantissa}e{exponent}"));
+        copied = i;
+    }
+    if copied == 0 {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    out.push_str(&text[copied..]);
+    std::borrow::Cow::Owned(out)
+}
+
+impl Diagnostic {
+    /// The diagnostic with every message's numbers made plain ([`plain_numbers`]): what the
+    /// terminal, the JSON and the editor show.
+    pub fn plain(&self) -> Diagnostic {
+        let mut d = self.clone();
+        d.message = plain_numbers(&d.message).into_owned();
+        d.help = d.help.map(|h| plain_numbers(&h).into_owned());
+        d.primary_label = d.primary_label.map(|h| plain_numbers(&h).into_owned());
+        for l in &mut d.labels {
+            l.message = plain_numbers(&l.message).into_owned();
+        }
+        d
+    }
+}
+
 /// Sorts diagnostics by position (file-level ones first), keeping the order of equal positions.
 pub fn sort(diags: &mut [Diagnostic]) {
     diags.sort_by_key(|d| d.span.map(|s| (s.start, s.end)));
+}
+
+#[cfg(test)]
+mod plain_tests {
+    use super::plain_numbers;
+
+    #[test]
+    fn huge_and_tiny_numbers_are_written_in_exponent_form_and_the_rest_is_kept() {
+        let huge = format!("the target ({:.0}, 0, 100) mm", 1e308);
+        assert_eq!(plain_numbers(&huge), "the target (1e308, 0, 100) mm");
+        let tiny = format!("--duration {} s", 1e-308);
+        assert_eq!(plain_numbers(&tiny), "--duration 1e-308 s");
+        assert_eq!(plain_numbers("speed 12345678901234.5 mm/s"), "speed 1.23457e13 mm/s");
+        for kept in ["line 12 at t = 3.25 s", "j2 = 36.98° (limits 42.5° … 125°)", "E305", "abc1234567890123"] {
+            assert_eq!(plain_numbers(kept), kept);
+        }
+    }
 }

@@ -74,8 +74,45 @@ fn front_end_here(source: &SourceFile) -> FrontEnd {
     let (checked, check_diags) = check::check(&parsed.program);
     let mut diagnostics = parsed.diagnostics;
     diagnostics.extend(check_diags);
+    diagnostics.extend(bidi_controls(text));
     diag::sort(&mut diagnostics);
     FrontEnd { program: parsed.program, checked, diagnostics }
+}
+
+/// W101 at every bidirectional control character (in a string or a comment, the only places
+/// the lexer lets one be): they can make a line show otherwise than it reads ("Trojan source").
+fn bidi_controls(text: &str) -> Vec<Diagnostic> {
+    let name = |c: char| match c {
+        '\u{202A}' => Some("LEFT-TO-RIGHT EMBEDDING"),
+        '\u{202B}' => Some("RIGHT-TO-LEFT EMBEDDING"),
+        '\u{202C}' => Some("POP DIRECTIONAL FORMATTING"),
+        '\u{202D}' => Some("LEFT-TO-RIGHT OVERRIDE"),
+        '\u{202E}' => Some("RIGHT-TO-LEFT OVERRIDE"),
+        '\u{2066}' => Some("LEFT-TO-RIGHT ISOLATE"),
+        '\u{2067}' => Some("RIGHT-TO-LEFT ISOLATE"),
+        '\u{2068}' => Some("FIRST STRONG ISOLATE"),
+        '\u{2069}' => Some("POP DIRECTIONAL ISOLATE"),
+        '\u{200E}' => Some("LEFT-TO-RIGHT MARK"),
+        '\u{200F}' => Some("RIGHT-TO-LEFT MARK"),
+        '\u{061C}' => Some("ARABIC LETTER MARK"),
+        _ => None,
+    };
+    text.char_indices()
+        .filter_map(|(i, c)| {
+            let n = name(c)?;
+            let d = Diagnostic::new(
+                Code::W101,
+                Span::new(i, i + c.len_utf8()),
+                format!(
+                    "a bidirectional control character, U+{:04X} {n}: the line may show otherwise than it reads",
+                    c as u32
+                ),
+            )
+            .with_help("remove it (editors and terminals reorder the text around it: the \"Trojan source\" trick)");
+            Some(d)
+        })
+        .take(100)
+        .collect()
 }
 
 /// Where the robot description comes from, in order of precedence, and how its files are read.

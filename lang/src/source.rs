@@ -14,8 +14,22 @@ pub struct SourceFile {
 }
 
 impl SourceFile {
+    /// A program's text. A line may end in LF, CRLF or a lone CR (old Mac editors): a lone CR
+    /// is read as LF (one byte for one, so every offset stays the file's).
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
-        let text = text.into();
+        let mut text = text.into();
+        if text.contains('\r') {
+            let lone = |b: &[u8], i: usize| b[i] == b'\r' && b.get(i + 1) != Some(&b'\n');
+            if (0..text.len()).any(|i| lone(text.as_bytes(), i)) {
+                let mut bytes = std::mem::take(&mut text).into_bytes();
+                for i in 0..bytes.len() {
+                    if lone(&bytes, i) {
+                        bytes[i] = b'\n';
+                    }
+                }
+                text = String::from_utf8(bytes).unwrap_or_default();
+            }
+        }
         let mut line_starts = vec![0];
         line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
         SourceFile { name: name.into(), text, line_starts, bad_utf8: None }

@@ -269,3 +269,20 @@ fn long_statements_are_bounded() {
     let too_long = in_main(&format!("  WAIT 1s{}", " + 1s".repeat(20_000)));
     assert_eq!(codes(&too_long), vec![Code::E100]);
 }
+
+#[test]
+fn w101_a_bidirectional_control_in_a_string_or_a_comment() {
+    let src = in_main("  PRINT \"ok \u{202E} gnp.exe\"\n  MOVJ HOME // \u{2066} x");
+    assert_eq!(diags(&src), [(Code::W101, 2), (Code::W101, 3)]);
+    assert_eq!(codes(&in_main("  PRINT \"plain — ok, ünïcode\"")), []);
+}
+
+/// Lines may end in CR alone (old Mac editors): each is its own line, for the parser and for
+/// the positions of diagnostics.
+#[test]
+fn a_lone_cr_ends_a_line() {
+    let src = "PROC main()\r  MOVJ HOME\r  WAIT 2\rEND\r";
+    assert_eq!(diags(src), [(Code::E201, 3)]);
+    let crlf = "PROC main()\r\n  MOVJ HOME\r\n  WAIT 2\r\nEND\r\n";
+    assert_eq!(diags(crlf), [(Code::E201, 3)]);
+}

@@ -6,7 +6,11 @@ use core::ops::{Index, IndexMut};
 
 /// Joint angles in degrees: base yaw j1, upper-arm elevation j2, elbow j3 relative to the upper arm.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize), serde(from = "[f64; 3]", into = "[f64; 3]"))]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "std::vec::Vec<f64>", into = "[f64; 3]")
+)]
 pub struct Joints {
     pub j1: f64,
     pub j2: f64,
@@ -16,7 +20,11 @@ pub struct Joints {
 /// Actuated coordinates in degrees: j1, j2 and the forearm's absolute angle φ = j2 + j3 (what the
 /// third servo turns through the parallelogram).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize), serde(from = "[f64; 3]", into = "[f64; 3]"))]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "std::vec::Vec<f64>", into = "[f64; 3]")
+)]
 pub struct Actuated {
     pub j1: f64,
     pub j2: f64,
@@ -103,6 +111,17 @@ macro_rules! triple {
             #[inline]
             fn from(v: [f64; 3]) -> $t {
                 $t { $a: v[0], $b: v[1], $c: v[2] }
+            }
+        }
+
+        /// Exactly three numbers (a description's `joints_deg = [0, 90, -90]`), or why not.
+        #[cfg(feature = "std")]
+        impl TryFrom<std::vec::Vec<f64>> for $t {
+            type Error = std::string::String;
+            fn try_from(v: std::vec::Vec<f64>) -> Result<$t, Self::Error> {
+                <[f64; 3]>::try_from(v.as_slice())
+                    .map($t::from)
+                    .map_err(|_| std::format!("{} numbers where exactly 3 are needed", v.len()))
             }
         }
 

@@ -385,6 +385,9 @@ impl Robot {
         positive("controller.position_gain_per_s", c.position_gain_per_s)?;
         let t = &self.twin;
         positive("twin.physics_hz", t.physics_hz)?;
+        if t.physics_hz > 20_000.0 {
+            return Err(format!("twin.physics_hz must be at most 20000 Hz, but is {}", t.physics_hz));
+        }
         finite("twin.model_turn_deg", t.model_turn_deg)?;
         for (f, v) in [
             ("twin.turntable", &t.turntable),

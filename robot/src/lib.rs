@@ -30,6 +30,8 @@ pub mod servo;
 
 #[cfg(feature = "std")]
 pub mod description;
+#[cfg(feature = "std")]
+pub mod strict;
 
 pub use builtin::BuiltIn;
 pub use coords::{Actuated, Joints};

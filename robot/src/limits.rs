@@ -16,9 +16,13 @@ pub const LIMIT_NAMES: [&str; 4] = ["j1", "j2", "j3", "φ = j2 + j3"];
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Limits {
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub j1_deg: [f64; 2],
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub j2_deg: [f64; 2],
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub j3_deg: [f64; 2],
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub phi_deg: [f64; 2],
 }
 

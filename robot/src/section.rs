@@ -17,8 +17,11 @@ pub struct Home {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct MotionLimits {
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub max_speed_deg_s: [f64; 3],
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub max_accel_deg_s2: [f64; 3],
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub max_jerk_deg_s3: [f64; 3],
     pub max_tcp_speed_mm_s: f64,
     pub max_tcp_accel_mm_s2: f64,
@@ -39,6 +42,7 @@ pub struct Motor {
     pub supply_v: f64,
     pub current_limit_a: f64,
     /// Motor turns per coordinate turn (j1, j2, φ).
+    #[cfg_attr(feature = "std", serde(deserialize_with = "crate::strict::array"))]
     pub gear_ratio: [f64; 3],
 }
 

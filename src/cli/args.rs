@@ -180,8 +180,8 @@ pub enum Command {
         /// Run on the robot at this serial port (or on `armc emulate`'s pseudo-terminal).
         #[arg(long, value_name = "PATH", conflicts_with = "sim")]
         port: Option<String>,
-        /// The serial port's speed (with --port).
-        #[arg(long, default_value_t = 115_200)]
+        /// The serial port's speed (with --port): 300 to 4,000,000 baud.
+        #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(300..=4_000_000))]
         baud: u32,
         /// Clear a fault the robot's firmware has latched (a limit, a following error, a refused
         /// stream), after saying what it was, and run (with --port). Without it such a robot is
@@ -356,7 +356,7 @@ pub enum ExperimentCommand {
     )]
     Step {
         /// The motor: 1, 2 or 3 (the motors of j1, j2 and φ).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
         joint: u8,
         /// The step's voltage (V).
         #[arg(long)]
@@ -375,7 +375,7 @@ pub enum ExperimentCommand {
     )]
     VelocityStep {
         /// The motor: 1, 2 or 3 (the motors of j1, j2 and φ).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
         joint: u8,
         /// The reference speed (rad/s at the motor's shaft).
         #[arg(long)]
@@ -397,8 +397,8 @@ pub struct ExperimentOpts {
     /// On the robot at this serial port (or `armc emulate --twin`'s pseudo-terminal).
     #[arg(long, value_name = "PATH", conflicts_with = "sim")]
     pub port: Option<String>,
-    /// The serial port's speed (with --port).
-    #[arg(long, default_value_t = 115_200)]
+    /// The serial port's speed (with --port): 300 to 4,000,000 baud.
+    #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(300..=4_000_000))]
     pub baud: u32,
     /// Robot description: a built-in name or a .toml file.
     #[arg(long, value_name = "NAME-OR-FILE", default_value = armc_robot::description::DEFAULT)]

@@ -27,8 +27,8 @@ pub fn scene_path(
     Some((dir.join(name), Some(*span)))
 }
 
-/// Reads and parses a scene: E001 when it cannot be read, E500 when invalid — either is a bad
-/// input, exit status 2, as `run --scene` has always said (the bool).
+/// Reads and parses a scene: E001 when it cannot be read, E500 when invalid, E501 when its parts
+/// overlap — each a bad input, exit status 2, as `run --scene` has always said (the bool).
 pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Diagnostic, bool)>> {
     let diag = |code, message: String| match span {
         Some(s) => Diagnostic::new(code, s, message),
@@ -36,7 +36,12 @@ pub fn load(path: &Path, span: Option<armc_lang::Span>) -> Result<Scene, Box<(Di
     };
     let text = files::read_text(path, "scene", files::MAX_BYTES)
         .map_err(|e| Box::new((diag(Code::E001, e.to_string()), true)))?;
-    Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), true)))
+    let scene =
+        Scene::from_toml(&text, &path.display().to_string()).map_err(|e| Box::new((diag(Code::E500, e), true)))?;
+    match scene.overlap() {
+        Some(why) => Err(Box::new((diag(Code::E501, format!("scene {}: {why}", path.display())), true))),
+        None => Ok(scene),
+    }
 }
 
 /// The plan swept through the scene: one E305 per contact, at the statement that began it.

@@ -36,6 +36,10 @@ pub fn emulate(
         note_the_limits(robot_spec, &robot);
     }
     let start_deg = start.map(|v| [v[0], v[1], v[2]]);
+    if let Some(q) = start_deg.filter(|q| q.iter().any(|a| !a.is_finite())) {
+        eprintln!("armc emulate: --start-joints must be three finite angles, but are {} {} {}", q[0], q[1], q[2]);
+        return ExitCode::UsageOrIo;
+    }
     if let Some(q) = start_deg {
         if let Err(b) = robot.check_limits(q) {
             eprintln!("armc emulate: --start-joints are outside the limits: {}", b.describe());

@@ -24,8 +24,14 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
     let value = match drive {
         Drive::Volts(v) | Drive::Speed(v) => v,
     };
-    if !value.is_finite() || value == 0.0 || !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 10.0) {
-        eprintln!("armc experiment: the step must be a non-zero number, and --duration within 0..10 s");
+    // Each message names the one condition that failed.
+    if !value.is_finite() || value == 0.0 {
+        let flag = if matches!(drive, Drive::Volts(_)) { "--volts" } else { "--speed" };
+        eprintln!("armc experiment: {flag} must be a non-zero number, but is {value}");
+        return ExitCode::UsageOrIo;
+    }
+    if !(duration_s.is_finite() && duration_s <= 10.0) {
+        eprintln!("armc experiment: --duration must be at most 10 s, but is {duration_s} s");
         return ExitCode::UsageOrIo;
     }
     let bound_s = f64::from(armc_runtime::experiment::TEST_MAX_MS) / 1000.0;
@@ -39,8 +45,37 @@ pub fn experiment(joint: u8, drive: Drive, duration_s: f64, opts: &ExperimentOpt
         Ok(r) => r,
         Err(status) => return status,
     };
+    // A step shorter than a few controller periods measures nothing.
+    let shortest = 3.0 / robot.controller.rate_hz;
+    if !(duration_s.is_finite() && duration_s >= shortest) {
+        eprintln!(
+            "armc experiment: --duration {duration_s} s is too short to measure: at least {shortest:.2} s (3 periods of the {} Hz controller)",
+            robot.controller.rate_hz
+        );
+        return ExitCode::UsageOrIo;
+    }
     // Past the supply the motor cannot go: a step beyond it would be reported as asked, not as run.
     let (supply, top) = (robot.motor.supply_v, motor::top_speed(&robot));
+    // Below its friction the motor does not turn; below a hundredth of its top speed the
+    // figures of a step would be noise.
+    let m = &robot.motor;
+    let breakaway = m.resistance_ohm * m.coulomb_friction_nm / m.back_emf_v_s_rad;
+    match drive {
+        Drive::Volts(v) if v.abs() <= breakaway => {
+            eprintln!(
+                "armc experiment: --volts {v} does not turn the motor: its friction holds it up to {breakaway:.2} V"
+            );
+            return ExitCode::UsageOrIo;
+        }
+        Drive::Speed(w) if w.abs() < top / 100.0 => {
+            eprintln!(
+                "armc experiment: --speed {w} rad/s is too slow to measure: at least {:.3} rad/s (a hundredth of the motor's top speed)",
+                top / 100.0
+            );
+            return ExitCode::UsageOrIo;
+        }
+        Drive::Volts(_) | Drive::Speed(_) => {}
+    }
     match drive {
         Drive::Volts(v) if v.abs() > supply => {
             eprintln!("armc experiment: --volts {v} is beyond the motors' {supply} V supply");

@@ -11,10 +11,17 @@ macro_rules! println {
     }};
 }
 
+/// Messages on stderr also write their numbers as a person does (`1e308`, not 309 digits:
+/// `armc_lang::diag::plain_numbers`).
 macro_rules! eprintln {
+    () => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr());
+    }};
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($t)*);
+        let line = format!($($t)*);
+        let _ = writeln!(std::io::stderr(), "{}", armc_lang::diag::plain_numbers(&line));
     }};
 }
 

@@ -12,6 +12,7 @@ pub use repeated::{summarised, Shown, SHOWN_PER_CODE};
 
 /// One diagnostic's JSON object (docs/language.md, 'JSON output').
 pub fn to_json(d: &Diagnostic, src: &SourceFile) -> Value {
+    let d = &d.plain();
     let mut o = Map::new();
     o.insert("severity".into(), json!(d.severity.as_str()));
     o.insert("code".into(), json!(d.code.as_str()));
@@ -93,10 +94,15 @@ impl Renderer {
     }
 }
 
+/// A bidirectional control character (W101): a terminal would reorder the text around it.
+pub fn is_bidi(c: char) -> bool {
+    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
+}
+
 /// Text for a terminal: control characters (C0 except line feed and tab, and DEL) are shown
 /// escaped, `\u{1b}`, so that a string in a program cannot drive the terminal.
 pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
-    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t') || c == '\u{7f}';
+    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t') || c == '\u{7f}' || is_bidi(c);
     if !text.contains(bad) {
         return std::borrow::Cow::Borrowed(text);
     }
@@ -111,10 +117,11 @@ pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
     std::borrow::Cow::Owned(out)
 }
 
-/// A diagnostic made safe for a terminal: its messages escaped (see [`escape_controls`]). The
+/// A diagnostic made safe for a terminal: its numbers plain (`Diagnostic::plain`), its messages
+/// escaped (see [`escape_controls`]). The
 /// source's control characters are replaced where it is shown (see [`Renderer::render`]).
 pub fn for_terminal(d: &Diagnostic) -> Diagnostic {
-    let mut d = d.clone();
+    let mut d = d.plain();
     d.message = escape_controls(&d.message).into_owned();
     d.help = d.help.map(|h| escape_controls(&h).into_owned());
     d.primary_label = d.primary_label.map(|h| escape_controls(&h).into_owned());

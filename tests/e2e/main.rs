@@ -6,6 +6,7 @@
 mod common;
 mod devtools;
 
+mod bounds;
 mod check;
 mod collide;
 #[cfg(unix)]

@@ -65,7 +65,8 @@ impl Excerpt {
 /// Text a terminal may show: control characters but line feed, tab and carriage return, and DEL,
 /// replaced by `?`.
 fn shown(text: &str) -> String {
-    let bad = |c: char| (c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r') || c == '\u{7f}';
+    let bad =
+        |c: char| (c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r') || c == '\u{7f}' || super::is_bidi(c);
     text.chars().map(|c| if bad(c) { '?' } else { c }).collect()
 }
 
