@@ -392,6 +392,16 @@ enum Fake {
     Holds,
     /// Refuses every frame of setpoints as out of sequence.
     RefusesTheOrder,
+    /// Reports Running with its stream ended (an underrun) after 20 ticks.
+    RunsAfterAnUnderrun,
+    /// Reports commanded joints of ±2,147,483° after 10 ticks (measured ones look fine).
+    WildCommanded,
+    /// Reports its magnet on while the program has it off.
+    MagnetOn,
+    /// Reports its tick index going back after 30 ticks.
+    IndexBack,
+    /// Reports a state byte no firmware has.
+    UnknownState,
 }
 
 impl Fake {
@@ -402,6 +412,11 @@ impl Fake {
             Fake::StopsCrediting => "stops crediting",
             Fake::Holds => "holds",
             Fake::RefusesTheOrder => "refuses every frame's order",
+            Fake::RunsAfterAnUnderrun => "runs after an underrun",
+            Fake::WildCommanded => "reports wild commanded joints",
+            Fake::MagnetOn => "reports its magnet on",
+            Fake::IndexBack => "reports its index going back",
+            Fake::UnknownState => "reports an unknown state",
         }
     }
 }
@@ -436,9 +451,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             last_heard = Instant::now();
             let free = |accepted: u32, played: u32| match fake {
                 Fake::StopsCrediting => 32u32.saturating_sub(accepted) as u16,
-                Fake::NeverMoves | Fake::ImpossibleJoints | Fake::Holds | Fake::RefusesTheOrder => {
-                    (256 - (accepted - played).min(256)) as u16
-                }
+                _ => (256 - (accepted - played).min(256)) as u16,
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -489,9 +502,10 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
         }
         if session != 0 && last_tel.elapsed() >= Duration::from_millis(50) {
             last_tel = Instant::now();
+            // The arm follows the stream (measured = commanded = the plan), but as the fake says.
             let measured = match fake {
                 Fake::ImpossibleJoints => [170_000, -30_000, 200_000],
-                Fake::NeverMoves | Fake::StopsCrediting | Fake::Holds | Fake::RefusesTheOrder => home,
+                _ => home,
             };
             let state = if fake == Fake::Holds && played >= 20 {
                 State::Hold
@@ -500,7 +514,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             } else {
                 State::Idle
             };
-            let t = Telemetry {
+            let mut t = Telemetry {
                 state: state as u8,
                 session,
                 queued: (accepted - played) as u16,
@@ -509,6 +523,16 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 measured_mdeg: measured,
                 ..Telemetry::default()
             };
+            match fake {
+                Fake::RunsAfterAnUnderrun if played >= 20 => {
+                    (t.state, t.ended) = (State::Running as u8, armc_fw_core::protocol::Reason::Underrun as u8)
+                }
+                Fake::WildCommanded if played >= 10 => t.commanded_mdeg = [i32::MAX, i32::MIN, i32::MAX],
+                Fake::MagnetOn if played >= 5 => t.magnet = true,
+                Fake::IndexBack if played >= 30 => t.index = played - 20,
+                Fake::UnknownState if played >= 5 => t.state = 77,
+                _ => {}
+            }
             reply(&mut port, Reply::Telemetry(t));
         }
     }
@@ -541,6 +565,29 @@ fn against(fake: Fake) -> (Option<i32>, String, Duration, Option<Duration>) {
         String::from_utf8_lossy(&out.stderr)
     );
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), took, after_credit)
+}
+
+/// A report the host cannot believe ends the run at once, saying what was received and what was
+/// expected — never mapped to a real state, never believed to the end (docs/protocol.md's table).
+#[test]
+fn a_board_report_that_cannot_be_true_ends_the_run_saying_what_came() {
+    let _cores = Cores::RealTime.take();
+    for (fake, says) in [
+        (Fake::RunsAfterAnUnderrun, "state Running with its stream ended (the setpoint queue ran dry"),
+        (Fake::WildCommanded, "commanded joints JOINTS(2147483.6°, -2147483.6°, 2147483.6°), outside the limits"),
+        (Fake::MagnetOn, "the magnet on at tick"),
+        (Fake::IndexBack, "after tick"),
+        (Fake::UnknownState, "state byte 77 (expected one of the firmware's states"),
+    ] {
+        let (code, err, took, _) = against(fake);
+        assert_eq!(code, Some(3), "{}: {err}", fake.describe());
+        assert!(
+            err.contains("a report from the board armc cannot believe: ") && err.contains(says),
+            "{}: {err}",
+            fake.describe()
+        );
+        assert!(took < Duration::from_secs(5), "{}: {took:?}", fake.describe());
+    }
 }
 
 #[test]

@@ -130,6 +130,9 @@ impl<'s, 'a> Watch<'s, 'a> {
                 ),
             );
         }
+        if let Some(why) = self.unbelievable(t) {
+            return stop(FaultKind::Refused, format!("a report from the board armc cannot believe: {why}"));
+        }
         if t.index != self.index {
             self.index = t.index;
             self.moved = Instant::now();
@@ -219,6 +222,54 @@ impl<'s, 'a> Watch<'s, 'a> {
             );
         }
         Verdict::Going
+    }
+
+    /// What in a telemetry report cannot be true of a firmware playing this stream: a field's
+    /// byte no firmware sends, a state that contradicts the report's own stream end, a tick index
+    /// gone back, commanded joints outside the limits, a magnet other than the stream's. Said as
+    /// what was received and what was expected.
+    fn unbelievable(&self, t: &Telemetry) -> Option<String> {
+        let known_reason = |v: u8| v == 0 || Reason::from_u8(v) as u8 == v;
+        let Some(state) = State::from_u8(t.state) else {
+            return Some(format!("state byte {} (expected one of the firmware's states, 0 to 6)", t.state));
+        };
+        if !known_reason(t.fault) {
+            return Some(format!("fault byte {} (expected 0 or one of the firmware's reasons)", t.fault));
+        }
+        if !known_reason(t.ended) {
+            return Some(format!("stream-end byte {} (expected 0 or one of the firmware's reasons)", t.ended));
+        }
+        if t.ended != 0 && matches!(state, State::Running | State::Dwell | State::Hold) {
+            return Some(format!(
+                "state {state:?} with its stream ended ({}): a firmware brakes and rests after an ended stream",
+                Reason::from_u8(t.ended).describe()
+            ));
+        }
+        if t.index < self.index {
+            return Some(format!("tick {} after tick {} (a session's ticks never go back)", t.index, self.index));
+        }
+        let commanded = deg(t.commanded_mdeg);
+        let tolerance = self.robot.motion.following_error_deg * ARRIVAL_FRACTION;
+        if let Err(b) = self.robot.limits.check(commanded, tolerance) {
+            return Some(format!(
+                "commanded joints JOINTS({:.1}°, {:.1}°, {:.1}°), outside the limits ({b}): the firmware keeps them within",
+                commanded.j1, commanded.j2, commanded.j3
+            ));
+        }
+        // The magnet is the last played tick's (or, racing it, the next's).
+        if t.index > 0 && t.index <= self.stream.total() {
+            let (was, next) =
+                (self.stream.at(t.index - 1).magnet, self.stream.at(t.index.min(self.stream.total() - 1)).magnet);
+            if t.magnet != was && t.magnet != next {
+                return Some(format!(
+                    "the magnet {} at tick {} (the stream has it {})",
+                    if t.magnet { "on" } else { "off" },
+                    t.index,
+                    if was { "on" } else { "off" }
+                ));
+            }
+        }
+        None
     }
 
     /// The checks of time: a robot that makes no progress, a resend storm, an arm that does not
