@@ -451,7 +451,15 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             last_heard = Instant::now();
             let free = |accepted: u32, played: u32| match fake {
                 Fake::StopsCrediting => 32u32.saturating_sub(accepted) as u16,
-                _ => (256 - (accepted - played).min(256)) as u16,
+                Fake::NeverMoves
+                | Fake::ImpossibleJoints
+                | Fake::Holds
+                | Fake::RefusesTheOrder
+                | Fake::RunsAfterAnUnderrun
+                | Fake::WildCommanded
+                | Fake::MagnetOn
+                | Fake::IndexBack
+                | Fake::UnknownState => (256 - (accepted - played).min(256)) as u16,
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -503,10 +511,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
         if session != 0 && last_tel.elapsed() >= Duration::from_millis(50) {
             last_tel = Instant::now();
             // The arm follows the stream (measured = commanded = the plan), but as the fake says.
-            let measured = match fake {
-                Fake::ImpossibleJoints => [170_000, -30_000, 200_000],
-                _ => home,
-            };
+            let measured = if fake == Fake::ImpossibleJoints { [170_000, -30_000, 200_000] } else { home };
             let state = if fake == Fake::Holds && played >= 20 {
                 State::Hold
             } else if played < accepted {
@@ -523,15 +528,20 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 measured_mdeg: measured,
                 ..Telemetry::default()
             };
-            match fake {
-                Fake::RunsAfterAnUnderrun if played >= 20 => {
-                    (t.state, t.ended) = (State::Running as u8, armc_fw_core::protocol::Reason::Underrun as u8)
-                }
-                Fake::WildCommanded if played >= 10 => t.commanded_mdeg = [i32::MAX, i32::MIN, i32::MAX],
-                Fake::MagnetOn if played >= 5 => t.magnet = true,
-                Fake::IndexBack if played >= 30 => t.index = played - 20,
-                Fake::UnknownState if played >= 5 => t.state = 77,
-                _ => {}
+            if fake == Fake::RunsAfterAnUnderrun && played >= 20 {
+                (t.state, t.ended) = (State::Running as u8, armc_fw_core::protocol::Reason::Underrun as u8);
+            }
+            if fake == Fake::WildCommanded && played >= 10 {
+                t.commanded_mdeg = [i32::MAX, i32::MIN, i32::MAX];
+            }
+            if fake == Fake::MagnetOn && played >= 5 {
+                t.magnet = true;
+            }
+            if fake == Fake::IndexBack && played >= 30 {
+                t.index = played - 20;
+            }
+            if fake == Fake::UnknownState && played >= 5 {
+                t.state = 77;
             }
             reply(&mut port, Reply::Telemetry(t));
         }
