@@ -223,12 +223,17 @@ impl Diagnostic {
     /// The diagnostic with every message's numbers made plain ([`plain_numbers`]): what the
     /// terminal, the JSON and the editor show.
     pub fn plain(&self) -> Diagnostic {
+        self.map_texts(plain_numbers)
+    }
+
+    /// The diagnostic with `f` applied to every text it shows: message, help and labels.
+    pub fn map_texts(&self, f: impl Fn(&str) -> std::borrow::Cow<'_, str>) -> Diagnostic {
         let mut d = self.clone();
-        d.message = plain_numbers(&d.message).into_owned();
-        d.help = d.help.map(|h| plain_numbers(&h).into_owned());
-        d.primary_label = d.primary_label.map(|h| plain_numbers(&h).into_owned());
+        d.message = f(&d.message).into_owned();
+        d.help = d.help.map(|h| f(&h).into_owned());
+        d.primary_label = d.primary_label.map(|h| f(&h).into_owned());
         for l in &mut d.labels {
-            l.message = plain_numbers(&l.message).into_owned();
+            l.message = f(&l.message).into_owned();
         }
         d
     }

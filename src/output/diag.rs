@@ -121,12 +121,5 @@ pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
 /// escaped (see [`escape_controls`]). The
 /// source's control characters are replaced where it is shown (see [`Renderer::render`]).
 pub fn for_terminal(d: &Diagnostic) -> Diagnostic {
-    let mut d = d.plain();
-    d.message = escape_controls(&d.message).into_owned();
-    d.help = d.help.map(|h| escape_controls(&h).into_owned());
-    d.primary_label = d.primary_label.map(|h| escape_controls(&h).into_owned());
-    for l in &mut d.labels {
-        l.message = escape_controls(&l.message).into_owned();
-    }
-    d
+    d.plain().map_texts(escape_controls)
 }

@@ -11,6 +11,17 @@ fn tmp(name: &str) -> std::path::PathBuf {
     common::tmp("signals", name)
 }
 
+/// `run --sim --realtime` on the pick-and-place example, its trace (and summary) where said.
+fn realtime_run(trace: &Path, summary: Option<&Path>) -> Background {
+    let _ = std::fs::remove_file(trace);
+    let mut args =
+        vec!["run", "--sim", "--realtime", "examples/pick_and_place.arm", "--trace", trace.to_str().unwrap()];
+    if let Some(s) = summary {
+        args.extend(["--summary", s.to_str().unwrap()]);
+    }
+    Background::start(&args)
+}
+
 /// Waits until `path` holds more than `bytes`, for up to `within`.
 fn wait_for_size(path: &Path, bytes: u64, within: Duration) -> bool {
     let deadline = Instant::now() + within;
@@ -47,17 +58,7 @@ fn a_signal_stops_a_twin_run_with_its_trace_and_summary_finished() {
         [("INT", "stopped by Ctrl-C"), ("TERM", "stopped by SIGTERM"), ("HUP", "stopped by a closed terminal (SIGHUP)")]
     {
         let (trace, summary) = (tmp(&format!("{sig}.mcap")), tmp(&format!("{sig}.json")));
-        let _ = std::fs::remove_file(&trace);
-        let run = Background::start(&[
-            "run",
-            "--sim",
-            "--realtime",
-            "examples/pick_and_place.arm",
-            "--trace",
-            trace.to_str().unwrap(),
-            "--summary",
-            summary.to_str().unwrap(),
-        ]);
+        let run = realtime_run(&trace, Some(&summary));
         // The trace has its first seconds on disk: the run is under way.
         assert!(wait_for_size(&trace, 30_000, Duration::from_secs(20)), "{sig}: no trace written");
         let asked = Instant::now();
@@ -89,15 +90,7 @@ fn a_signal_stops_a_twin_run_with_its_trace_and_summary_finished() {
 fn sigkill_during_a_trace_leaves_a_readable_prefix() {
     for name in ["killed.mcap", "killed.csv"] {
         let trace = tmp(name);
-        let _ = std::fs::remove_file(&trace);
-        let run = Background::start(&[
-            "run",
-            "--sim",
-            "--realtime",
-            "examples/pick_and_place.arm",
-            "--trace",
-            trace.to_str().unwrap(),
-        ]);
+        let run = realtime_run(&trace, None);
         // A second or two on disk (an MCAP chunk a second; CSV rows of a second at a time).
         let enough = if name.ends_with(".mcap") { 30_000 } else { 3_000 };
         assert!(wait_for_size(&trace, enough, Duration::from_secs(20)), "{name}: no trace written");
