@@ -54,7 +54,7 @@ pub use reason::Reason;
 /// bytes of Hello (`[type, seq, protocol]`), HelloAck (`[type, protocol, firmware[3]]`) and of a
 /// version Nak (`[type, seq, reason, detail]`) keep their layout in every version, so that each
 /// end can name the other's version even when the rest has changed.
-pub const PROTOCOL_VERSION: u8 = 5;
+pub const PROTOCOL_VERSION: u8 = 6;
 /// Setpoints are 10 ms apart (100 Hz): the firmware plays one per tick.
 pub const SETPOINT_PERIOD_MS: u32 = 10;
 /// The most setpoints in one frame.

@@ -15,6 +15,11 @@ impl Machine {
         if !self.started() || session != self.session {
             return Err(Reason::Session);
         }
+        // The stream ended off the plan: what the host still had in flight would follow a
+        // stream the arm no longer plays. Refused, not latched: the next session plays.
+        if self.ended != Reason::None {
+            return Err(Reason::Ended);
+        }
         match self.state {
             State::Fault => return Err(self.fault),
             State::Braking | State::Test => return Err(Reason::Busy),

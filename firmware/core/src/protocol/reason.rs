@@ -40,6 +40,10 @@ wire_enum! {
         /// [`TEST_MAX_MS`](super::TEST_MAX_MS), a zero step, or a joint with no room to move in the step's direction
         /// (Nak only).
         TestRefused = 14,
+        /// Setpoints or a Dwell of a session whose stream ended off the plan (an underrun, the
+        /// watchdog): the frames the host had in flight reach an arm at rest, which must not
+        /// take them as a jump; a new session (Hello) plays again (Nak only, not latched).
+        Ended = 15,
     }
 }
 
@@ -61,6 +65,7 @@ impl Reason {
             Reason::Following => "the measured joints lagged the commanded ones beyond the tolerance",
             Reason::Busy => "setpoints while the arm was still braking",
             Reason::Unsupported => "a motor test on a build that does not drive DC motors and measure their speed",
+            Reason::Ended => "setpoints after this session's stream had ended off the plan (an underrun or the watchdog braked the arm)",
             Reason::TestRefused => {
                 "a motor test it cannot run: no such motor, a time out of bounds, no step, or no room to move"
             }

@@ -39,8 +39,14 @@ fn a_stream_that_starves_while_moving_is_an_underrun_braked_inside_the_limits() 
     assert_eq!(b.m.state(), State::Idle);
     assert!(b.j()[0] <= 45.001, "{:?}", b.j());
     assert_eq!(b.m.fault(), Reason::None);
-    // The next session hears of it.
+    // The frames the host still had in flight reach an arm at rest: refused, not latched.
+    let late = j1_move(b.j()[0], 3, 100.0);
+    let first = pts.len() as u32;
+    assert!(matches!(b.frame(1, first, &late, false), Reply::Nak { reason: Reason::Ended, .. }));
+    assert_eq!((b.m.state(), b.m.fault()), (State::Idle, Reason::None));
+    // The next session hears of it, and plays.
     assert!(matches!(b.hello(2), Reply::HelloAck { previous: 7, fault: 0, .. }));
+    assert!(matches!(b.frame(2, 0, &[b.j(); 3], false), Reply::Ack { .. }));
 }
 
 #[test]
