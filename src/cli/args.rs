@@ -279,6 +279,9 @@ pub enum Command {
         /// Drop bytes on the link with this probability (0..1).
         #[arg(long, value_name = "P", default_value_t = 0.0)]
         drop_bytes: f64,
+        /// The seed of the link's noise: the same seed, the same flips and drops.
+        #[arg(long, value_name = "N", default_value_t = 0x5EED)]
+        seed: u64,
     },
     /// The dissertation's motor experiments on one motor, on the twin (--sim) or the robot (--port):
     /// an open-loop voltage step, or a step of the velocity PI with feed-forward.

@@ -11,8 +11,7 @@ pub fn emulate(
     log: Option<PathBuf>,
     start: Option<Vec<f64>>,
     twin: bool,
-    flip: f64,
-    drop: f64,
+    (flip, drop, seed): (f64, f64, u64),
 ) -> ExitCode {
     if !(0.0..=1.0).contains(&flip) || !(0.0..=1.0).contains(&drop) {
         eprintln!("armc emulate: --flip-bytes and --drop-bytes are probabilities, from 0 to 1");
@@ -46,7 +45,7 @@ pub fn emulate(
             return ExitCode::UsageOrIo;
         }
     }
-    serve(&robot, start_deg, log, twin, flip, drop)
+    serve(&robot, start_deg, log, twin, (flip, drop, seed))
 }
 
 fn spec_is_file(spec: &str) -> bool {
@@ -86,8 +85,7 @@ fn serve(
     start_deg: Option<[f64; 3]>,
     log: Option<PathBuf>,
     twin: bool,
-    flip: f64,
-    drop: f64,
+    (flip, drop, seed): (f64, f64, u64),
 ) -> ExitCode {
     // The log is opened here, before the emulator starts: the runtime writes no files.
     let log: Option<Box<dyn Write + Send>> = match log {
@@ -100,7 +98,7 @@ fn serve(
         },
         None => None,
     };
-    let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed: 0x5EED, twin };
+    let options = armc_runtime::serial::emulator::Options { start_deg, log, flip, drop, seed, twin };
     let result = armc_runtime::serial::emulator::serve(robot, options, &mut |port| {
         println!("port: {port}");
         let _ = std::io::stdout().flush();
@@ -121,8 +119,7 @@ fn serve(
     _start_deg: Option<[f64; 3]>,
     _log: Option<PathBuf>,
     _twin: bool,
-    _flip: f64,
-    _drop: f64,
+    _noise: (f64, f64, u64),
 ) -> ExitCode {
     eprintln!(
         "armc emulate: the emulator serves the firmware on a pseudo-terminal, which this system does not have \

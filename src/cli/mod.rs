@@ -101,8 +101,8 @@ pub fn main() -> ExitCode {
         Command::View { file, output, trace, serve, addr, program } => {
             view::view(&file, &view::ViewOpts { output, trace, serve, addr }, &program)
         }
-        Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes } => {
-            emulate::emulate(&robot, log, start_joints, twin, flip_bytes, drop_bytes)
+        Command::Emulate { robot, log, start_joints, twin, flip_bytes, drop_bytes, seed } => {
+            emulate::emulate(&robot, log, start_joints, twin, (flip_bytes, drop_bytes, seed))
         }
         Command::Experiment(ExperimentCommand::Step { joint, volts, duration, opts }) => {
             experiment::experiment(joint, armc_runtime::experiment::Drive::Volts(volts), duration, &opts)

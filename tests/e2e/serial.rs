@@ -963,3 +963,17 @@ fn release_part_and_keep_magnet_need_a_port_and_exclude_each_other() {
     let help = stdout(&armc(&["run", "--help"]));
     assert!(help.contains("--release-part") && help.contains("--keep-magnet"), "{help}");
 }
+
+/// A link so noisy that no answer to Hello arrives intact is told as a noisy link, with its
+/// figures — the robot answered — not as a robot that is not there. The seed makes it repeat.
+#[test]
+fn a_link_too_noisy_to_start_is_named_as_such() {
+    let _cores = Cores::RealTime.take();
+    let emu = Emulator::start(&["--flip-bytes", "0.05", "--drop-bytes", "0.05", "--seed", "1"]);
+    let o = armc(&["run", "--port", &emu.port, "examples/units_demo.arm"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("answers, but its answer to Hello never arrived intact in 5 tries"), "{err}");
+    assert!(err.contains("frames corrupted") && err.contains("a noisy link"), "{err}");
+    assert!(!err.contains("is the robot connected"), "{err}");
+}

@@ -1,4 +1,4 @@
-//! The start of a run: a new session (Hello, three tries), the robot's answer checked (protocol
+//! The start of a run: a new session (Hello, five tries waiting longer each time: 4.4 s), the robot's answer checked (protocol
 //! version, name, limits), what it says of the previous run, a latched fault refused or cleared
 //! (`--clear-fault`), and a wait until the arm is at rest and Idle in the new session.
 
@@ -13,6 +13,9 @@ use std::time::{Duration, Instant};
 
 /// Hellos sent before the robot counts as silent (each waits `SILENCE_MS`).
 const HELLO_TRIES: usize = 3;
+/// The waits for a HelloAck, one per try, longer each time (a noisy link loses a frame now and
+/// then; a silent one stays silent): 4.4 s in all before "no answer".
+pub const HELLO_WAITS_MS: [u64; 5] = [300, 500, 800, 1200, 1600];
 /// The longest wait for an arm still braking from an earlier stream to come to rest and go
 /// Idle (braking from full speed takes a fraction of a second on any arm armc drives).
 pub const IDLE_WAIT_MS: u64 = 3000;
@@ -71,13 +74,16 @@ pub fn connect(
     let mut answer = None;
     let mut telemetry: Option<Telemetry> = None;
     let seq = link.send(&hello)?;
-    'tries: for attempt in 0..HELLO_TRIES {
+    let (started, dropped_before) = (Instant::now(), link.dropped());
+    let mut heard = 0u32;
+    'tries: for (attempt, wait_ms) in HELLO_WAITS_MS.iter().enumerate() {
         if attempt > 0 {
             link.resend(seq, &hello)?;
         }
         let asked = Instant::now();
-        while asked.elapsed() < Duration::from_millis(SILENCE_MS) {
+        while asked.elapsed() < Duration::from_millis(*wait_ms) {
             for p in link.poll()? {
+                heard += 1;
                 match Reply::decode(&p) {
                     Some(r @ Reply::HelloAck { .. }) => {
                         answer = Some(r);
@@ -125,6 +131,17 @@ pub fn connect(
         magnet,
     }) = answer
     else {
+        let corrupted = link.dropped().saturating_sub(dropped_before);
+        if heard > 0 || corrupted > 0 {
+            let secs = started.elapsed().as_secs_f64();
+            return Err(format!(
+                "the robot at {path} answers, but its answer to Hello never arrived intact in {} tries over {secs:.1} s: \
+                 {corrupted} frames corrupted and {heard} others received ({:.0} corrupted a second) — a noisy \
+                 link: check the cable, the connectors and the baud rate",
+                HELLO_WAITS_MS.len(),
+                f64::from(corrupted) / secs.max(1e-3)
+            ));
+        }
         return Err(format!("no answer from {path}: is the robot connected and its firmware running?"));
     };
     let fw = format!("{}.{}.{}", firmware[0], firmware[1], firmware[2]);
