@@ -361,6 +361,24 @@ fn a_robot_speaking_another_protocol_version_is_refused() {
     assert!(err.contains("protocol version 99") && err.contains(&format!("version {PROTOCOL_VERSION}")), "{err}");
 }
 
+/// A HelloAck of this protocol whose payload is cut short (its name runs past it): a malformed
+/// answer, said as what came and what was expected, not "no answer".
+#[test]
+fn a_malformed_hello_ack_is_named_as_such() {
+    let _cores = Cores::RealTime.take();
+    use armc_fw_core::protocol::PROTOCOL_VERSION;
+    let (mut robot_side, child) = run_against_fake("examples/units_demo.arm", &[]);
+    assert!(
+        answer_hello_with(&mut robot_side, &|_| vec![0x81, PROTOCOL_VERSION, 9, 9, 9, 200, b'e', b'z']),
+        "no Hello"
+    );
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("a malformed answer from the board") && err.contains("8 bytes, kind byte 0x81"), "{err}");
+    assert!(!err.contains("no answer"), "{err}");
+}
+
 /// A firmware of another version refuses armc's Hello, naming its own version in the Nak.
 #[test]
 fn a_firmware_refusing_the_hello_names_its_version() {
@@ -402,6 +420,8 @@ enum Fake {
     IndexBack,
     /// Reports a state byte no firmware has.
     UnknownState,
+    /// Sends telemetry cut short (its CRC valid) after 5 ticks.
+    ShortTelemetry,
 }
 
 impl Fake {
@@ -417,6 +437,7 @@ impl Fake {
             Fake::MagnetOn => "reports its magnet on",
             Fake::IndexBack => "reports its index going back",
             Fake::UnknownState => "reports an unknown state",
+            Fake::ShortTelemetry => "sends telemetry cut short",
         }
     }
 }
@@ -459,7 +480,8 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 | Fake::WildCommanded
                 | Fake::MagnetOn
                 | Fake::IndexBack
-                | Fake::UnknownState => (256 - (accepted - played).min(256)) as u16,
+                | Fake::UnknownState
+                | Fake::ShortTelemetry => (256 - (accepted - played).min(256)) as u16,
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -543,6 +565,15 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             if fake == Fake::UnknownState && played >= 5 {
                 t.state = 77;
             }
+            if fake == Fake::ShortTelemetry && played >= 5 {
+                // The payload's first 12 bytes, framed with a valid CRC.
+                let mut out = [0u8; 300];
+                let n = Reply::Telemetry(t).encode(&mut out).unwrap();
+                let mut wire = [0u8; MAX_FRAME];
+                let w = encode(&out[..n.min(12)], &mut wire).unwrap();
+                let _ = port.write_all(&wire[..w]);
+                continue;
+            }
             reply(&mut port, Reply::Telemetry(t));
         }
     }
@@ -588,14 +619,13 @@ fn a_board_report_that_cannot_be_true_ends_the_run_saying_what_came() {
         (Fake::MagnetOn, "the magnet on at tick"),
         (Fake::IndexBack, "after tick"),
         (Fake::UnknownState, "state byte 77 (expected one of the firmware's states"),
+        (Fake::ShortTelemetry, "a malformed frame from the board, 3 times: its CRC holds but it decodes as no reply"),
     ] {
         let (code, err, took, _) = against(fake);
         assert_eq!(code, Some(3), "{}: {err}", fake.describe());
-        assert!(
-            err.contains("a report from the board armc cannot believe: ") && err.contains(says),
-            "{}: {err}",
-            fake.describe()
-        );
+        // A malformed frame is not a report at all; every other case is one armc cannot believe.
+        let said = if fake == Fake::ShortTelemetry { "" } else { "a report from the board armc cannot believe: " };
+        assert!(err.contains(said) && err.contains(says), "{}: {err}", fake.describe());
         assert!(took < Duration::from_secs(5), "{}: {took:?}", fake.describe());
     }
 }

@@ -76,6 +76,8 @@ pub fn connect(
     let seq = link.send(&hello)?;
     let (started, dropped_before) = (Instant::now(), link.dropped());
     let mut heard = 0u32;
+    // CRC-valid frames that decode as no reply: how many, the last one's length and kind byte.
+    let mut malformed: Option<(u32, usize, u8)> = None;
     'tries: for (attempt, wait_ms) in HELLO_WAITS_MS.iter().enumerate() {
         if attempt > 0 {
             link.resend(seq, &hello)?;
@@ -98,6 +100,11 @@ pub fn connect(
                     Some(Reply::Telemetry(t)) if t.session == session => telemetry = Some(t),
                     Some(_) => {}
                     None => {
+                        malformed = Some((
+                            malformed.map_or(0, |m: (u32, usize, u8)| m.0) + 1,
+                            p.len(),
+                            p.first().copied().unwrap_or(0),
+                        ));
                         if let Some((protocol, fw)) = hello_ack_versions(&p).filter(|(v, _)| *v != PROTOCOL_VERSION) {
                             return Err(format!(
                                 "the robot at {path} answers in protocol version {protocol} (firmware {}.{}.{}), \
@@ -131,6 +138,12 @@ pub fn connect(
         magnet,
     }) = answer
     else {
+        if let Some((n, len, kind)) = malformed {
+            return Err(format!(
+                "a malformed answer from the board at {path}, {n} times: its CRC holds but it decodes as no reply of \
+                 protocol {PROTOCOL_VERSION} (the last: {len} bytes, kind byte 0x{kind:02x}; expected a HelloAck of its size)"
+            ));
+        }
         let corrupted = link.dropped().saturating_sub(dropped_before);
         if heard > 0 || corrupted > 0 {
             let secs = started.elapsed().as_secs_f64();

@@ -23,7 +23,7 @@ pub use watch::{ARRIVAL_FRACTION, RESEND_BOUND, SETTLE_MS, STALL_MS};
 use crate::report::{Backend, Fault, FaultKind, RunReport, SerialRun, TraceRow};
 use crate::serial::link::Link;
 use armc_fw_core::machine::to_mdeg;
-use armc_fw_core::protocol::{Command, Reason, Reply};
+use armc_fw_core::protocol::{Command, Reason, Reply, PROTOCOL_VERSION};
 use armc_lang::ast::MoveKind;
 use armc_lang::motion::{ContextNode, Frame, JointSpeed, Motion, MotionKind, MotionProgram, MoveCmd};
 use armc_planner::build::plan as make_plan;
@@ -286,6 +286,7 @@ fn play(
     let program_first = stream.program_first() as usize;
     let mut prints = plan.prints().map(|(t, text)| (program_first + (t / TICK_S).round() as usize, text)).peekable();
     let mut credit = 0usize;
+    let mut malformed = 0u32;
     let mut last_heard = Instant::now();
     // When the robot was last heard, on the run's clock, for the message of a lost link (whose
     // own time, the fault's, is when it was declared lost): how long the host took to notice.
@@ -391,9 +392,17 @@ fn play(
                             Verdict::Stop(kind, message) => break 'run Some((kind, message)),
                         }
                     }
-                    // Another session's telemetry (sent before this Hello), a stray HelloAck, or
-                    // a frame that does not decode: nothing to act on.
-                    Some(Reply::Telemetry(_) | Reply::HelloAck { .. } | Reply::TestSample(_)) | None => {}
+                    // Another session's telemetry (sent before this Hello), a stray HelloAck:
+                    // nothing to act on.
+                    Some(Reply::Telemetry(_) | Reply::HelloAck { .. } | Reply::TestSample(_)) => {}
+                    // A frame whose CRC holds but that decodes as no reply: once may be a board
+                    // starting up; again, the board is not speaking this protocol.
+                    None => {
+                        malformed += 1;
+                        if malformed >= MALFORMED_BOUND {
+                            break 'run Some((FaultKind::Refused, malformed_text(&p, malformed, &watch)));
+                        }
+                    }
                 }
             }
             if let Some(f) = watch.check(outbox.frames_in_flight() > 0, short_of_credit) {
@@ -437,6 +446,22 @@ fn play(
 
 /// How long the host waits, after a Stop, for the robot to say where it stopped.
 const STOPPED_REPORT_MS: u64 = 300;
+
+/// CRC-valid frames that decode as no reply, in one run, that end it.
+pub const MALFORMED_BOUND: u32 = 3;
+
+/// "a malformed frame from the board": what came (its length and kind byte) and what was
+/// expected.
+fn malformed_text(p: &[u8], n: u32, watch: &Watch) -> String {
+    format!(
+        "a malformed frame from the board, {n} times: its CRC holds but it decodes as no reply of protocol \
+         {PROTOCOL_VERSION} (the last: {} bytes, kind byte 0x{:02x}; expected an Ack, a Nak or a Telemetry of \
+         their sizes) {}",
+        p.len(),
+        p.first().copied().unwrap_or(0),
+        watch.where_text()
+    )
+}
 
 /// The first telemetry of this session that the robot sends after a Stop, once it no longer
 /// plays: where the stream stopped (None if it says nothing in time).
