@@ -422,6 +422,10 @@ enum Fake {
     UnknownState,
     /// Sends telemetry cut short (its CRC valid) after 5 ticks.
     ShortTelemetry,
+    /// After every Ack, replays its first (an empty queue's: all 256 slots free); and reports
+    /// Overflow, as the firmware latches it, if the host ever queues more than 256 ticks (a
+    /// program without WAIT: a tick is a slot).
+    ReplaysAcks,
 }
 
 impl Fake {
@@ -438,6 +442,7 @@ impl Fake {
             Fake::IndexBack => "reports its index going back",
             Fake::UnknownState => "reports an unknown state",
             Fake::ShortTelemetry => "sends telemetry cut short",
+            Fake::ReplaysAcks => "replays its first Ack",
         }
     }
 }
@@ -463,6 +468,7 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
     let (mut session, mut accepted, mut played) = (0u16, 0u32, 0u32);
     let (mut last_tick, mut last_tel, mut last_heard) = (Instant::now(), Instant::now(), Instant::now());
     let mut credit_stopped = None;
+    let (mut first_ack, mut overflowed) = (None::<(u8, u16)>, false);
     let started = Instant::now();
     while started.elapsed() < Duration::from_secs(30) && last_heard.elapsed() < Duration::from_secs(2) {
         let n = port.read(&mut buf).unwrap_or(0);
@@ -481,7 +487,8 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 | Fake::MagnetOn
                 | Fake::IndexBack
                 | Fake::UnknownState
-                | Fake::ShortTelemetry => (256 - (accepted - played).min(256)) as u16,
+                | Fake::ShortTelemetry
+                | Fake::ReplaysAcks => (256 - (accepted - played).min(256)) as u16,
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -524,6 +531,11 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 credit_stopped.get_or_insert_with(Instant::now);
             }
             reply(&mut port, Reply::Ack { seq, free: free(accepted, played) });
+            if fake == Fake::ReplaysAcks {
+                let first = *first_ack.get_or_insert((seq, free(accepted, played)));
+                reply(&mut port, Reply::Ack { seq: first.0, free: first.1 });
+                overflowed |= accepted - played > 256;
+            }
         }
         while last_tick.elapsed() >= Duration::from_millis(10) {
             last_tick += Duration::from_millis(10);
@@ -564,6 +576,9 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             }
             if fake == Fake::UnknownState && played >= 5 {
                 t.state = 77;
+            }
+            if overflowed {
+                (t.state, t.fault) = (State::Fault as u8, armc_fw_core::protocol::Reason::Overflow as u8);
             }
             if fake == Fake::ShortTelemetry && played >= 5 {
                 // The payload's first 12 bytes, framed with a valid CRC.
@@ -628,6 +643,24 @@ fn a_board_report_that_cannot_be_true_ends_the_run_saying_what_came() {
         assert!(err.contains(said) && err.contains(says), "{}: {err}", fake.describe());
         assert!(took < Duration::from_secs(5), "{}: {took:?}", fake.describe());
     }
+}
+
+/// A replayed Ack is no credit: a fake that answers every frame with its first Ack again (all
+/// slots free) never sees more than its queue holds, and the run completes.
+#[test]
+fn a_replayed_ack_is_no_fresh_credit() {
+    let _cores = Cores::RealTime.take();
+    // A slow base turn, 10° out and back (the fake's arm stays at HOME: within the 15° of a
+    // following error): over 256 ticks, and no WAIT (the fake counts ticks as slots).
+    let file = tmp("slow_turn.arm");
+    std::fs::write(&file, "PROC main()\n  MOVJ JOINTS(10deg, 90deg, -90deg) VJ=5%\n  MOVJ HOME VJ=5%\nEND\n").unwrap();
+    let (robot_side, child) = run_against_fake(file.to_str().unwrap(), &[]);
+    let firmware = std::thread::spawn(move || fake_firmware(robot_side, Fake::ReplaysAcks));
+    let out = child.wait_with_output().unwrap();
+    let _ = firmware.join();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("Overflow") && !err.contains("more setpoints than the queue"), "{err}");
 }
 
 #[test]

@@ -286,6 +286,8 @@ fn play(
     let program_first = stream.program_first() as usize;
     let mut prints = plan.prints().map(|(t, text)| (program_first + (t / TICK_S).round() as usize, text)).peekable();
     let mut credit = 0usize;
+    // The sequence number of the heartbeat whose Ack is awaited (set by the first, below).
+    let mut heartbeat: Option<u8>;
     let mut malformed = 0u32;
     let mut last_heard = Instant::now();
     // When the robot was last heard, on the run's clock, for the message of a lost link (whose
@@ -296,8 +298,9 @@ fn play(
     let total = stream.total() as usize;
     let fault: Option<(FaultKind, String)> = 'run: {
         // Ask for the credit first: a heartbeat's acknowledgement carries it.
-        if let Err(e) = link.send(&Command::Heartbeat) {
-            break 'run Some((FaultKind::LinkLost, e));
+        match link.send(&Command::Heartbeat) {
+            Ok(seq) => heartbeat = Some(seq),
+            Err(e) => break 'run Some((FaultKind::LinkLost, e)),
         }
         loop {
             if stop.load(Ordering::SeqCst) {
@@ -329,9 +332,12 @@ fn play(
                 continue;
             }
             if last_sent.elapsed() > Duration::from_millis(HEARTBEAT_MS) {
-                if let Err(e) = link.send(&Command::Heartbeat) {
-                    let m = format!("{e} ({}) {}", heard(last_heard), watch.where_text());
-                    break 'run Some((FaultKind::LinkLost, m));
+                match link.send(&Command::Heartbeat) {
+                    Ok(seq) => heartbeat = Some(seq),
+                    Err(e) => {
+                        let m = format!("{e} ({}) {}", heard(last_heard), watch.where_text());
+                        break 'run Some((FaultKind::LinkLost, m));
+                    }
                 }
                 last_sent = Instant::now();
             }
@@ -340,9 +346,17 @@ fn play(
                 last_heard = Instant::now();
                 match Reply::decode(&p) {
                     Some(Reply::Ack { seq, free }) => {
-                        credit = free as usize;
-                        if outbox.acked(seq) {
+                        // Credit only from the Ack of a frame in flight or of the last heartbeat,
+                        // each counted once: a replayed or stray Ack says nothing of the queue now.
+                        let fresh = outbox.acked(seq);
+                        if fresh {
                             watch.acked();
+                        }
+                        if fresh || heartbeat == Some(seq) {
+                            credit = free as usize;
+                            if heartbeat == Some(seq) {
+                                heartbeat = None;
+                            }
                         }
                     }
                     Some(Reply::Nak { seq, reason: Reason::Sequence, .. }) => {
