@@ -422,6 +422,8 @@ enum Fake {
     UnknownState,
     /// Sends telemetry cut short (its CRC valid) after 5 ticks.
     ShortTelemetry,
+    /// Reports 9999 slots queued after 5 ticks.
+    OverfullQueue,
     /// After every Ack, replays its first (an empty queue's: all 256 slots free); and reports
     /// Overflow, as the firmware latches it, if the host ever queues more than 256 ticks (a
     /// program without WAIT: a tick is a slot).
@@ -443,6 +445,7 @@ impl Fake {
             Fake::UnknownState => "reports an unknown state",
             Fake::ShortTelemetry => "sends telemetry cut short",
             Fake::ReplaysAcks => "replays its first Ack",
+            Fake::OverfullQueue => "reports more queued than its queue holds",
         }
     }
 }
@@ -488,7 +491,8 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
                 | Fake::IndexBack
                 | Fake::UnknownState
                 | Fake::ShortTelemetry
-                | Fake::ReplaysAcks => (256 - (accepted - played).min(256)) as u16,
+                | Fake::ReplaysAcks
+                | Fake::OverfullQueue => (256 - (accepted - played).min(256)) as u16,
             };
             match cmd {
                 Command::Hello { session: s, .. } => {
@@ -577,6 +581,9 @@ fn fake_firmware(mut port: serialport::TTYPort, fake: Fake) -> Option<Instant> {
             if fake == Fake::UnknownState && played >= 5 {
                 t.state = 77;
             }
+            if fake == Fake::OverfullQueue && played >= 5 {
+                t.queued = 9999;
+            }
             if overflowed {
                 (t.state, t.fault) = (State::Fault as u8, armc_fw_core::protocol::Reason::Overflow as u8);
             }
@@ -635,6 +642,7 @@ fn a_board_report_that_cannot_be_true_ends_the_run_saying_what_came() {
         (Fake::IndexBack, "after tick"),
         (Fake::UnknownState, "state byte 77 (expected one of the firmware's states"),
         (Fake::ShortTelemetry, "a malformed frame from the board, 3 times: its CRC holds but it decodes as no reply"),
+        (Fake::OverfullQueue, "9999 slots queued (the firmware's queue holds 256)"),
     ] {
         let (code, err, took, _) = against(fake);
         assert_eq!(code, Some(3), "{}: {err}", fake.describe());

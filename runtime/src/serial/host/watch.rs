@@ -245,6 +245,13 @@ impl<'s, 'a> Watch<'s, 'a> {
                 Reason::from_u8(t.ended).describe()
             ));
         }
+        if usize::from(t.queued) > armc_fw_core::machine::QUEUE {
+            return Some(format!(
+                "{} slots queued (the firmware's queue holds {})",
+                t.queued,
+                armc_fw_core::machine::QUEUE
+            ));
+        }
         if t.index < self.index {
             return Some(format!("tick {} after tick {} (a session's ticks never go back)", t.index, self.index));
         }
