@@ -144,15 +144,14 @@ pub fn load_plan_in_cell(
     run_collisions: bool,
     guard: &Guard,
 ) -> Result<(Plan, Option<Scene>), ExitCode> {
-    // What the command line names is checked before the program is read, …
-    guard.check_command_line(path, program)?;
     let source = read_program(path).map_err(|e| {
         print_plain(&Diagnostic::whole_file(armc_lang::Code::E001, e.to_string()));
         ExitCode::UsageOrIo
     })?;
     let outcome = compile_and_plan(&source, path, program);
     print_diagnostics(&outcome.diagnostics, &source, program.all_warnings);
-    // … and what the program names, once it is known.
+    // Every file the program reads, once it is known (the command line's were checked by the
+    // caller before anything else: `Guard::check_command_line`; these include them).
     guard.check(&outcome.inputs)?;
     let status = if outcome.io_error { ExitCode::UsageOrIo } else { ExitCode::ProgramErrors };
     if outcome.has_errors() && !(run_collisions && outcome.only_collisions()) {

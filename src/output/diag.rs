@@ -121,5 +121,5 @@ pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
 /// escaped (see [`escape_controls`]). The
 /// source's control characters are replaced where it is shown (see [`Renderer::render`]).
 pub fn for_terminal(d: &Diagnostic) -> Diagnostic {
-    d.plain().map_texts(escape_controls)
+    d.map_texts(|t| std::borrow::Cow::Owned(escape_controls(&armc_lang::diag::plain_numbers(t)).into_owned()))
 }

@@ -65,6 +65,10 @@ pub struct Mount {
     pub own_bodies: Vec<RigidBodyHandle>,
 }
 
+/// The face's casts and rays start this far inside the magnet, so that a part pressed into the
+/// face still measures (a negative gap) (mm).
+const BACK_MM: f64 = 5.0;
+
 /// The collision group of the magnet's colliders: they touch the parts, nothing else.
 pub const GROUP: Group = Group::GROUP_4;
 
@@ -268,7 +272,7 @@ impl Magnet {
     ) -> Option<Front> {
         // A box of the face's size, its bottom `back_mm` inside the magnet: a thick one (parry's
         // cast of a sheet a tenth of a millimetre thin can miss a face by millimetres).
-        let (back_mm, half_z_mm) = (5.0, 2.0);
+        let (back_mm, half_z_mm) = (BACK_MM, 2.0);
         let half = metres(self.numbers.face_mm / 2.0);
         let shape = Cuboid::new(Vector::new(half, half, metres(half_z_mm)));
         let start = Pose::from_parts(face - down * metres(back_mm + half_z_mm), tool_pose.rotation);
@@ -292,7 +296,7 @@ impl Magnet {
         down: Vector,
         cast_gap_mm: Option<f64>,
     ) -> Option<Front> {
-        let back_mm = 5.0;
+        let back_mm = BACK_MM;
         let part = &parts[i];
         if !part.magnetic {
             return None;
